@@ -1,0 +1,148 @@
+"""The canonical Parquet archive and its manifest: atomic commits, idempotent by content."""
+
+import hashlib
+import json
+import os
+from dataclasses import dataclass
+from datetime import datetime
+from pathlib import Path
+
+import duckdb
+import polars as pl
+
+from tasks import warehouse
+
+MANIFEST_DDL = """
+create table if not exists ingest_manifest (
+    input_path varchar not null,
+    sha256 varchar not null primary key,
+    source varchar not null,
+    rows_read bigint not null,
+    rows_written bigint not null,
+    unparseable json not null,
+    months varchar[] not null,
+    files varchar[] not null,
+    ingested_at timestamp not null,
+    seconds double not null
+)
+"""
+
+
+@dataclass(frozen=True)
+class ManifestEntry:
+    """One ingested input file: what it was, what it produced."""
+
+    input_path: str
+    sha256: str
+    source: str
+    rows_read: int
+    rows_written: int
+    unparseable: dict[str, int]
+    months: list[str]
+    files: list[str]
+    ingested_at: datetime
+    seconds: float
+
+
+def archive_dir(data_dir: Path) -> Path:
+    """Where canonical Parquet lives: `<data-dir>/archive/month=YYYY-MM/`."""
+    return Path(data_dir) / "archive"
+
+
+def sha256_of(path: Path, chunk: int = 1 << 22) -> str:
+    """Content hash of a file, read in chunks."""
+    digest = hashlib.sha256()
+    with path.open("rb") as fh:
+        while block := fh.read(chunk):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def ensure_manifest(con: duckdb.DuckDBPyConnection) -> None:
+    """Create the manifest table on first use."""
+    con.execute(MANIFEST_DDL)
+
+
+def find_by_sha(con: duckdb.DuckDBPyConnection, sha: str) -> str | None:
+    """The input path under which these bytes were ingested, if they were."""
+    rows = con.execute(
+        "select input_path from ingest_manifest where sha256 = $sha", {"sha": sha}
+    ).fetchall()
+    return rows[0][0] if rows else None
+
+
+def find_by_path(con: duckdb.DuckDBPyConnection, input_path: str) -> ManifestEntry | None:
+    """The manifest entry last ingested under this input path, if any."""
+    rows = con.execute(
+        "select * from ingest_manifest where input_path = $p order by ingested_at desc limit 1",
+        {"p": input_path},
+    ).fetchall()
+    if not rows:
+        return None
+    names = [d[0] for d in con.description]
+    record = dict(zip(names, rows[0], strict=True))
+    record["unparseable"] = json.loads(record["unparseable"])
+    return ManifestEntry(**record)
+
+
+def write_months(frame: pl.DataFrame, data_dir: Path, sha: str) -> list[tuple[str, Path, Path]]:
+    """Write one zstd Parquet per month as `*.parquet.tmp`; returns (month, tmp, final)."""
+    written = []
+    months = frame.select(pl.col("ts").dt.strftime("%Y-%m").alias("month"))["month"]
+    for month in sorted(months.unique().to_list()):
+        folder = archive_dir(data_dir) / f"month={month}"
+        folder.mkdir(parents=True, exist_ok=True)
+        final = folder / f"{sha[:20]}.parquet"
+        tmp = final.with_name(final.name + ".tmp")
+        frame.filter(months == month).sort("mmsi", "ts").write_parquet(
+            tmp, compression="zstd", statistics=True
+        )
+        written.append((month, tmp, final))
+    return written
+
+
+def committed_files(con: duckdb.DuckDBPyConnection) -> list[str]:
+    """Every archive file that a manifest entry owns, in a stable order."""
+    rows = con.execute("select unnest(files) as f from ingest_manifest order by f").fetchall()
+    return [r[0] for r in rows]
+
+
+def refresh_staging_view(con: duckdb.DuckDBPyConnection) -> None:
+    """Point `stg_positions` at exactly the committed archive files."""
+    files = committed_files(con)
+    if files:
+        warehouse.build_view(con, "stg_positions", {"archive_files": files})
+    else:
+        con.execute("drop view if exists stg_positions")
+
+
+def commit(
+    con: duckdb.DuckDBPyConnection,
+    entry: ManifestEntry,
+    staged: list[tuple[str, Path, Path]],
+    replaced: ManifestEntry | None,
+) -> None:
+    """Move staged files in, then record them and swap the view in one transaction."""
+    for _, tmp, final in staged:
+        os.replace(tmp, final)
+    with warehouse.transaction(con):
+        if replaced is not None:
+            con.execute("delete from ingest_manifest where sha256 = $s", {"s": replaced.sha256})
+        record = entry.__dict__ | {"unparseable": json.dumps(entry.unparseable)}
+        names = ", ".join(record)
+        values = ", ".join(f"${k}" for k in record)
+        con.execute(f"insert into ingest_manifest ({names}) values ({values})", record)
+        refresh_staging_view(con)
+
+
+def remove_orphans(con: duckdb.DuckDBPyConnection, data_dir: Path) -> list[Path]:
+    """Delete archive files no manifest entry owns (left by a crash or a replaced input)."""
+    owned = set(committed_files(con))
+    orphans = [
+        path
+        for path in archive_dir(data_dir).glob("month=*/*")
+        if path.is_file() and str(path) not in owned
+    ]
+    for path in orphans:
+        path.unlink()
+    return orphans

@@ -1,0 +1,148 @@
+"""The typed, frozen configuration tree, loaded from TOML; each stage takes only its section."""
+
+import tomllib
+from datetime import datetime
+from pathlib import Path
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from tasks.ship_types import SHIP_TYPE_CODES
+
+CONFIG_DIR = Path(__file__).resolve().parents[1] / "flows" / "configs"
+CANONICAL_INPUT_COLUMNS = ("mmsi", "ts", "lat", "lon", "sog", "cog", "heading", "ship_type")
+
+
+class ConfigError(ValueError):
+    """A configuration file that cannot be read or does not validate."""
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class SourceMapping(_Section):
+    """A user-declared source: which column holds what, and how to read it."""
+
+    format: Literal["csv", "parquet"] = "csv"
+    columns: dict[Literal[CANONICAL_INPUT_COLUMNS], str]
+    timestamp_format: str | None = None
+    timezone: str = "UTC"
+    sog_unit: Literal["knots", "mps", "kmh"] = "knots"
+    ship_type_map: dict[str, int] = {}
+    mmsi_is_real: bool = True
+    delimiter: str = Field(",", min_length=1, max_length=1)
+
+    @field_validator("columns")
+    @classmethod
+    def _has_positions(cls, columns: dict[str, str]) -> dict[str, str]:
+        missing = [name for name in ("mmsi", "ts", "lat", "lon") if name not in columns]
+        if missing:
+            raise ValueError(f"missing required columns: {', '.join(missing)}")
+        return columns
+
+
+class IngestConfig(_Section):
+    """How raw files become the canonical archive."""
+
+    bundled_sample: bool = False
+    max_unparseable_fraction: float = Field(0.01, ge=0.0, le=1.0)
+    derive_max_gap_s: float = Field(3600.0, gt=0.0)
+
+
+class Region(_Section):
+    """A lon/lat bounding box in degrees."""
+
+    lon_min: float = Field(ge=-180.0, le=180.0)
+    lon_max: float = Field(ge=-180.0, le=180.0)
+    lat_min: float = Field(ge=-90.0, le=90.0)
+    lat_max: float = Field(ge=-90.0, le=90.0)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> "Region":
+        if self.lon_min >= self.lon_max or self.lat_min >= self.lat_max:
+            raise ValueError("needs lon_min < lon_max and lat_min < lat_max")
+        return self
+
+
+class CleanConfig(_Section):
+    """DESIGN.md §4 rules 1–8: the filters of the SQL stages."""
+
+    region: Region | None = None
+    time_start: datetime | None = None
+    time_end: datetime | None = None
+    ship_types: Literal["all"] | list[str | int] = ["cargo", "tanker"]
+    validate_mmsi: bool = True
+    min_sog_kn: float = Field(0.5, ge=0.0)
+    max_sog_kn: float = Field(50.0, gt=0.0)
+    require_kinematics: bool = True
+    min_points: int = Field(300, ge=1)
+    trip_gap_min: float = Field(60.0, gt=0.0)
+
+    @field_validator("ship_types")
+    @classmethod
+    def _known_types(cls, value: str | list[str | int]) -> str | list[str | int]:
+        if value == "all":
+            return value
+        unknown = [v for v in value if isinstance(v, str) and v not in SHIP_TYPE_CODES]
+        if unknown:
+            known = ", ".join(SHIP_TYPE_CODES)
+            raise ValueError(f"unknown ship types {unknown}; known: all, {known} or AIS codes")
+        if not value:
+            raise ValueError('needs at least one ship type, or "all"')
+        return value
+
+    @model_validator(mode="after")
+    def _time_ordered(self) -> "CleanConfig":
+        if self.time_start and self.time_end and self.time_start >= self.time_end:
+            raise ValueError("time_start must be before time_end")
+        return self
+
+
+class QualityConfig(_Section):
+    """Data-quality gates: how many rows GX sees before it validates a sample instead."""
+
+    max_rows: int = Field(500_000, ge=1_000)
+    seed: int = 0
+
+
+class Config(_Section):
+    """The whole configuration tree."""
+
+    ingest: IngestConfig = IngestConfig()
+    clean: CleanConfig = CleanConfig()
+    quality: QualityConfig = QualityConfig()
+    sources: dict[str, SourceMapping] = {}
+
+    @field_validator("sources")
+    @classmethod
+    def _no_builtin_names(cls, sources: dict[str, SourceMapping]) -> dict[str, SourceMapping]:
+        from tasks.sources import BUILTIN_SOURCES
+
+        clash = sorted(set(sources) & set(BUILTIN_SOURCES))
+        if clash:
+            raise ValueError(f"{clash} are built-in source names; choose another name")
+        return sources
+
+
+def _describe(error: ValidationError) -> str:
+    lines = []
+    for item in error.errors():
+        where = ".".join(str(part) for part in item["loc"] if not str(part).startswith("function"))
+        lines.append(f"  {where or '(top level)'}: {item['msg']}")
+    return "\n".join(lines)
+
+
+def load_config(path: Path | str | None = None) -> Config:
+    """Load and validate a TOML config; errors name the file and each bad key's dotted name."""
+    path = Path(path) if path else CONFIG_DIR / "default.toml"
+    try:
+        raw = tomllib.loads(path.read_text())
+    except FileNotFoundError as exc:
+        raise ConfigError(f"{path}: config file not found") from exc
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: not valid TOML: {exc}") from exc
+    try:
+        return Config.model_validate(raw)
+    except ValidationError as exc:
+        raise ConfigError(f"{path}: invalid configuration\n{_describe(exc)}") from exc

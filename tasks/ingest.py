@@ -1,0 +1,174 @@
+"""Ingest: one raw AIS file in, canonical month-partitioned Parquet and a manifest row out."""
+
+import shutil
+import tempfile
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+
+from prefect import task
+
+from tasks import archive, warehouse
+from tasks.config import IngestConfig, SourceMapping
+from tasks.fixes import derive_kinematics
+from tasks.readers import ParsedPositions, ReadError, parse_positions, read_csv_header, read_raw
+from tasks.sources import SourceError, SourceSpec, resolve_spec
+
+Progress = Callable[[str], None]
+
+
+class IngestError(RuntimeError):
+    """An input that cannot be ingested; nothing was written."""
+
+
+@dataclass(frozen=True)
+class IngestResult:
+    """What happened to one input file."""
+
+    input_path: str
+    status: str  # ingested | replaced | skipped
+    source: str
+    rows_read: int
+    rows_written: int
+    months: tuple[str, ...]
+    detail: str = ""
+
+
+def _spec_for(path: Path, source: str | None, user: Mapping[str, SourceMapping]) -> SourceSpec:
+    named = source or None
+    if named is None and path.suffix.lower() not in (".traj", ".parquet"):
+        return resolve_spec(path, read_csv_header(path), None, user)
+    spec = resolve_spec(path, None, named, user)
+    if spec.format == "csv":
+        return resolve_spec(path, read_csv_header(path, spec.delimiter), named, user)
+    return spec
+
+
+def _where(spec: SourceSpec, row: int) -> str:
+    if spec.format == "csv":
+        return f"line {row + 2}"
+    return f"{'point' if spec.format == 'traj' else 'row'} {row + 1}"
+
+
+def check_parsed(path: Path, spec: SourceSpec, parsed: ParsedPositions, limit: float) -> None:
+    """Refuse a file with no usable rows or more unparseable rows than `limit` allows."""
+    bad = sum(parsed.unparseable.values())
+    if parsed.frame.height and bad <= limit * max(parsed.rows_read, 1):
+        return
+    reason = max(parsed.unparseable, key=parsed.unparseable.get, default=None)
+    if reason is None:
+        raise IngestError(f"{path}: no rows to ingest")
+    row, value = parsed.first_bad[reason]
+    column = spec.columns[reason.removeprefix("bad_")][0]
+    raise IngestError(
+        f"{path}: {bad:,} of {parsed.rows_read:,} rows cannot be parsed; column {column!r} "
+        f"first fails at {_where(spec, row)} (value {value!r}); expected "
+        f"{spec.timestamp_format or 'ISO 8601' if reason == 'bad_ts' else 'a number'}"
+    )
+
+
+def _parse(path: Path, spec: SourceSpec, config: IngestConfig, workdir: Path) -> ParsedPositions:
+    try:
+        parsed = parse_positions(read_raw(path, spec, workdir), spec, str(path))
+    except (ReadError, SourceError) as exc:
+        raise IngestError(str(exc)) from exc
+    check_parsed(path, spec, parsed, config.max_unparseable_fraction)
+    if spec.positions_only:
+        frame = derive_kinematics(parsed.frame, config.derive_max_gap_s)
+        parsed = ParsedPositions(frame, parsed.rows_read, parsed.unparseable, parsed.first_bad)
+    return parsed
+
+
+def ingest_file(
+    path: Path,
+    data_dir: Path,
+    config: IngestConfig,
+    sources: Mapping[str, SourceMapping],
+    source: str | None = None,
+    replace: bool = False,
+    progress: Progress | None = None,
+) -> IngestResult:
+    """Ingest one file idempotently by content; all of it lands, or nothing does."""
+    started, path, data_dir = time.perf_counter(), Path(path).resolve(), Path(data_dir).resolve()
+    say = progress or (lambda _message: None)
+    if not path.is_file():
+        raise IngestError(f"{path}: no such file")
+    say(f"hashing {path.name}")
+    sha = archive.sha256_of(path)
+    con = warehouse.connect(data_dir)
+    try:
+        archive.ensure_manifest(con)
+        archive.remove_orphans(con, data_dir)
+        known_as = archive.find_by_sha(con, sha)
+        if known_as is not None:
+            return IngestResult(str(path), "skipped", "", 0, 0, (), f"same content as {known_as}")
+        previous = archive.find_by_path(con, str(path))
+        if previous is not None and not replace:
+            raise IngestError(
+                f"{path}: was ingested before with other content (sha256 {previous.sha256[:12]}…, "
+                f"{previous.rows_written:,} rows); pass --replace to swap its rows for the new ones"
+            )
+        try:
+            spec = _spec_for(path, source, sources)
+        except (ReadError, SourceError) as exc:
+            raise IngestError(str(exc)) from exc
+        say(f"reading {path.name} as {spec.name}")
+        entry, staged = _stage(path, sha, spec, config, data_dir, started)
+        try:
+            archive.commit(con, entry, staged, previous)
+        finally:
+            for _, tmp, _ in staged:
+                tmp.unlink(missing_ok=True)
+        archive.remove_orphans(con, data_dir)
+    finally:
+        con.close()
+    status = "replaced" if previous is not None else "ingested"
+    return IngestResult(
+        str(path), status, spec.name, entry.rows_read, entry.rows_written, tuple(entry.months)
+    )
+
+
+def _stage(
+    path: Path, sha: str, spec: SourceSpec, config: IngestConfig, data_dir: Path, started: float
+) -> tuple[archive.ManifestEntry, list[tuple[str, Path, Path]]]:
+    scratch = data_dir / "tmp"
+    scratch.mkdir(parents=True, exist_ok=True)
+    workdir = Path(tempfile.mkdtemp(dir=scratch))
+    staged: list[tuple[str, Path, Path]] = []
+    try:
+        parsed = _parse(path, spec, config, workdir)
+        staged = archive.write_months(parsed.frame, data_dir, sha)
+    except BaseException:
+        for _, tmp, _ in staged:
+            tmp.unlink(missing_ok=True)
+        raise
+    finally:
+        shutil.rmtree(workdir, ignore_errors=True)
+    entry = archive.ManifestEntry(
+        input_path=str(path),
+        sha256=sha,
+        source=spec.name,
+        rows_read=parsed.rows_read,
+        rows_written=parsed.frame.height,
+        unparseable=parsed.unparseable,
+        months=[month for month, _, _ in staged],
+        files=[str(final) for _, _, final in staged],
+        ingested_at=datetime.now(UTC).replace(tzinfo=None),
+        seconds=time.perf_counter() - started,
+    )
+    return entry, staged
+
+
+@task(task_run_name="ingest-{path.name}")
+def ingest_file_task(
+    path: Path,
+    data_dir: Path,
+    config: IngestConfig,
+    sources: Mapping[str, SourceMapping],
+    source: str | None = None,
+    replace: bool = False,
+) -> IngestResult:
+    """Prefect task over `ingest_file`."""
+    return ingest_file(path, data_dir, config, sources, source, replace)

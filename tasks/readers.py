@@ -1,0 +1,241 @@
+"""Read one raw AIS file of any supported format into canonical, typed position rows."""
+
+import shutil
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import polars as pl
+import pyarrow.parquet as pq
+
+from tasks.sources import SourceSpec
+
+KNOT_MPS = 1852.0 / 3600.0
+REQUIRED = ("mmsi", "ts", "lat", "lon")
+CANONICAL_SCHEMA = {
+    "mmsi": pl.Int64,
+    "ts": pl.Datetime("us"),
+    "lat": pl.Float64,
+    "lon": pl.Float64,
+    "sog_kn": pl.Float64,
+    "cog_deg": pl.Float64,
+    "heading_deg": pl.Float64,
+    "ship_type": pl.Int32,
+    "kinematics_derived": pl.Boolean,
+    "source": pl.String,
+    "source_file": pl.String,
+}
+TRAJ_HEADER_FIELDS = 11
+
+
+class ReadError(ValueError):
+    """A file that cannot be read as its source says (truncated, corrupt, wrong columns)."""
+
+
+@dataclass(frozen=True)
+class ParsedPositions:
+    """Canonical rows of one input, and what could not be parsed, per reason."""
+
+    frame: pl.DataFrame
+    rows_read: int
+    unparseable: dict[str, int]
+    first_bad: dict[str, tuple[int, str | None]]
+
+
+def read_csv_header(path: Path, delimiter: str = ",") -> list[str]:
+    """The header fields of a CSV, plain or the first CSV inside a zip."""
+    try:
+        if zipfile.is_zipfile(path):
+            with zipfile.ZipFile(path) as archive, archive.open(_csv_member(path, archive)) as fh:
+                line = fh.readline().decode("utf-8-sig")
+        else:
+            with path.open(encoding="utf-8-sig") as fh:
+                line = fh.readline()
+    except (zipfile.BadZipFile, OSError, UnicodeDecodeError, EOFError) as exc:
+        raise ReadError(f"{path}: cannot read the header: {exc}") from exc
+    return [field.strip().strip('"') for field in line.rstrip("\r\n").split(delimiter)]
+
+
+def _csv_member(path: Path, archive: zipfile.ZipFile) -> str:
+    members = [n for n in archive.namelist() if n.lower().endswith((".csv", ".txt"))]
+    if len(members) != 1:
+        raise ReadError(f"{path}: expected one CSV inside the zip, found {members or 'none'}")
+    return members[0]
+
+
+def extract_csv(path: Path, workdir: Path) -> Path:
+    """Return a plain CSV path for `path`, extracting (and CRC-checking) it if it is a zip."""
+    if not zipfile.is_zipfile(path):
+        if path.suffix.lower() == ".zip":
+            raise ReadError(f"{path}: not a readable zip file (truncated or corrupt)")
+        return path
+    target = workdir / "extracted.csv"
+    try:
+        with (
+            zipfile.ZipFile(path) as archive,
+            archive.open(_csv_member(path, archive)) as src,
+            target.open("wb") as dst,
+        ):
+            shutil.copyfileobj(src, dst, length=1 << 22)
+    except (zipfile.BadZipFile, OSError, EOFError) as exc:
+        raise ReadError(f"{path}: zip is truncated or corrupt: {exc}") from exc
+    return target
+
+
+def _header_map(path: Path, header: list[str], spec: SourceSpec) -> dict[str, str]:
+    lowered = {h.lower(): h for h in header}
+    found: dict[str, str] = {}
+    for canonical, names in spec.columns.items():
+        match = next((lowered[n.lower()] for n in names if n.lower() in lowered), None)
+        if match is not None:
+            found[canonical] = match
+        elif canonical in REQUIRED or not spec.positions_only and canonical in ("sog", "cog"):
+            raise ReadError(
+                f"{path}: required column {' or '.join(names)!r} ({canonical}) is missing "
+                f"for source {spec.name!r}"
+            )
+    return found
+
+
+def read_raw(path: Path, spec: SourceSpec, workdir: Path) -> pl.DataFrame:
+    """Raw columns of one input renamed to canonical input names, with a 0-based `row`."""
+    if spec.format == "traj":
+        return _read_traj(path)
+    if spec.format == "parquet":
+        try:
+            table = pq.read_table(path)
+        except Exception as exc:  # pyarrow raises several unrelated types for corrupt files
+            raise ReadError(f"{path}: not a readable Parquet file: {exc}") from exc
+        columns = _header_map(path, table.column_names, spec)
+        frame = pl.from_arrow(table.select(list(columns.values())))
+        return frame.rename({v: k for k, v in columns.items()}).with_row_index("row")
+    csv_path = extract_csv(path, workdir)
+    columns = _header_map(path, read_csv_header(csv_path, spec.delimiter), spec)
+    try:
+        return (
+            pl.scan_csv(csv_path, separator=spec.delimiter, infer_schema=False)
+            .select([pl.col(v).alias(k) for k, v in columns.items()])
+            .with_row_index("row")
+            .collect()
+        )
+    except pl.exceptions.PolarsError as exc:
+        raise ReadError(f"{path}: malformed CSV: {exc}") from exc
+
+
+def _read_traj(path: Path) -> pl.DataFrame:
+    """Tracktable text: one trajectory per line, 11 header fields then (mmsi, time, lon, lat)."""
+    chunks: list[list[str]] = []
+    with path.open() as fh:
+        for number, line in enumerate(fh, start=1):
+            fields = line.rstrip("\r\n").split(",")
+            if not line.strip():
+                continue
+            try:
+                n_points = int(fields[3])
+            except (IndexError, ValueError):
+                n_points = -1
+            points = fields[TRAJ_HEADER_FIELDS:]
+            if fields[0] != "*T*" or n_points < 0 or len(points) != 4 * n_points:
+                raise ReadError(f"{path}: line {number} is not a tracktable trajectory record")
+            chunks.append(points)
+    flat = np.array([f for chunk in chunks for f in chunk], dtype=object).reshape(-1, 4)
+    return pl.DataFrame(
+        {name: flat[:, i].astype(str) for i, name in enumerate(("mmsi", "ts", "lon", "lat"))},
+        schema={name: pl.String for name in ("mmsi", "ts", "lon", "lat")},
+    ).with_row_index("row")
+
+
+def _number(frame: pl.DataFrame, name: str, dtype: pl.DataType) -> pl.Expr:
+    if name not in frame.columns:
+        return pl.lit(None, dtype=dtype)
+    column = pl.col(name)
+    if frame.schema[name] == pl.String:
+        column = column.str.strip_chars()
+    return column.cast(dtype, strict=False)
+
+
+def _timestamp(frame: pl.DataFrame, spec: SourceSpec) -> pl.Expr:
+    column, dtype = pl.col("ts"), frame.schema["ts"]
+    if dtype == pl.String:
+        stripped = column.str.strip_chars()
+        if spec.timestamp_format:
+            parsed = stripped.str.strptime(pl.Datetime("us"), spec.timestamp_format, strict=False)
+        else:
+            parsed = stripped.str.to_datetime(time_unit="us", strict=False)
+    elif isinstance(dtype, pl.Datetime) and dtype.time_zone:
+        return column.dt.convert_time_zone("UTC").dt.replace_time_zone(None).cast(pl.Datetime("us"))
+    else:
+        parsed = column.cast(pl.Datetime("us"), strict=False)
+    if spec.timezone != "UTC":
+        parsed = parsed.dt.replace_time_zone(
+            spec.timezone, ambiguous="earliest", non_existent="null"
+        ).dt.convert_time_zone("UTC")
+        parsed = parsed.dt.replace_time_zone(None)
+    return parsed
+
+
+def _ship_type(frame: pl.DataFrame, spec: SourceSpec) -> pl.Expr:
+    if "ship_type" not in frame.columns:
+        return pl.lit(None, dtype=pl.Int32)
+    if spec.ship_type_text is not None:
+        mapping = dict(spec.ship_type_text)
+        return (
+            pl.col("ship_type")
+            .cast(pl.String)
+            .str.strip_chars()
+            .replace_strict(mapping, default=None, return_dtype=pl.Int32)
+        )
+    return _number(frame, "ship_type", pl.Float64).cast(pl.Int32, strict=False)
+
+
+def _sog_knots(frame: pl.DataFrame, spec: SourceSpec) -> pl.Expr:
+    sog = _number(frame, "sog", pl.Float64)
+    if spec.sog_unit == "mps":
+        return sog / KNOT_MPS
+    if spec.sog_unit == "kmh":
+        return sog / 1.852
+    return sog
+
+
+def parse_positions(raw: pl.DataFrame, spec: SourceSpec, source_file: str) -> ParsedPositions:
+    """Type raw rows into the canonical schema; rows whose keys do not parse are counted."""
+    typed = raw.with_columns(
+        _number(raw, "mmsi", pl.Int64).alias("mmsi_v"),
+        _timestamp(raw, spec).alias("ts_v"),
+        _number(raw, "lat", pl.Float64).alias("lat_v"),
+        _number(raw, "lon", pl.Float64).alias("lon_v"),
+    )
+    checks = [
+        (f"bad_{k}", pl.col(f"{k}_v").is_null() | pl.col(f"{k}_v").is_nan()) for k in ("lat", "lon")
+    ]
+    checks = [
+        ("bad_mmsi", pl.col("mmsi_v").is_null()),
+        ("bad_ts", pl.col("ts_v").is_null()),
+        *checks,
+    ]
+    reason = pl.when(checks[0][1]).then(pl.lit(checks[0][0]))
+    for name, condition in checks[1:]:
+        reason = reason.when(condition).then(pl.lit(name))
+    typed = typed.with_columns(reason.otherwise(None).alias("reason"))
+    bad = typed.filter(pl.col("reason").is_not_null())
+    unparseable, first_bad = {}, {}
+    for row in bad.group_by("reason").agg(pl.len(), pl.col("row").min()).iter_rows(named=True):
+        unparseable[row["reason"]] = row["len"]
+        raw_column = row["reason"].removeprefix("bad_")
+        value = raw.row(row["row"], named=True).get(raw_column)
+        first_bad[row["reason"]] = (row["row"], None if value is None else str(value))
+    frame = typed.filter(pl.col("reason").is_null()).select(
+        pl.col("mmsi_v").alias("mmsi"),
+        pl.col("ts_v").alias("ts"),
+        pl.col("lat_v").alias("lat"),
+        pl.col("lon_v").alias("lon"),
+        _sog_knots(raw, spec).alias("sog_kn"),
+        _number(raw, "cog", pl.Float64).alias("cog_deg"),
+        _number(raw, "heading", pl.Float64).alias("heading_deg"),
+        _ship_type(raw, spec).alias("ship_type"),
+        pl.lit(False).alias("kinematics_derived"),
+        pl.lit(spec.name).alias("source"),
+        pl.lit(source_file).alias("source_file"),
+    )
+    return ParsedPositions(frame.cast(CANONICAL_SCHEMA), raw.height, unparseable, first_bad)

@@ -1,0 +1,144 @@
+"""The SQL stages from `stg_positions` to `fct_trips`, each with its removal counts."""
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from typing import Any
+
+import duckdb
+from prefect import task
+
+from tasks import warehouse
+from tasks.config import CleanConfig, SourceMapping
+from tasks.ship_types import codes_for
+
+# Repeated-digit and sequential fillers that transponders are shipped with; not real ships.
+JUNK_MMSI = [111111111 * d for d in range(2, 8)] + [123456789, 234567890, 345678900]
+QUALITY_COUNTS_DDL = """
+create table if not exists quality_counts (
+    stage varchar not null,
+    reason varchar not null,
+    rows_removed bigint not null,
+    rows_in bigint not null,
+    rows_out bigint not null,
+    primary key (stage, reason)
+)
+"""
+EARLIEST, LATEST = datetime(1900, 1, 1), datetime(2200, 1, 1)
+
+
+@dataclass(frozen=True)
+class StageCounts:
+    """Rows into and out of one stage, and the rows removed per reason (they add up)."""
+
+    stage: str
+    rows_in: int
+    rows_out: int
+    removed: dict[str, int]
+
+
+def _utc_naive(moment: datetime | None, default: datetime) -> datetime:
+    if moment is None:
+        return default
+    return moment.astimezone(UTC).replace(tzinfo=None) if moment.tzinfo else moment
+
+
+def clean_params(config: CleanConfig, sources: Mapping[str, SourceMapping]) -> dict[str, Any]:
+    """Bound parameters of the cleaning stage, from the [clean] section and declared sources."""
+    region = config.region
+    return {
+        "validate_mmsi": config.validate_mmsi,
+        "anonymised_sources": [name for name, s in sources.items() if not s.mmsi_is_real],
+        "junk_mmsi": JUNK_MMSI,
+        "lon_min": region.lon_min if region else -180.0,
+        "lon_max": region.lon_max if region else 180.0,
+        "lat_min": region.lat_min if region else -90.0,
+        "lat_max": region.lat_max if region else 90.0,
+        "time_start": _utc_naive(config.time_start, EARLIEST),
+        "time_end": _utc_naive(config.time_end, LATEST),
+        "all_ship_types": config.ship_types == "all",
+        "ship_type_codes": [] if config.ship_types == "all" else codes_for(config.ship_types),
+        "require_kinematics": config.require_kinematics,
+        "max_sog_kn": config.max_sog_kn,
+        "min_sog_kn": config.min_sog_kn,
+    }
+
+
+def _record(con: duckdb.DuckDBPyConnection, counts: StageCounts) -> None:
+    con.execute(QUALITY_COUNTS_DDL)
+    con.execute("delete from quality_counts where stage = $stage", {"stage": counts.stage})
+    for reason, rows in sorted(counts.removed.items()):
+        con.execute(
+            "insert into quality_counts values ($stage, $reason, $rows, $rows_in, $rows_out)",
+            {
+                "stage": counts.stage,
+                "reason": reason,
+                "rows": rows,
+                "rows_in": counts.rows_in,
+                "rows_out": counts.rows_out,
+            },
+        )
+
+
+def _count(con: duckdb.DuckDBPyConnection, relation: str) -> int:
+    return warehouse.scalar(con, f"select count(*) from {relation}")
+
+
+def build_clean(con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]) -> StageCounts:
+    """Build `int_positions_clean` and its removal counts in one transaction."""
+    if not warehouse.has_relation(con, "stg_positions"):
+        raise warehouse.StageError("the archive is empty: run `vessel-pinn ingest FILE` first")
+    with warehouse.transaction(con):
+        reasons = warehouse.run_query(con, "int_removal_reasons", params).to_pylist()
+        rows_out = warehouse.build_table(con, "int_positions_clean", params)
+        removed = {r["removal_reason"]: r["rows"] for r in reasons if r["removal_reason"]}
+        passed = sum(r["rows"] for r in reasons if r["removal_reason"] is None)
+        removed["duplicate"] = passed - rows_out
+        rows_in = sum(r["rows"] for r in reasons)
+        counts = StageCounts("int_positions_clean", rows_in, rows_out, removed)
+        _record(con, counts)
+    return counts
+
+
+def build_trips(con: duckdb.DuckDBPyConnection, config: CleanConfig) -> list[StageCounts]:
+    """Build `int_tracks`, `int_trips` and `fct_trips` with their counts in one transaction."""
+    params = {"min_points": config.min_points, "trip_gap_s": config.trip_gap_min * 60.0}
+    with warehouse.transaction(con):
+        rows_in = _count(con, "int_positions_clean")
+        warehouse.build_table(con, "int_tracks", params)
+        tracked = warehouse.scalar(con, "select coalesce(sum(n_points), 0) from int_tracks")
+        trips_out = warehouse.build_table(con, "int_trips", params)
+        warehouse.build_table(con, "fct_trips", params)
+        counts = [
+            StageCounts("int_tracks", rows_in, tracked, {"short_track": rows_in - tracked}),
+            StageCounts("int_trips", tracked, trips_out, {"none": tracked - trips_out}),
+        ]
+        for stage in counts:
+            _record(con, stage)
+    return counts
+
+
+def table_counts(con: duckdb.DuckDBPyConnection) -> dict[str, int]:
+    """Row counts of every stage relation that exists, in pipeline order."""
+    names = ["stg_positions", "int_positions_clean", "int_tracks", "int_trips", "fct_trips"]
+    return {name: _count(con, name) for name in names if warehouse.has_relation(con, name)}
+
+
+@task(task_run_name="sql-clean")
+def build_clean_task(data_dir: str, config: CleanConfig, sources: dict) -> StageCounts:
+    """Prefect task over `build_clean`."""
+    con = warehouse.connect(data_dir)
+    try:
+        return build_clean(con, clean_params(config, sources))
+    finally:
+        con.close()
+
+
+@task(task_run_name="sql-trips")
+def build_trips_task(data_dir: str, config: CleanConfig) -> list[StageCounts]:
+    """Prefect task over `build_trips`."""
+    con = warehouse.connect(data_dir)
+    try:
+        return build_trips(con, config)
+    finally:
+        con.close()

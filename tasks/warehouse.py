@@ -1,0 +1,132 @@
+"""The DuckDB warehouse: connections, and running the `sql/` files as tables, views or queries."""
+
+import re
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import duckdb
+import pyarrow as pa
+
+SQL_DIR = Path(__file__).resolve().parents[1] / "sql"
+WAREHOUSE_FILE = "warehouse.duckdb"
+_PARAM = re.compile(r"\$([a-z_][a-z0-9_]*)")
+_MATERIALIZED = re.compile(r"^--\s*materialized:\s*(table|view|ephemeral|query)\s*$", re.M)
+
+
+class StageError(RuntimeError):
+    """A SQL stage that cannot run: unknown file, missing parameter, or missing input."""
+
+
+def connect(data_dir: Path, read_only: bool = False) -> duckdb.DuckDBPyConnection:
+    """Open the warehouse in `data_dir` (created on first write)."""
+    path = Path(data_dir) / WAREHOUSE_FILE
+    if read_only and not path.exists():
+        raise StageError(f"{path}: no warehouse yet; run `vessel-pinn ingest` first")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    con = duckdb.connect(str(path), read_only=read_only)
+    con.execute("set enable_progress_bar = false")
+    return con
+
+
+def sql_files() -> dict[str, Path]:
+    """Every stage file under `sql/`, by stem (the table it creates)."""
+    return {path.stem: path for path in sorted(SQL_DIR.glob("*/*.sql"))}
+
+
+def materialization(stem: str) -> str:
+    """How a stage is stored: `table` (default), `view`, `ephemeral` (inlined) or `query`."""
+    match = _MATERIALIZED.search(_read(stem))
+    return match.group(1) if match else "table"
+
+
+def _read(stem: str) -> str:
+    files = sql_files()
+    if stem not in files:
+        raise StageError(f"no SQL stage named {stem!r}; known: {', '.join(files)}")
+    return files[stem].read_text()
+
+
+def compiled_sql(stem: str) -> str:
+    """The stage's select, with every ephemeral stage it names inlined as a CTE."""
+    body = _read(stem).strip().rstrip(";")
+    inlined = []
+    for other in sql_files():
+        if (
+            other != stem
+            and re.search(rf"\b{other}\b", body)
+            and materialization(other) == "ephemeral"
+        ):
+            inlined.append(f"{other} as (\n{compiled_sql(other)}\n)")
+    if not inlined:
+        return body
+    return "with\n" + ",\n".join(inlined) + f"\nselect * from (\n{body}\n)"
+
+
+def _bind(stem: str, sql: str, params: Mapping[str, Any]) -> dict[str, Any]:
+    needed = set(_PARAM.findall(sql))
+    missing = sorted(needed - set(params))
+    if missing:
+        raise StageError(f"stage {stem!r} needs parameters {missing}")
+    return {name: params[name] for name in needed}
+
+
+def build_table(con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any]) -> int:
+    """Create or replace table `stem` from its SQL file; returns its row count."""
+    sql = compiled_sql(stem)
+    con.execute(f"create or replace table {stem} as\n{sql}", _bind(stem, sql, params))
+    return scalar(con, f"select count(*) from {stem}")
+
+
+def run_query(con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any]) -> pa.Table:
+    """Run a `query` stage and return its rows."""
+    sql = compiled_sql(stem)
+    return con.sql(sql, params=_bind(stem, sql, params)).to_arrow_table()
+
+
+def scalar(
+    con: duckdb.DuckDBPyConnection, sql: str, params: Mapping[str, Any] | None = None
+) -> Any:
+    """The single value a query returns (the result is fully consumed, freeing the connection)."""
+    return con.execute(sql, params or {}).fetchall()[0][0]
+
+
+def sql_literal(value: Any) -> str:
+    """Render a value as a DuckDB literal, for view definitions, which cannot bind parameters."""
+    if isinstance(value, str):
+        return "'" + value.replace("'", "''") + "'"
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(sql_literal(v) for v in value) + "]"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int | float):
+        return repr(value)
+    raise TypeError(f"cannot render {type(value).__name__} as a SQL literal")
+
+
+def build_view(con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any]) -> None:
+    """Create or replace view `stem`; its parameters are rendered as escaped literals."""
+    sql = compiled_sql(stem)
+    bound = _bind(stem, sql, params)
+    rendered = _PARAM.sub(lambda m: sql_literal(bound[m.group(1)]), sql)
+    con.execute(f"create or replace view {stem} as\n{rendered}")
+
+
+def has_relation(con: duckdb.DuckDBPyConnection, name: str) -> bool:
+    """True when a table or view called `name` exists in the warehouse."""
+    tables = "select count(*) from duckdb_tables() where table_name = $name"
+    views = "select count(*) from duckdb_views() where view_name = $name"
+    return scalar(con, tables, {"name": name}) + scalar(con, views, {"name": name}) > 0
+
+
+@contextmanager
+def transaction(con: duckdb.DuckDBPyConnection) -> Iterator[duckdb.DuckDBPyConnection]:
+    """All-or-nothing: commit on success, roll back on any error."""
+    con.execute("begin transaction")
+    try:
+        yield con
+    except BaseException:
+        con.execute("rollback")
+        raise
+    con.execute("commit")
