@@ -3,20 +3,18 @@
 import shutil
 import tempfile
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
 
 from prefect import task
 
-from tasks import archive, warehouse
+from tasks import archive, progress, warehouse
 from tasks.config import IngestConfig, SourceMapping
 from tasks.fixes import derive_kinematics
 from tasks.readers import ParsedPositions, ReadError, parse_positions, read_csv_header, read_raw
 from tasks.sources import SourceError, SourceSpec, resolve_spec
-
-Progress = Callable[[str], None]
 
 
 class IngestError(RuntimeError):
@@ -88,14 +86,13 @@ def ingest_file(
     sources: Mapping[str, SourceMapping],
     source: str | None = None,
     replace: bool = False,
-    progress: Progress | None = None,
 ) -> IngestResult:
     """Ingest one file idempotently by content; all of it lands, or nothing does."""
     started, path, data_dir = time.perf_counter(), Path(path).resolve(), Path(data_dir).resolve()
-    say = progress or (lambda _message: None)
     if not path.is_file():
         raise IngestError(f"{path}: no such file")
-    say(f"hashing {path.name}")
+    size_mb = path.stat().st_size / 1e6
+    progress.report(f"  {path.name}: hashing {size_mb:,.1f} MB")
     sha = archive.sha256_of(path)
     con = warehouse.connect(data_dir)
     try:
@@ -114,7 +111,7 @@ def ingest_file(
             spec = _spec_for(path, source, sources)
         except (ReadError, SourceError) as exc:
             raise IngestError(str(exc)) from exc
-        say(f"reading {path.name} as {spec.name}")
+        progress.report(f"  {path.name}: reading as {spec.name}")
         entry, staged = _stage(path, sha, spec, config, data_dir, started)
         try:
             archive.commit(con, entry, staged, previous)
@@ -125,6 +122,7 @@ def ingest_file(
     finally:
         con.close()
     status = "replaced" if previous is not None else "ingested"
+    progress.report(f"  {path.name}: {entry.rows_written:,} rows → {', '.join(entry.months)}")
     return IngestResult(
         str(path), status, spec.name, entry.rows_read, entry.rows_written, tuple(entry.months)
     )

@@ -1,0 +1,174 @@
+"""The `vessel-pinn` command line: ingest, prepare, run, and read-only SQL on the warehouse."""
+
+import json
+import os
+import sys
+from pathlib import Path
+from typing import Annotated, Literal
+
+import typer
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    help="Physics-informed vessel trajectory prediction from AIS archives.",
+)
+ConfigOpt = Annotated[
+    Path | None, typer.Option("--config", help="TOML config (default: flows/configs/default.toml)")
+]
+DataDirOpt = Annotated[
+    Path, typer.Option("--data-dir", help="Where the archive, warehouse and run outputs live")
+]
+VerboseOpt = Annotated[bool, typer.Option("--verbose", help="Show Prefect's own logs")]
+QuietOpt = Annotated[bool, typer.Option("--quiet", help="No progress lines")]
+
+
+def _setup(verbose: bool, quiet: bool) -> None:
+    # Before Prefect is imported: its log level is read once, at import.
+    if verbose:
+        os.environ["PREFECT_LOGGING_LEVEL"] = "INFO"
+    from tasks import progress
+
+    progress.enable(sys.stderr.isatty() and not quiet)
+
+
+def _fail(exc: Exception) -> None:
+    typer.secho(f"error: {exc}", fg="red", err=True)
+    raise typer.Exit(code=1)
+
+
+def _print_counts(data_dir: Path) -> None:
+    from tasks import sql_stages, warehouse
+
+    con = warehouse.connect(data_dir, read_only=True)
+    try:
+        counts = sql_stages.table_counts(con)
+    finally:
+        con.close()
+    width = max(len(name) for name in counts)
+    typer.echo("table counts:")
+    for name, rows in counts.items():
+        typer.echo(f"  {name:<{width}}  {rows:>12,}")
+
+
+def _expected_errors() -> tuple[type[Exception], ...]:
+    from tasks.config import ConfigError
+    from tasks.ingest import IngestError
+    from tasks.quality import GateFailed
+    from tasks.warehouse import StageError
+
+    return (ConfigError, IngestError, GateFailed, StageError)
+
+
+@app.command()
+def ingest(
+    files: Annotated[
+        list[Path], typer.Argument(help="AIS dump files (.csv, .zip, .traj, .parquet)")
+    ],
+    source: Annotated[
+        str | None,
+        typer.Option(help="Source name: noaa, dma, tracktable, parquet or a [sources] entry"),
+    ] = None,
+    replace: Annotated[bool, typer.Option(help="Swap out rows of a re-issued file")] = False,
+    config: ConfigOpt = None,
+    data_dir: DataDirOpt = Path("data"),
+    verbose: VerboseOpt = False,
+    quiet: QuietOpt = False,
+) -> None:
+    """Ingest raw dump files into the canonical Parquet archive (idempotent by content)."""
+    _setup(verbose, quiet)
+    from flows.ingest import ingest_flow
+
+    try:
+        results = ingest_flow([str(f) for f in files], _str(config), str(data_dir), source, replace)
+    except _expected_errors() as exc:
+        _fail(exc)
+    for r in results:
+        detail = f" ({r.detail})" if r.detail else f" [{r.source}] → {', '.join(r.months)}"
+        typer.echo(f"{r.status:>9}  {r.input_path}: {r.rows_written:,} rows{detail}")
+
+
+@app.command()
+def prepare(
+    until: Annotated[str, typer.Option(help="Last stage to build: clean or trips")] = "trips",
+    config: ConfigOpt = None,
+    data_dir: DataDirOpt = Path("data"),
+    verbose: VerboseOpt = False,
+    quiet: QuietOpt = False,
+) -> None:
+    """Build the warehouse stages from the archive, with a data-quality gate after each."""
+    _setup(verbose, quiet)
+    if until not in ("clean", "trips"):
+        _fail(ValueError(f"--until must be clean or trips, not {until!r}"))
+    from flows.prepare import prepare_flow
+
+    try:
+        prepare_flow(_str(config), str(data_dir), until)
+    except _expected_errors() as exc:
+        _fail(exc)
+    _print_counts(data_dir)
+
+
+@app.command()
+def run(
+    files: Annotated[list[Path] | None, typer.Argument(help="Files to ingest first")] = None,
+    config: ConfigOpt = None,
+    data_dir: DataDirOpt = Path("data"),
+    verbose: VerboseOpt = False,
+    quiet: QuietOpt = False,
+) -> None:
+    """Run the pipeline: ingest FILES (else the inbox, else the bundled sample), then prepare."""
+    _setup(verbose, quiet)
+    from flows.pipeline import pipeline_flow
+
+    try:
+        summary = pipeline_flow([str(f) for f in files or []], _str(config), str(data_dir))
+    except _expected_errors() as exc:
+        _fail(exc)
+    typer.echo(summary)
+    _print_counts(data_dir)
+
+
+@app.command()
+def sql(
+    query: Annotated[str, typer.Argument(help="A read-only SQL query")],
+    format: Annotated[str, typer.Option("--format", help="table, csv or json")] = "table",
+    data_dir: DataDirOpt = Path("data"),
+) -> None:
+    """Run a read-only query on the warehouse and print the result."""
+    import duckdb
+
+    from tasks import warehouse
+
+    if format not in ("table", "csv", "json"):
+        _fail(ValueError(f"--format must be table, csv or json, not {format!r}"))
+    try:
+        con = warehouse.connect(data_dir, read_only=True)
+        relation = con.sql(query)
+    except (warehouse.StageError, duckdb.Error) as exc:
+        _fail(exc)
+    if relation is None:
+        return
+    _print_relation(relation, format)
+
+
+def _print_relation(relation: object, format: Literal["table", "csv", "json"] | str) -> None:
+    table = relation.to_arrow_table()
+    if format == "table":
+        relation.show(max_rows=10_000, max_width=10_000)
+    elif format == "csv":
+        import pyarrow.csv as pacsv
+
+        sys.stdout.flush()
+        pacsv.write_csv(table, sys.stdout.buffer)
+        sys.stdout.buffer.flush()
+    else:
+        typer.echo(json.dumps(table.to_pylist(), default=str, indent=1))
+
+
+def _str(path: Path | None) -> str | None:
+    return None if path is None else str(path)
+
+
+if __name__ == "__main__":
+    app()

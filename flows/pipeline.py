@@ -1,0 +1,31 @@
+"""The whole pipeline as one flow: ingest what is new, then prepare."""
+
+from pathlib import Path
+
+from prefect import flow
+
+from flows.ingest import ingest_flow
+from flows.prepare import prepare_flow
+from tasks.config import load_config
+from tasks.samples import bundled_sample_path
+
+INBOX_SUFFIXES = (".csv", ".zip", ".traj", ".parquet")
+
+
+def inbox_files(data_dir: str) -> list[str]:
+    """Dump files waiting in `<data-dir>/inbox/`, in name order."""
+    inbox = Path(data_dir) / "inbox"
+    return sorted(str(p) for p in inbox.glob("*") if p.suffix.lower() in INBOX_SUFFIXES)
+
+
+@flow(name="vessel-pinn", log_prints=False)
+def pipeline_flow(files: list[str], config_path: str | None = None, data_dir: str = "data") -> str:
+    """Ingest FILES, else the inbox, else the bundled sample when the config asks; then prepare."""
+    config = load_config(config_path)
+    inputs = files or inbox_files(data_dir)
+    if not inputs and config.ingest.bundled_sample:
+        inputs = [str(bundled_sample_path())]
+    results = ingest_flow(inputs, config_path, data_dir) if inputs else []
+    prepare_flow(config_path, data_dir)
+    done = sum(r.status != "skipped" for r in results)
+    return f"ingested {done} new file(s), skipped {len(results) - done}; stages rebuilt"

@@ -1,0 +1,57 @@
+"""The command line as a user types it: ingest twice, prepare, read-only SQL, clear errors."""
+
+import json
+
+from typer.testing import CliRunner
+
+from flows.cli import app
+from tests.conftest import CONFIGS
+
+runner = CliRunner()
+DEMO = str(CONFIGS / "demo.toml")
+
+
+def invoke(*args):
+    return runner.invoke(app, [str(a) for a in args])
+
+
+def test_ingest_twice_then_count_then_prepare(dma_zip, tmp_path):
+    for _ in range(2):
+        result = invoke("ingest", dma_zip, "--data-dir", tmp_path, "--config", DEMO)
+        assert result.exit_code == 0, result.output
+    assert "skipped" in result.output
+    counted = invoke(
+        "sql", "select count(*) as n from stg_positions", "--data-dir", tmp_path, "--format", "json"
+    )
+    assert json.loads(counted.output) == [{"n": 102_667}]
+    prepared = invoke("prepare", "--until", "trips", "--data-dir", tmp_path, "--config", DEMO)
+    assert prepared.exit_code == 0, prepared.output
+    assert "int_trips" in prepared.output
+    dupes = invoke(
+        "sql",
+        "select count(*) - count(distinct (mmsi, ts)) from int_positions_clean",
+        "--data-dir",
+        tmp_path,
+        "--format",
+        "csv",
+    )
+    assert dupes.output.strip().splitlines()[-1] == "0"
+
+
+def test_sql_is_read_only(dma_zip, tmp_path):
+    invoke("ingest", dma_zip, "--data-dir", tmp_path, "--config", DEMO)
+    result = invoke("sql", "drop table ingest_manifest", "--data-dir", tmp_path)
+    assert result.exit_code == 1 and "read-only" in result.output.lower()
+
+
+def test_bad_input_exits_non_zero_naming_the_file(tmp_path):
+    missing = tmp_path / "nope.csv"
+    result = invoke("ingest", missing, "--data-dir", tmp_path / "d", "--config", DEMO)
+    assert result.exit_code == 1 and "nope.csv" in result.output
+
+
+def test_bad_config_names_the_key(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[clean]\nmin_pints = 3\n")
+    result = invoke("prepare", "--data-dir", tmp_path, "--config", bad)
+    assert result.exit_code == 1 and "clean.min_pints" in result.output

@@ -1,0 +1,58 @@
+"""The config tree: shipped files load, unknown keys and bad values fail with dotted names."""
+
+import pytest
+
+from tasks.config import ConfigError, load_config
+from tests.conftest import CONFIGS
+
+
+@pytest.mark.parametrize("name", ["default", "demo", "georgia", "arctic"])
+def test_shipped_configs_load(name):
+    config = load_config(CONFIGS / f"{name}.toml")
+    assert config.clean.min_points == 300 and config.clean.trip_gap_min == 60
+
+
+def test_presets_carry_the_papers_regions():
+    georgia = load_config(CONFIGS / "georgia.toml").clean.region
+    arctic = load_config(CONFIGS / "arctic.toml").clean.region
+    assert (georgia.lon_min, georgia.lon_max, georgia.lat_min, georgia.lat_max) == (
+        -128,
+        -122,
+        48,
+        51,
+    )
+    assert (arctic.lon_min, arctic.lon_max, arctic.lat_min, arctic.lat_max) == (-95, -75, 55, 66)
+
+
+def test_default_is_the_paper_and_demo_takes_everything():
+    assert load_config(CONFIGS / "default.toml").clean.ship_types == ["cargo", "tanker"]
+    demo = load_config(CONFIGS / "demo.toml")
+    assert (
+        demo.clean.ship_types == "all" and demo.clean.region is None and demo.ingest.bundled_sample
+    )
+
+
+@pytest.mark.parametrize(
+    ("text", "dotted"),
+    [
+        ("[clean]\nmin_sog = 1.0\n", "clean.min_sog"),
+        ("[clean]\nmin_points = -3\n", "clean.min_points"),
+        ('[clean]\nship_types = ["cargo", "submarine"]\n', "clean.ship_types"),
+        ("[clean.region]\nlon_min = 10\nlon_max = 5\nlat_min = 0\nlat_max = 1\n", "clean.region"),
+        ("[sources.x]\ncolumns = { mmsi = 'id' }\n", "sources.x.columns"),
+        ("[trian]\nepochs = 3\n", "trian"),
+    ],
+)
+def test_bad_keys_and_values_name_the_setting(tmp_path, text, dotted):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(ConfigError) as caught:
+        load_config(path)
+    assert str(path) in str(caught.value)
+    assert f"  {dotted}:" in str(caught.value)
+
+
+def test_config_is_frozen():
+    config = load_config(CONFIGS / "default.toml")
+    with pytest.raises(ValueError):
+        config.clean.min_points = 5

@@ -1,0 +1,167 @@
+"""Ingest on real dumps: counts, provenance, idempotence, refusals that leave the archive alone."""
+
+import shutil
+from pathlib import Path
+
+import duckdb
+import polars as pl
+import pytest
+
+from tasks import archive, warehouse
+from tasks.config import IngestConfig
+from tasks.ingest import IngestError, ingest_file
+
+CONFIG = IngestConfig()
+
+
+def ingest(path: Path, data_dir: Path, **kwargs):
+    return ingest_file(path, data_dir, CONFIG, {}, **kwargs)
+
+
+def snapshot(data_dir: Path) -> tuple:
+    files = sorted(
+        (p.relative_to(data_dir), p.read_bytes())
+        for p in data_dir.glob("archive/**/*")
+        if p.is_file()
+    )
+    con = warehouse.connect(data_dir, read_only=True)
+    try:
+        manifest = con.execute(
+            "select sha256, input_path, rows_written from ingest_manifest order by 1"
+        ).fetchall()
+        staged = con.execute("select count(*) from stg_positions").fetchall()
+    finally:
+        con.close()
+    return files, manifest, staged
+
+
+def test_dma_zip_lands_whole_in_its_month(dma_zip, tmp_path):
+    result = ingest(dma_zip, tmp_path)
+    assert (result.status, result.source, result.rows_read, result.rows_written) == (
+        "ingested",
+        "dma",
+        102_667,
+        102_667,
+    )
+    assert result.months == ("2022-11",)
+    parts = list((tmp_path / "archive" / "month=2022-11").glob("*.parquet"))
+    assert len(parts) == 1
+    assert pq_codec(parts[0]) == "ZSTD"
+    con = duckdb.connect(str(tmp_path / "warehouse.duckdb"), read_only=True)
+    sources = con.execute(
+        "select source, count(*), count(distinct source_file) from stg_positions group by 1"
+    ).fetchall()
+    assert sources == [("dma", 102_667, 1)]
+    # ingest keeps what cleaning removes later: base stations and duplicates are still there
+    assert (
+        con.execute("select count(*) from stg_positions where mmsi = 2190066").fetchall()[0][0]
+        == 1080
+    )
+
+
+def pq_codec(path: Path) -> str:
+    import pyarrow.parquet as pq
+
+    return pq.ParquetFile(path).metadata.row_group(0).column(0).compression
+
+
+def test_raw_marinecadastre_hour(noaa_hour, tmp_path):
+    result = ingest(noaa_hour, tmp_path)
+    assert (result.source, result.rows_written, result.months) == ("noaa", 8_689, ("2020-06",))
+    con = warehouse.connect(tmp_path, read_only=True)
+    negative = con.execute("select count(*) from stg_positions where cog_deg < 0").fetchall()[0][0]
+    assert negative == 4_463  # kept as reported; cleaning wraps them
+
+
+def test_positions_only_week_gets_derived_kinematics(ny_week, tmp_path):
+    result = ingest(ny_week, tmp_path)
+    assert (result.source, result.rows_written) == ("tracktable", 172_679)
+    con = warehouse.connect(tmp_path, read_only=True)
+    flagged, with_sog, vessels = con.execute(
+        "select bool_and(kinematics_derived), count(sog_kn), count(distinct mmsi) "
+        "from stg_positions"
+    ).fetchall()[0]
+    assert flagged and vessels == 140
+    assert with_sog > 0.95 * 172_679
+
+
+def test_same_bytes_twice_or_renamed_change_nothing(dma_zip, tmp_path):
+    data = tmp_path / "data"
+    ingest(dma_zip, data)
+    before = snapshot(data)
+    assert ingest(dma_zip, data).status == "skipped"
+    renamed = tmp_path / "copy-under-another-name.zip"
+    shutil.copy(dma_zip, renamed)
+    assert ingest(renamed, data).status == "skipped"
+    assert snapshot(data) == before
+
+
+def test_reissued_file_is_refused_then_replaced_in_one_step(noaa_hour, tmp_path):
+    data, dump = tmp_path / "data", tmp_path / "AIS_2020_06_30.csv"
+    shutil.copy(noaa_hour, dump)
+    ingest(dump, data)
+    before = snapshot(data)
+    lines = dump.read_text().splitlines(keepends=True)
+    dump.write_text("".join(lines[:-100]))
+    with pytest.raises(IngestError, match="--replace"):
+        ingest(dump, data)
+    assert snapshot(data) == before
+    assert ingest(dump, data, replace=True).status == "replaced"
+    files, manifest, staged = snapshot(data)
+    assert len(files) == 1 and len(manifest) == 1 and staged == [(8_689 - 100,)]
+
+
+def test_truncated_zip_exits_with_the_file_named_and_nothing_written(dma_zip, tmp_path):
+    data = tmp_path / "data"
+    ingest(dma_zip, data)
+    before = snapshot(data)
+    truncated = tmp_path / "aisdk-truncated.zip"
+    truncated.write_bytes(dma_zip.read_bytes()[: dma_zip.stat().st_size // 2])
+    with pytest.raises(IngestError, match="aisdk-truncated.zip"):
+        ingest(truncated, data)
+    assert snapshot(data) == before
+    assert not list(data.glob("archive/**/*.tmp"))
+
+
+def test_corrupt_parquet_is_refused(dma_zip, tmp_path):
+    data = tmp_path / "data"
+    ingest(dma_zip, data)
+    before = snapshot(data)
+    corrupt = tmp_path / "positions.parquet"
+    corrupt.write_bytes(b"PAR1" + b"\x00garbage" * 100)
+    with pytest.raises(IngestError, match=r"positions\.parquet.*Parquet"):
+        ingest(corrupt, data)
+    assert snapshot(data) == before
+
+
+def test_unparseable_timestamps_name_file_column_and_line(noaa_hour, tmp_path):
+    bad = tmp_path / "AIS_bad_times.csv"
+    lines = noaa_hour.read_text().splitlines(keepends=True)
+    bad.write_text(
+        lines[0] + "".join(line.replace("2020-06-30T", "30/06/2020 ") for line in lines[1:])
+    )
+    with pytest.raises(IngestError, match=r"AIS_bad_times\.csv.*'BaseDateTime'.*line 2"):
+        ingest(bad, tmp_path / "data")
+    assert not (tmp_path / "data" / "archive").exists() or not list(
+        (tmp_path / "data" / "archive").rglob("*.parquet")
+    )
+
+
+def test_canonical_parquet_round_trip(dma_zip, tmp_path):
+    ingest(dma_zip, tmp_path / "one")
+    exported = tmp_path / "export.parquet"
+    part = next((tmp_path / "one" / "archive").rglob("*.parquet"))
+    pl.read_parquet(part).write_parquet(exported)
+    result = ingest(exported, tmp_path / "two")
+    assert (result.source, result.rows_written) == ("parquet", 102_667)
+
+
+def test_crash_leftovers_are_swept_and_never_visible(dma_zip, tmp_path):
+    data = tmp_path / "data"
+    ingest(dma_zip, data)
+    orphan = data / "archive" / "month=2022-11" / "deadbeef.parquet"
+    shutil.copy(next((data / "archive").rglob("*.parquet")), orphan)
+    assert snapshot(data)[2] == [(102_667,)]  # the view lists committed files only
+    con = warehouse.connect(data)
+    assert archive.remove_orphans(con, data) == [orphan]
+    con.close()

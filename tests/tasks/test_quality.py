@@ -1,0 +1,69 @@
+"""Gates: GX suites and exact DuckDB checks pass on clean tables and name what breaks."""
+
+import duckdb
+import pytest
+
+from tasks import quality, sql_stages
+from tasks.config import CleanConfig, QualityConfig
+from tests.rows import clean, row
+
+CLEAN = CleanConfig(ship_types="all", min_points=3)
+
+
+@pytest.fixture
+def built(con):
+    clean(con, [row(minutes=m) for m in range(5)], min_points=3)
+    sql_stages.build_trips(con, CLEAN)
+    return con
+
+
+def test_gates_pass_on_clean_tables(built, tmp_path):
+    for gate in ("stg_positions", "int_positions_clean", "int_trips"):
+        result = quality.validate_table(built, gate, CLEAN, QualityConfig())
+        assert result.success, quality.describe_failure(result)
+        assert result.rows_validated == 5 and not result.sampled
+
+
+def test_broken_table_fails_with_the_expectation_named(built, tmp_path):
+    built.execute(
+        "update int_positions_clean set cog_deg = 400 "
+        "where ts = (select min(ts) from int_positions_clean)"
+    )
+    built.execute("insert into int_positions_clean select * from int_positions_clean limit 1")
+    result = quality.validate_table(built, "int_positions_clean", CLEAN, QualityConfig())
+    assert not result.success
+    failed = {(c.expectation, c.column) for c in result.failures()}
+    assert failed == {
+        ("expect_column_values_to_be_between", "cog_deg"),
+        ("check_duplicate_positions", None),
+    }
+    message = quality.describe_failure(result)
+    assert "int_positions_clean" in message and "cog_deg" in message
+    quality.store_result(built, result, tmp_path)
+    stored = built.execute(
+        "select count(*), bool_or(success), bool_and(gate_success) from quality_results"
+    ).fetchall()
+    assert stored == [(len(result.checks), True, False)]
+    assert (tmp_path / "quality" / "int_positions_clean.json").exists()
+
+
+def test_large_tables_are_sampled_deterministically(con):
+    clean(con, [row(minutes=m) for m in range(1500)])
+    config = QualityConfig(max_rows=1000, seed=3)
+    first, total, sampled = quality.sample_frame(con, "int_positions_clean", config)
+    again, _, _ = quality.sample_frame(con, "int_positions_clean", config)
+    assert (len(first), total, sampled) == (1000, 1500, True)
+    assert first["ts"].tolist() == again["ts"].tolist()
+    other, _, _ = quality.sample_frame(
+        con, "int_positions_clean", QualityConfig(max_rows=1000, seed=4)
+    )
+    assert set(other["ts"]) != set(first["ts"])
+
+
+def test_trip_gap_check_recomputes_from_timestamps(built):
+    built.execute(
+        "update int_trips set ts = ts + interval 3 hour where ts = (select max(ts) from int_trips)"
+    )
+    result = quality.validate_table(built, "int_trips", CLEAN, QualityConfig())
+    assert [c.expectation for c in result.failures()] == ["check_trip_gaps"]
+    assert isinstance(built, duckdb.DuckDBPyConnection)
