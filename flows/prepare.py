@@ -17,12 +17,13 @@ def prepare_flow(
 ) -> list[StageCounts]:
     """Build the stages in order; a failed gate stops the flow before the next stage."""
     config = load_config(config_path)
+    settings = config.warehouse
     gate = {"data_dir": data_dir, "clean": config.clean, "quality": config.quality}
-    gate_task(gate="stg_positions", **gate)
-    counts = [build_clean_task(data_dir, config.clean, dict(config.sources))]
-    gate_task(gate="int_positions_clean", **gate)
+    gate_task(gate="stg_positions", settings=settings, **gate)
+    counts = [build_clean_task(data_dir, config.clean, dict(config.sources), settings)]
+    gate_task(gate="int_positions_clean", settings=settings, **gate)
     if until == "clean":
         return counts
-    counts += build_trips_task(data_dir, config.clean)
-    gate_task(gate="int_trips", **gate)
+    counts += build_trips_task(data_dir, config.clean, settings)
+    gate_task(gate="int_trips", settings=settings, **gate)
     return counts

@@ -99,6 +99,13 @@ class CleanConfig(_Section):
         return self
 
 
+class WarehouseConfig(_Section):
+    """DuckDB resources: big sorts spill to `<data-dir>/tmp` beyond the memory limit."""
+
+    memory_limit: str = Field("2GB", pattern=r"^\d+(\.\d+)?\s*(KB|MB|GB|TB|KiB|MiB|GiB|TiB)$")
+    threads: int | None = Field(None, ge=1)
+
+
 class QualityConfig(_Section):
     """Data-quality gates: how many rows GX sees before it validates a sample instead."""
 
@@ -112,6 +119,7 @@ class Config(_Section):
     ingest: IngestConfig = IngestConfig()
     clean: CleanConfig = CleanConfig()
     quality: QualityConfig = QualityConfig()
+    warehouse: WarehouseConfig = WarehouseConfig()
     sources: dict[str, SourceMapping] = {}
 
     @field_validator("sources")

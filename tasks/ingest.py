@@ -69,7 +69,7 @@ def check_parsed(path: Path, spec: SourceSpec, parsed: ParsedPositions, limit: f
 
 def _parse(path: Path, spec: SourceSpec, config: IngestConfig, workdir: Path) -> ParsedPositions:
     try:
-        parsed = parse_positions(read_raw(path, spec, workdir), spec, str(path))
+        parsed = parse_positions(read_raw(path, spec, workdir), spec, path.name)
     except (ReadError, SourceError) as exc:
         raise IngestError(str(exc)) from exc
     check_parsed(path, spec, parsed, config.max_unparseable_fraction)

@@ -14,7 +14,7 @@ import pandas as pd
 from prefect import task
 
 from tasks import warehouse
-from tasks.config import CleanConfig, QualityConfig
+from tasks.config import CleanConfig, QualityConfig, WarehouseConfig
 
 RESULTS_DDL = """
 create table if not exists quality_results (
@@ -204,10 +204,14 @@ def describe_failure(result: GateResult) -> str:
 
 @task(task_run_name="gate-{gate}")
 def gate_task(
-    data_dir: str, gate: str, clean: CleanConfig, quality: QualityConfig
+    data_dir: str,
+    gate: str,
+    clean: CleanConfig,
+    quality: QualityConfig,
+    settings: WarehouseConfig,
 ) -> Mapping[str, Any]:
     """Prefect task: validate, store the result, and raise `GateFailed` if the gate fails."""
-    con = warehouse.connect(data_dir)
+    con = warehouse.connect(data_dir, settings=settings)
     try:
         result = validate_table(con, gate, clean, quality)
         store_result(con, result, data_dir)

@@ -9,7 +9,7 @@ import duckdb
 from prefect import task
 
 from tasks import warehouse
-from tasks.config import CleanConfig, SourceMapping
+from tasks.config import CleanConfig, SourceMapping, WarehouseConfig
 from tasks.ship_types import codes_for
 
 # Repeated-digit and sequential fillers that transponders are shipped with; not real ships.
@@ -61,6 +61,7 @@ def clean_params(config: CleanConfig, sources: Mapping[str, SourceMapping]) -> d
         "require_kinematics": config.require_kinematics,
         "max_sog_kn": config.max_sog_kn,
         "min_sog_kn": config.min_sog_kn,
+        "trip_gap_s": config.trip_gap_min * 60.0,
     }
 
 
@@ -101,13 +102,14 @@ def build_clean(con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]) -> St
 
 
 def build_trips(con: duckdb.DuckDBPyConnection, config: CleanConfig) -> list[StageCounts]:
-    """Build `int_tracks`, `int_trips` and `fct_trips` with their counts in one transaction."""
-    params = {"min_points": config.min_points, "trip_gap_s": config.trip_gap_min * 60.0}
+    """Build `int_tracks`, the `int_trips` view and `fct_trips`, with counts, in one transaction."""
+    params = {"min_points": config.min_points}
     with warehouse.transaction(con):
         rows_in = _count(con, "int_positions_clean")
         warehouse.build_table(con, "int_tracks", params)
         tracked = warehouse.scalar(con, "select coalesce(sum(n_points), 0) from int_tracks")
-        trips_out = warehouse.build_table(con, "int_trips", params)
+        warehouse.build_view(con, "int_trips", params)
+        trips_out = _count(con, "int_trips")
         warehouse.build_table(con, "fct_trips", params)
         counts = [
             StageCounts("int_tracks", rows_in, tracked, {"short_track": rows_in - tracked}),
@@ -125,9 +127,11 @@ def table_counts(con: duckdb.DuckDBPyConnection) -> dict[str, int]:
 
 
 @task(task_run_name="sql-clean")
-def build_clean_task(data_dir: str, config: CleanConfig, sources: dict) -> StageCounts:
+def build_clean_task(
+    data_dir: str, config: CleanConfig, sources: dict, settings: WarehouseConfig
+) -> StageCounts:
     """Prefect task over `build_clean`."""
-    con = warehouse.connect(data_dir)
+    con = warehouse.connect(data_dir, settings=settings)
     try:
         return build_clean(con, clean_params(config, sources))
     finally:
@@ -135,9 +139,11 @@ def build_clean_task(data_dir: str, config: CleanConfig, sources: dict) -> Stage
 
 
 @task(task_run_name="sql-trips")
-def build_trips_task(data_dir: str, config: CleanConfig) -> list[StageCounts]:
+def build_trips_task(
+    data_dir: str, config: CleanConfig, settings: WarehouseConfig
+) -> list[StageCounts]:
     """Prefect task over `build_trips`."""
-    con = warehouse.connect(data_dir)
+    con = warehouse.connect(data_dir, settings=settings)
     try:
         return build_trips(con, config)
     finally:

@@ -9,6 +9,8 @@ from typing import Any
 import duckdb
 import pyarrow as pa
 
+from tasks.config import WarehouseConfig
+
 SQL_DIR = Path(__file__).resolve().parents[1] / "sql"
 WAREHOUSE_FILE = "warehouse.duckdb"
 _PARAM = re.compile(r"\$([a-z_][a-z0-9_]*)")
@@ -19,13 +21,19 @@ class StageError(RuntimeError):
     """A SQL stage that cannot run: unknown file, missing parameter, or missing input."""
 
 
-def connect(data_dir: Path, read_only: bool = False) -> duckdb.DuckDBPyConnection:
-    """Open the warehouse in `data_dir` (created on first write)."""
+def connect(
+    data_dir: Path, read_only: bool = False, settings: WarehouseConfig | None = None
+) -> duckdb.DuckDBPyConnection:
+    """Open the warehouse in `data_dir` (created on first write) within its memory limit."""
     path = Path(data_dir) / WAREHOUSE_FILE
     if read_only and not path.exists():
         raise StageError(f"{path}: no warehouse yet; run `vessel-pinn ingest` first")
     path.parent.mkdir(parents=True, exist_ok=True)
-    con = duckdb.connect(str(path), read_only=read_only)
+    settings = settings or WarehouseConfig()
+    options = {"memory_limit": settings.memory_limit, "temp_directory": str(path.parent / "tmp")}
+    if settings.threads:
+        options["threads"] = settings.threads
+    con = duckdb.connect(str(path), read_only=read_only, config=options)
     con.execute("set enable_progress_bar = false")
     return con
 

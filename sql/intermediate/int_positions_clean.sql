@@ -1,6 +1,7 @@
 -- grain: one row per (mmsi, ts): positions that pass every rule, sentinels nulled, COG wrapped
--- into [0, 360), duplicates dropped keeping the first in a total row order. params: via
--- int_positions_flagged
+-- into [0, 360), duplicates dropped (the first in a total row order is kept), and each point's
+-- gap to the previous one and trip number, all from one sort by vessel and time.
+-- params: $trip_gap_s (and those of int_positions_flagged)
 with
 flagged as (select * from int_positions_flagged),
 kept as (select * from flagged where removal_reason is null),
@@ -19,11 +20,30 @@ cleaned as (
         source_file,
     from kept
 ),
+ordered as (
+    select
+        *,
+        lag(ts) over (
+            partition by mmsi
+            order by ts, source_file, lat, lon, sog_kn, cog_deg, heading_deg, ship_type
+        ) as previous_ts,
+    from cleaned
+),
 deduplicated as (
-    select * from cleaned
-    qualify row_number() over (
-        partition by mmsi, ts
-        order by source_file, lat, lon, sog_kn, cog_deg, heading_deg, ship_type
-    ) = 1
+    select
+        * exclude (previous_ts),
+        case
+            when epoch(ts - previous_ts) <= $trip_gap_s then epoch(ts - previous_ts)
+        end as gap_s,
+    from ordered
+    where previous_ts is distinct from ts
+),
+segmented as (
+    select
+        *,
+        sum(case when gap_s is null then 1 else 0 end) over (
+            partition by mmsi order by ts rows unbounded preceding
+        )::integer as trip_seq,
+    from deduplicated
 )
-select * from deduplicated
+select * from segmented

@@ -55,3 +55,14 @@ def test_bad_config_names_the_key(tmp_path):
     bad.write_text("[clean]\nmin_pints = 3\n")
     result = invoke("prepare", "--data-dir", tmp_path, "--config", bad)
     assert result.exit_code == 1 and "clean.min_pints" in result.output
+
+
+def test_truncated_zip_exits_non_zero_and_keeps_the_archive(dma_zip, tmp_path):
+    data = tmp_path / "data"
+    assert invoke("ingest", dma_zip, "--data-dir", data, "--config", DEMO).exit_code == 0
+    before = sorted(p.name for p in data.rglob("*.parquet"))
+    truncated = tmp_path / "aisdk-2022-11-02.zip"
+    truncated.write_bytes(dma_zip.read_bytes()[:500_000])
+    result = invoke("ingest", truncated, "--data-dir", data, "--config", DEMO)
+    assert result.exit_code == 1 and "aisdk-2022-11-02.zip" in result.output
+    assert sorted(p.name for p in data.rglob("*.parquet")) == before

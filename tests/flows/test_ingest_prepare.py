@@ -71,3 +71,18 @@ def test_failed_gate_stops_before_the_next_stage(dma_zip, tmp_path):
     assert query(tmp_path, "select gate, bool_and(success) from quality_results group by 1") == [
         ("stg_positions", False)
     ]
+
+
+def table_digest(data_dir, table):
+    return query(data_dir, f"select count(*), sum(hash(columns(*))) from {table}")
+
+
+def test_the_same_file_twice_gives_identical_tables(dma_zip, tmp_path):
+    ingest_flow([str(dma_zip)], DEMO, str(tmp_path))
+    prepare_flow(DEMO, str(tmp_path))
+    tables = ("stg_positions", "int_positions_clean", "int_tracks", "int_trips", "fct_trips")
+    before = {t: table_digest(tmp_path, t) for t in tables}
+    results = ingest_flow([str(dma_zip)], DEMO, str(tmp_path))
+    assert [r.status for r in results] == ["skipped"]
+    prepare_flow(DEMO, str(tmp_path))
+    assert {t: table_digest(tmp_path, t) for t in tables} == before

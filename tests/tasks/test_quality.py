@@ -62,7 +62,8 @@ def test_large_tables_are_sampled_deterministically(con):
 
 def test_trip_gap_check_recomputes_from_timestamps(built):
     built.execute(
-        "update int_trips set ts = ts + interval 3 hour where ts = (select max(ts) from int_trips)"
+        "update int_positions_clean set ts = ts + interval 3 hour "
+        "where ts = (select max(ts) from int_positions_clean)"
     )
     result = quality.validate_table(built, "int_trips", CLEAN, QualityConfig())
     assert [c.expectation for c in result.failures()] == ["check_trip_gaps"]
