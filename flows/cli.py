@@ -90,7 +90,9 @@ def ingest(
 
 @app.command()
 def prepare(
-    until: Annotated[str, typer.Option(help="Last stage to build: clean or trips")] = "trips",
+    until: Annotated[
+        str, typer.Option(help="Last stage to build: clean, trips or windows")
+    ] = "windows",
     config: ConfigOpt = None,
     data_dir: DataDirOpt = Path("data"),
     verbose: VerboseOpt = False,
@@ -98,15 +100,27 @@ def prepare(
 ) -> None:
     """Build the warehouse stages from the archive, with a data-quality gate after each."""
     _setup(verbose, quiet)
-    if until not in ("clean", "trips"):
-        _fail(ValueError(f"--until must be clean or trips, not {until!r}"))
+    if until not in ("clean", "trips", "windows"):
+        _fail(ValueError(f"--until must be clean, trips or windows, not {until!r}"))
     from flows.prepare import prepare_flow
 
     try:
-        prepare_flow(_str(config), str(data_dir), until)
+        outcome = prepare_flow(_str(config), str(data_dir), until)
     except _expected_errors() as exc:
         _fail(exc)
+    _print_prepared(outcome)
     _print_counts(data_dir)
+
+
+def _print_prepared(outcome: dict) -> None:
+    typer.echo(f"data version {outcome['data_version']}: {outcome['status']}")
+    if outcome["status"] == "up to date":
+        typer.echo("nothing changed since it was prepared: no work done")
+    for stage in outcome["stages"]:
+        removed = ", ".join(f"{k} {v:,}" for k, v in stage.removed.items() if v) or "none"
+        typer.echo(
+            f"  {stage.stage}: {stage.rows_in:,} in, {stage.rows_out:,} out; removed: {removed}"
+        )
 
 
 @app.command()

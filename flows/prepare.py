@@ -1,29 +1,53 @@
-"""The prepare flow: SQL stages from the archive to trips, a data-quality gate after each."""
+"""The prepare flow: SQL stages to trips, then trip points, split and windows, gated throughout."""
 
-from typing import Literal
+from typing import Any, Literal
 
 from prefect import flow
 
 from tasks.config import load_config
-from tasks.quality import gate_task
-from tasks.sql_stages import StageCounts, build_clean_task, build_trips_task
+from tasks.gates import gate_params, gate_task
+from tasks.quality import StageCounts
+from tasks.split import split_task
+from tasks.sql_stages import build_clean_task, build_trips_task
+from tasks.trip_points import trip_points_task
+from tasks.versions import plan_version_task, publish_task, staging_task
+from tasks.windows import windows_task
 
-Until = Literal["clean", "trips"]
+Until = Literal["clean", "trips", "windows"]
 
 
 @flow(name="prepare", log_prints=False)
 def prepare_flow(
-    config_path: str | None = None, data_dir: str = "data", until: Until = "trips"
-) -> list[StageCounts]:
-    """Build the stages in order; a failed gate stops the flow before the next stage."""
+    config_path: str | None = None, data_dir: str = "data", until: Until = "windows"
+) -> dict[str, Any]:
+    """Build every stage in order; a failed gate stops the flow before the next stage."""
     config = load_config(config_path)
-    settings = config.warehouse
-    gate = {"data_dir": data_dir, "clean": config.clean, "quality": config.quality}
-    gate_task(gate="stg_positions", settings=settings, **gate)
-    counts = [build_clean_task(data_dir, config.clean, dict(config.sources), settings)]
-    gate_task(gate="int_positions_clean", settings=settings, **gate)
-    if until == "clean":
-        return counts
-    counts += build_trips_task(data_dir, config.clean, settings)
-    gate_task(gate="int_trips", settings=settings, **gate)
-    return counts
+    version, published = plan_version_task(data_dir, config)
+    if published and until == "windows":
+        return {"data_version": version, "status": "up to date", "stages": []}
+    params, resources = (
+        gate_params(config),
+        {"quality": config.quality, "settings": config.warehouse},
+    )
+    gate_task(data_dir, "stg_positions", params, **resources)
+    stages = [build_clean_task(data_dir, config.clean, dict(config.sources), config.warehouse)]
+    gate_task(data_dir, "int_positions_clean", params, **resources)
+    if until != "clean":
+        stages += build_trips_task(data_dir, config.clean, config.warehouse)
+        gate_task(data_dir, "int_trips", params, **resources)
+    if until != "windows":
+        return {"data_version": version, "status": f"built until {until}", "stages": stages}
+    staging = staging_task(data_dir, version)
+    staged = params | {"staging": staging}
+    dropped = trip_points_task(
+        data_dir, staging, config.interpolate, config.segments, config.warehouse
+    )
+    gate_task(data_dir, "fct_trip_points", staged, **resources)
+    vessels = split_task(staging, config.split)
+    windows = windows_task(staging, config.windows)
+    gate_task(data_dir, "fct_windows", staged, **resources)
+    trips_in = dropped.pop("trips_in")
+    segments = StageCounts("fct_segments", trips_in, trips_in - sum(dropped.values()), dropped)
+    counts = {"vessels": vessels, "windows": windows}
+    publish_task(data_dir, staging, version, segments, counts, config.warehouse)
+    return {"data_version": version, "status": "prepared", "stages": [*stages, segments], **counts}

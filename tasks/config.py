@@ -99,6 +99,45 @@ class CleanConfig(_Section):
         return self
 
 
+class InterpolateConfig(_Section):
+    """DESIGN.md §4 rule 9: every trip resampled onto a uniform time grid."""
+
+    step_s: float = Field(120.0, gt=0.0)
+    interpolation: Literal["pchip", "kinematic"] = "pchip"
+    workers: int = Field(2, ge=1)
+
+
+class SegmentsConfig(_Section):
+    """Rules 10–11: which interpolated trips are kept, and what counts as plausible motion."""
+
+    min_duration_h: float = Field(3.0, gt=0.0)
+    max_accel_mps2: float = Field(0.5, gt=0.0)
+    max_cog_rate_dps: float = Field(3.0, gt=0.0)
+    plausible_fraction: float = Field(0.99, ge=0.0, le=1.0)
+
+
+class SplitConfig(_Section):
+    """Rule 12: vessels, not windows, go to test, then train/validation."""
+
+    test_fraction: float = Field(0.10, gt=0.0, lt=1.0)
+    validation_fraction: float = Field(0.20, gt=0.0, lt=1.0)
+    seed: int = 42
+
+
+class WindowsConfig(_Section):
+    """Rule 14: sliding windows of `input_steps` in, each horizon out, stride 1."""
+
+    input_steps: int = Field(15, ge=2)
+    horizons: list[int] = Field([5, 10, 15], min_length=1)
+
+    @field_validator("horizons")
+    @classmethod
+    def _positive_unique(cls, horizons: list[int]) -> list[int]:
+        if any(h < 1 for h in horizons) or len(set(horizons)) != len(horizons):
+            raise ValueError("horizons must be distinct whole numbers of steps ≥ 1")
+        return sorted(horizons)
+
+
 class WarehouseConfig(_Section):
     """DuckDB resources: big sorts spill to `<data-dir>/tmp` beyond the memory limit."""
 
@@ -118,6 +157,10 @@ class Config(_Section):
 
     ingest: IngestConfig = IngestConfig()
     clean: CleanConfig = CleanConfig()
+    interpolate: InterpolateConfig = InterpolateConfig()
+    segments: SegmentsConfig = SegmentsConfig()
+    split: SplitConfig = SplitConfig()
+    windows: WindowsConfig = WindowsConfig()
     quality: QualityConfig = QualityConfig()
     warehouse: WarehouseConfig = WarehouseConfig()
     sources: dict[str, SourceMapping] = {}

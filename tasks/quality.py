@@ -11,11 +11,20 @@ from typing import Any
 
 import duckdb
 import pandas as pd
-from prefect import task
 
 from tasks import warehouse
-from tasks.config import CleanConfig, QualityConfig, WarehouseConfig
+from tasks.config import QualityConfig
 
+QUALITY_COUNTS_DDL = """
+create table if not exists quality_counts (
+    stage varchar not null,
+    reason varchar not null,
+    rows_removed bigint not null,
+    rows_in bigint not null,
+    rows_out bigint not null,
+    primary key (stage, reason)
+)
+"""
 RESULTS_DDL = """
 create table if not exists quality_results (
     gate varchar not null,
@@ -31,11 +40,47 @@ create table if not exists quality_results (
     unexpected_count bigint
 )
 """
-TIMESTAMP_TYPES = ["datetime64[us]", "datetime64[ns]"]
+
+
+@dataclass(frozen=True)
+class StageCounts:
+    """Rows into and out of one stage, and the rows removed per reason (they add up)."""
+
+    stage: str
+    rows_in: int
+    rows_out: int
+    removed: dict[str, int]
+
+
+def record_counts(con: duckdb.DuckDBPyConnection, counts: StageCounts) -> None:
+    """Replace the stage's rows in `quality_counts` (inside the caller's transaction)."""
+    con.execute(QUALITY_COUNTS_DDL)
+    con.execute("delete from quality_counts where stage = $stage", {"stage": counts.stage})
+    for reason, rows in sorted(counts.removed.items()):
+        con.execute(
+            "insert into quality_counts values ($stage, $reason, $rows, $rows_in, $rows_out)",
+            {
+                "stage": counts.stage,
+                "reason": reason,
+                "rows": rows,
+                "rows_in": counts.rows_in,
+                "rows_out": counts.rows_out,
+            },
+        )
 
 
 class GateFailed(RuntimeError):
     """A data-quality gate whose expectations did not all hold; the flow stops here."""
+
+
+@dataclass(frozen=True)
+class GateSpec:
+    """What one gate checks: a GX suite over `relation`, and exact `sql/checks` queries."""
+
+    name: str
+    relation: str
+    expectations: list[Any]
+    exact: list[tuple[str, dict[str, Any]]] = field(default_factory=list)
 
 
 @dataclass(frozen=True)
@@ -51,7 +96,7 @@ class Check:
 
 @dataclass(frozen=True)
 class GateResult:
-    """A gate's verdict over one table, with every check it ran."""
+    """A gate's verdict over one relation, with every check it ran."""
 
     gate: str
     success: bool
@@ -66,51 +111,14 @@ class GateResult:
         return [c for c in self.checks if not c.success]
 
 
-def _expectations(gate: str, clean: CleanConfig) -> list[Any]:
-    import great_expectations.expectations as gxe
-
-    between, not_null = gxe.ExpectColumnValuesToBeBetween, gxe.ExpectColumnValuesToNotBeNull
-    typed = gxe.ExpectColumnValuesToBeInTypeList
-    keys = [not_null(column=c) for c in ("mmsi", "ts", "lat", "lon")]
-    if gate == "stg_positions":
-        return [
-            *keys,
-            typed(column="mmsi", type_list=["int64"]),
-            typed(column="ts", type_list=TIMESTAMP_TYPES),
-            typed(column="lat", type_list=["float64"]),
-            typed(column="lon", type_list=["float64"]),
-            gxe.ExpectColumnToExist(column="source"),
-            gxe.ExpectColumnToExist(column="source_file"),
-        ]
-    ranges = [
-        between(column="lat", min_value=-90, max_value=90),
-        between(column="lon", min_value=-180, max_value=180),
-        between(column="cog_deg", min_value=0, max_value=360, strict_max=True),
-        between(column="sog_kn", min_value=clean.min_sog_kn, max_value=clean.max_sog_kn),
-    ]
-    if gate == "int_positions_clean":
-        return [*keys, *ranges]
-    gap = between(column="gap_s", min_value=0, max_value=clean.trip_gap_min * 60)
-    return [*keys, not_null(column="trip_id"), *ranges, gap]
-
-
-def _exact_checks(gate: str, clean: CleanConfig) -> list[tuple[str, dict[str, Any]]]:
-    params = {"min_points": clean.min_points, "trip_gap_s": clean.trip_gap_min * 60}
-    return {
-        "stg_positions": [],
-        "int_positions_clean": [("check_duplicate_positions", params)],
-        "int_trips": [("check_short_vessels", params), ("check_trip_gaps", params)],
-    }[gate]
-
-
 def sample_frame(
-    con: duckdb.DuckDBPyConnection, table: str, quality: QualityConfig
+    con: duckdb.DuckDBPyConnection, relation: str, quality: QualityConfig
 ) -> tuple[pd.DataFrame, int, bool]:
-    """The whole table as pandas if it fits `max_rows`, else a deterministic sample of it."""
-    total = warehouse.scalar(con, f"select count(*) from {table}")
+    """The whole relation as pandas if it fits `max_rows`, else a deterministic sample of it."""
+    total = warehouse.scalar(con, f"select count(*) from {relation}")
     if total <= quality.max_rows:
-        return con.sql(f"select * from {table}").df(), total, False
-    sql = f"select * from {table} order by hash(mmsi, ts, $seed::bigint) limit $n"
+        return con.sql(f"select * from {relation}").df(), total, False
+    sql = f"select * from {relation} order by hash(columns(*), $seed::bigint) limit $n"
     return con.sql(sql, params={"seed": quality.seed, "n": quality.max_rows}).df(), total, True
 
 
@@ -147,17 +155,15 @@ def _check_of(result: Any) -> Check:
     )
 
 
-def validate_table(
-    con: duckdb.DuckDBPyConnection, gate: str, clean: CleanConfig, quality: QualityConfig
-) -> GateResult:
-    """Run the gate for `gate` (a table name): its GX suite, then its exact DuckDB checks."""
-    frame, total, sampled = sample_frame(con, gate, quality)
-    checks = _run_suite(gate, frame, _expectations(gate, clean))
-    for stem, params in _exact_checks(gate, clean):
+def validate(con: duckdb.DuckDBPyConnection, spec: GateSpec, quality: QualityConfig) -> GateResult:
+    """Run a gate: its GX suite on the (sampled) relation, then its exact DuckDB checks."""
+    frame, total, sampled = sample_frame(con, spec.relation, quality)
+    checks = _run_suite(spec.name, frame, spec.expectations)
+    for stem, params in spec.exact:
         value = warehouse.run_query(con, stem, params).to_pylist()[0]["value"]
         checks.append(Check(stem, None, value == 0, str(value), int(value)))
     success = all(c.success for c in checks)
-    return GateResult(gate, success, total, len(frame), sampled, checks)
+    return GateResult(spec.name, success, total, len(frame), sampled, checks)
 
 
 def store_result(con: duckdb.DuckDBPyConnection, result: GateResult, data_dir: Path) -> Path:
@@ -202,21 +208,13 @@ def describe_failure(result: GateResult) -> str:
     return "\n".join(lines)
 
 
-@task(task_run_name="gate-{gate}")
-def gate_task(
-    data_dir: str,
-    gate: str,
-    clean: CleanConfig,
-    quality: QualityConfig,
-    settings: WarehouseConfig,
-) -> Mapping[str, Any]:
-    """Prefect task: validate, store the result, and raise `GateFailed` if the gate fails."""
-    con = warehouse.connect(data_dir, settings=settings)
-    try:
-        result = validate_table(con, gate, clean, quality)
-        store_result(con, result, data_dir)
-    finally:
-        con.close()
-    if not result.success:
-        raise GateFailed(describe_failure(result))
-    return {"gate": gate, "rows_validated": result.rows_validated, "sampled": result.sampled}
+def summary(result: GateResult) -> Mapping[str, Any]:
+    """A small, printable record of a gate run."""
+    return {
+        "gate": result.gate,
+        "success": result.success,
+        "checks": len(result.checks),
+        "failed": len(result.failures()),
+        "rows_validated": result.rows_validated,
+        "sampled": result.sampled,
+    }

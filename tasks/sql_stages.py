@@ -1,7 +1,6 @@
 """The SQL stages from `stg_positions` to `fct_trips`, each with its removal counts."""
 
 from collections.abc import Mapping
-from dataclasses import dataclass
 from datetime import UTC, datetime
 from typing import Any
 
@@ -10,31 +9,12 @@ from prefect import task
 
 from tasks import warehouse
 from tasks.config import CleanConfig, SourceMapping, WarehouseConfig
+from tasks.quality import StageCounts, record_counts
 from tasks.ship_types import codes_for
 
 # Repeated-digit and sequential fillers that transponders are shipped with; not real ships.
 JUNK_MMSI = [111111111 * d for d in range(2, 8)] + [123456789, 234567890, 345678900]
-QUALITY_COUNTS_DDL = """
-create table if not exists quality_counts (
-    stage varchar not null,
-    reason varchar not null,
-    rows_removed bigint not null,
-    rows_in bigint not null,
-    rows_out bigint not null,
-    primary key (stage, reason)
-)
-"""
 EARLIEST, LATEST = datetime(1900, 1, 1), datetime(2200, 1, 1)
-
-
-@dataclass(frozen=True)
-class StageCounts:
-    """Rows into and out of one stage, and the rows removed per reason (they add up)."""
-
-    stage: str
-    rows_in: int
-    rows_out: int
-    removed: dict[str, int]
 
 
 def _utc_naive(moment: datetime | None, default: datetime) -> datetime:
@@ -65,22 +45,6 @@ def clean_params(config: CleanConfig, sources: Mapping[str, SourceMapping]) -> d
     }
 
 
-def _record(con: duckdb.DuckDBPyConnection, counts: StageCounts) -> None:
-    con.execute(QUALITY_COUNTS_DDL)
-    con.execute("delete from quality_counts where stage = $stage", {"stage": counts.stage})
-    for reason, rows in sorted(counts.removed.items()):
-        con.execute(
-            "insert into quality_counts values ($stage, $reason, $rows, $rows_in, $rows_out)",
-            {
-                "stage": counts.stage,
-                "reason": reason,
-                "rows": rows,
-                "rows_in": counts.rows_in,
-                "rows_out": counts.rows_out,
-            },
-        )
-
-
 def _count(con: duckdb.DuckDBPyConnection, relation: str) -> int:
     return warehouse.scalar(con, f"select count(*) from {relation}")
 
@@ -97,7 +61,7 @@ def build_clean(con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]) -> St
         removed["duplicate"] = passed - rows_out
         rows_in = sum(r["rows"] for r in reasons)
         counts = StageCounts("int_positions_clean", rows_in, rows_out, removed)
-        _record(con, counts)
+        record_counts(con, counts)
     return counts
 
 
@@ -116,13 +80,22 @@ def build_trips(con: duckdb.DuckDBPyConnection, config: CleanConfig) -> list[Sta
             StageCounts("int_trips", tracked, trips_out, {"none": tracked - trips_out}),
         ]
         for stage in counts:
-            _record(con, stage)
+            record_counts(con, stage)
     return counts
 
 
 def table_counts(con: duckdb.DuckDBPyConnection) -> dict[str, int]:
     """Row counts of every stage relation that exists, in pipeline order."""
-    names = ["stg_positions", "int_positions_clean", "int_tracks", "int_trips", "fct_trips"]
+    names = [
+        "stg_positions",
+        "int_positions_clean",
+        "int_tracks",
+        "int_trips",
+        "fct_trips",
+        "fct_trip_points",
+        "fct_segments",
+        "fct_windows",
+    ]
     return {name: _count(con, name) for name in names if warehouse.has_relation(con, name)}
 
 

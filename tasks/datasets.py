@@ -1,0 +1,44 @@
+"""Torch access to prepared windows: scaled inputs and targets plus the raw last observed state."""
+
+from pathlib import Path
+
+import numpy as np
+import polars as pl
+import torch
+from torch.utils.data import Dataset
+
+from tasks.windows import WINDOWS_FILE
+
+
+class WindowDataset(Dataset):
+    """Windows of one split and horizon: `x (W_in, 6)`, `y (W_out, 2)`, `state (6,)` raw."""
+
+    def __init__(
+        self, folder: Path, split: str, horizon: int, input_steps: int, limit: int | None = None
+    ) -> None:
+        folder = Path(folder)
+        index = pl.read_parquet(folder / WINDOWS_FILE).filter(
+            (pl.col("split") == split) & (pl.col("horizon_steps") == horizon)
+        )
+        self.window_id = index["window_id"].to_numpy()[:limit]
+        self.starts = index["start_idx"].to_numpy()[:limit]
+        self.scaled = np.load(folder / f"{split}_scaled.npy", mmap_mode="r")
+        self.raw = np.load(folder / f"{split}_raw.npy", mmap_mode="r")
+        self.input_steps, self.horizon = input_steps, horizon
+
+    def __len__(self) -> int:
+        return len(self.starts)
+
+    def __getitem__(self, i: int) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        x, y, state = self.batch(np.array([i]))
+        return x[0], y[0], state[0]
+
+    def batch(self, rows: np.ndarray) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Many windows at once by fancy indexing: x (B, W_in, 6), y (B, W_out, 2), state (B, 6)."""
+        starts = self.starts[rows]
+        steps = np.arange(self.input_steps + self.horizon)
+        block = np.asarray(self.scaled)[starts[:, None] + steps]  # (B, W_in + W_out, 6)
+        x = block[:, : self.input_steps]
+        y = block[:, self.input_steps :, :2]
+        state = np.asarray(self.raw)[starts + self.input_steps - 1]  # (B, 6)
+        return torch.from_numpy(x.copy()), torch.from_numpy(y.copy()), torch.from_numpy(state)
