@@ -114,6 +114,11 @@ def trip_points_task(
     finally:
         con.close()
     frame, dropped = build_trip_points(tracks, trips, interpolate, segments)
+    if frame.height == 0:
+        raise warehouse.StageError(
+            f"no trip lasts {segments.min_duration_h:g} h after interpolation ({trips_in:,} trips "
+            "in); ingest more data or lower segments.min_duration_h"
+        )
     frame.write_parquet(Path(staging) / TRIP_POINTS_FILE, compression="zstd")
     summarise_segments(frame, vessels).write_parquet(Path(staging) / SEGMENTS_FILE)
     return {"trips_in": trips_in, **dropped}

@@ -22,7 +22,7 @@ def query(data_dir, sql):
 
 def test_dma_dump_through_every_stage(dma_zip, tmp_path):
     ingest_flow([str(dma_zip)], DEMO, str(tmp_path))
-    counts = {c.stage: c for c in prepare_flow(DEMO, str(tmp_path))}
+    counts = {c.stage: c for c in prepare_flow(DEMO, str(tmp_path), "trips")["stages"]}
     assert counts["int_positions_clean"].rows_in == 102_667
     for stage in counts.values():
         assert stage.rows_in == stage.rows_out + sum(stage.removed.values())
@@ -49,7 +49,7 @@ def test_dma_dump_through_every_stage(dma_zip, tmp_path):
 
 def test_bundled_week_yields_trips(ny_week, tmp_path):
     ingest_flow([str(ny_week)], DEMO, str(tmp_path))
-    prepare_flow(DEMO, str(tmp_path))
+    prepare_flow(DEMO, str(tmp_path), "trips")
     vessels, trips, max_gap = query(
         tmp_path, "select count(distinct mmsi), count(*), max(max_gap_s) from fct_trips"
     )[0]
@@ -79,10 +79,10 @@ def table_digest(data_dir, table):
 
 def test_the_same_file_twice_gives_identical_tables(dma_zip, tmp_path):
     ingest_flow([str(dma_zip)], DEMO, str(tmp_path))
-    prepare_flow(DEMO, str(tmp_path))
+    prepare_flow(DEMO, str(tmp_path), "trips")
     tables = ("stg_positions", "int_positions_clean", "int_tracks", "int_trips", "fct_trips")
     before = {t: table_digest(tmp_path, t) for t in tables}
     results = ingest_flow([str(dma_zip)], DEMO, str(tmp_path))
     assert [r.status for r in results] == ["skipped"]
-    prepare_flow(DEMO, str(tmp_path))
+    prepare_flow(DEMO, str(tmp_path), "trips")
     assert {t: table_digest(tmp_path, t) for t in tables} == before

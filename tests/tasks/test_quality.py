@@ -1,13 +1,17 @@
 """Gates: GX suites and exact DuckDB checks pass on clean tables and name what breaks."""
 
-import duckdb
 import pytest
 
-from tasks import quality, sql_stages
-from tasks.config import CleanConfig, QualityConfig
+from tasks import gates, quality, sql_stages
+from tasks.config import CleanConfig, Config, QualityConfig
 from tests.rows import clean, row
 
 CLEAN = CleanConfig(ship_types="all", min_points=3)
+PARAMS = gates.gate_params(Config(clean=CLEAN))
+
+
+def validate_table(con, gate):
+    return quality.validate(con, gates.GATES[gate](con, PARAMS), QualityConfig())
 
 
 @pytest.fixture
@@ -19,7 +23,7 @@ def built(con):
 
 def test_gates_pass_on_clean_tables(built, tmp_path):
     for gate in ("stg_positions", "int_positions_clean", "int_trips"):
-        result = quality.validate_table(built, gate, CLEAN, QualityConfig())
+        result = validate_table(built, gate)
         assert result.success, quality.describe_failure(result)
         assert result.rows_validated == 5 and not result.sampled
 
@@ -30,7 +34,7 @@ def test_broken_table_fails_with_the_expectation_named(built, tmp_path):
         "where ts = (select min(ts) from int_positions_clean)"
     )
     built.execute("insert into int_positions_clean select * from int_positions_clean limit 1")
-    result = quality.validate_table(built, "int_positions_clean", CLEAN, QualityConfig())
+    result = validate_table(built, "int_positions_clean")
     assert not result.success
     failed = {(c.expectation, c.column) for c in result.failures()}
     assert failed == {
@@ -65,6 +69,5 @@ def test_trip_gap_check_recomputes_from_timestamps(built):
         "update int_positions_clean set ts = ts + interval 3 hour "
         "where ts = (select max(ts) from int_positions_clean)"
     )
-    result = quality.validate_table(built, "int_trips", CLEAN, QualityConfig())
+    result = validate_table(built, "int_trips")
     assert [c.expectation for c in result.failures()] == ["check_trip_gaps"]
-    assert isinstance(built, duckdb.DuckDBPyConnection)
