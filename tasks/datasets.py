@@ -20,11 +20,23 @@ class WindowDataset(Dataset):
         index = pl.read_parquet(folder / WINDOWS_FILE).filter(
             (pl.col("split") == split) & (pl.col("horizon_steps") == horizon)
         )
-        self.window_id = index["window_id"].to_numpy()[:limit]
-        self.starts = index["start_idx"].to_numpy()[:limit]
+        ids, starts = index["window_id"].to_numpy()[:limit], index["start_idx"].to_numpy()[:limit]
+        # ids of one split and horizon are consecutive: keep the first, not an array of them
+        contiguous = len(ids) == 0 or bool(np.all(np.diff(ids) == 1))
+        self._first_id, self._ids = (int(ids[0]) if len(ids) else 0), (None if contiguous else ids)
+        small = len(starts) == 0 or starts.max() < np.iinfo(np.int32).max
+        self.starts = starts.astype(np.int32 if small else np.int64)
         self.scaled = np.load(folder / f"{split}_scaled.npy", mmap_mode="r")
         self.raw = np.load(folder / f"{split}_raw.npy", mmap_mode="r")
         self.input_steps, self.horizon = input_steps, horizon
+
+    def window_ids(self, rows: np.ndarray) -> np.ndarray:
+        """The `fct_windows.window_id` of dataset rows."""
+        return self._first_id + rows if self._ids is None else self._ids[rows]
+
+    def held_bytes(self) -> int:
+        """Memory the dataset holds beyond the memory-mapped feature arrays it views."""
+        return self.starts.nbytes + (0 if self._ids is None else self._ids.nbytes)
 
     def __len__(self) -> int:
         return len(self.starts)
@@ -35,7 +47,7 @@ class WindowDataset(Dataset):
 
     def batch(self, rows: np.ndarray) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """Many windows at once by fancy indexing: x (B, W_in, 6), y (B, W_out, 2), state (B, 6)."""
-        starts = self.starts[rows]
+        starts = self.starts[rows].astype(np.int64)
         steps = np.arange(self.input_steps + self.horizon)
         block = np.asarray(self.scaled)[starts[:, None] + steps]  # (B, W_in + W_out, 6)
         x = block[:, : self.input_steps]

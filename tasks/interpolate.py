@@ -47,16 +47,10 @@ def kinematic_slopes(lat: np.ndarray, sog_kn: np.ndarray, cog_deg: np.ndarray) -
     return np.degrees(np.column_stack([dlat, dlon]))
 
 
-def _interpolate_one(t: np.ndarray, tracks: Tracks, grid: np.ndarray, method: str) -> np.ndarray:
-    """Grid values (len(grid), 4) of lat, lon, SOG, COG for one trip."""
+def _smooth_columns(tracks: Tracks) -> np.ndarray:
+    """lat, lon, SOG and the COG unit vector (sin, cos), shape (n, 5)."""
     psi = np.radians(tracks.cog_deg)
-    smooth = np.column_stack([tracks.lat, tracks.lon, tracks.sog_kn, np.sin(psi), np.cos(psi)])
-    values = PchipInterpolator(t, smooth, axis=0)(grid)  # (G, 5)
-    if method == "kinematic":
-        slopes = kinematic_slopes(tracks.lat, tracks.sog_kn, tracks.cog_deg)
-        values[:, :2] = CubicHermiteSpline(t, smooth[:, :2], slopes, axis=0)(grid)
-    cog = np.degrees(np.arctan2(values[:, 3], values[:, 4])) % 360.0
-    return np.column_stack([values[:, :3], cog])
+    return np.column_stack([tracks.lat, tracks.lon, tracks.sog_kn, np.sin(psi), np.cos(psi)])
 
 
 def interpolate_tracks(tracks: Tracks, step_s: float, method: str) -> tuple[Tracks, int]:
@@ -66,19 +60,29 @@ def interpolate_tracks(tracks: Tracks, step_s: float, method: str) -> tuple[Trac
     durations = tracks.t_s[stops - 1] - tracks.t_s[starts]
     usable = (stops - starts >= 2) & (durations > 0)
     sizes = np.where(usable, np.floor(durations / step_s + 1e-9).astype(np.int64) + 1, 0)
-    out = np.empty((int(sizes.sum()), 4))
-    out_trip, out_t = np.empty(len(out), tracks.trip_id.dtype), np.empty(len(out))
-    offset = 0
-    for start, stop, size in zip(starts, stops, sizes, strict=True):
-        if size == 0:
-            continue
-        t = tracks.t_s[start:stop] - tracks.t_s[start]
-        grid = np.arange(size) * step_s
-        out[offset : offset + size] = _interpolate_one(t, tracks.slice(start, stop), grid, method)
-        out_trip[offset : offset + size] = tracks.trip_id[start]
-        out_t[offset : offset + size] = tracks.t_s[start] + grid
-        offset += size
-    result = Tracks(out_trip, out_t, out[:, 0], out[:, 1], out[:, 2], out[:, 3])
+    smooth = _smooth_columns(tracks)  # (n, 5)
+    kinematic = method == "kinematic"
+    slopes = kinematic_slopes(tracks.lat, tracks.sog_kn, tracks.cog_deg) if kinematic else None
+    grid = np.arange(int(sizes.max(initial=0))) * step_s
+    out = np.empty((int(sizes.sum()), 5))  # (G, 5)
+    offsets = np.concatenate(([0], np.cumsum(sizes)))
+    for i in np.flatnonzero(sizes):
+        a, b, o, size = starts[i], stops[i], offsets[i], sizes[i]
+        t = tracks.t_s[a:b] - tracks.t_s[a]
+        out[o : o + size] = PchipInterpolator(t, smooth[a:b], axis=0)(grid[:size])
+        if slopes is not None:
+            hermite = CubicHermiteSpline(t, smooth[a:b, :2], slopes[a:b], axis=0)
+            out[o : o + size, :2] = hermite(grid[:size])
+    within = np.arange(len(out)) - np.repeat(offsets[:-1], sizes)
+    cog = np.degrees(np.arctan2(out[:, 3], out[:, 4])) % 360.0
+    result = Tracks(
+        np.repeat(tracks.trip_id[starts], sizes),
+        np.repeat(tracks.t_s[starts], sizes) + within * step_s,
+        out[:, 0],
+        out[:, 1],
+        out[:, 2],
+        cog,
+    )
     return result, int((~usable).sum())
 
 
