@@ -138,6 +138,28 @@ class WindowsConfig(_Section):
         return sorted(horizons)
 
 
+class PhysicsConfig(_Section):
+    """DESIGN.md §5: the earth model of first order, and how kinematics evolve over the horizon."""
+
+    earth: Literal["small_angle", "great_circle"] = "small_angle"
+    kinematics: Literal["hold", "propagate"] = "hold"
+
+
+class TrainConfig(_Section):
+    """DESIGN.md §6: Adam, batch 32, early stopping and ReduceLROnPlateau on validation loss."""
+
+    epochs: int = Field(50, ge=1)
+    batch_size: int = Field(32, ge=1)
+    learning_rate: float = Field(1e-3, gt=0.0)
+    patience: int = Field(5, ge=1)
+    lr_patience: int = Field(2, ge=0)
+    lr_factor: float = Field(0.5, gt=0.0, lt=1.0)
+    max_train_windows: int | None = Field(None, ge=1)
+    max_validation_windows: int | None = Field(None, ge=1)
+    device: Literal["cpu", "cuda"] = "cpu"
+    threads: int = Field(1, ge=1)
+
+
 class WarehouseConfig(_Section):
     """DuckDB resources: big sorts spill to `<data-dir>/tmp` beyond the memory limit."""
 
@@ -161,6 +183,8 @@ class Config(_Section):
     segments: SegmentsConfig = SegmentsConfig()
     split: SplitConfig = SplitConfig()
     windows: WindowsConfig = WindowsConfig()
+    physics: PhysicsConfig = PhysicsConfig()
+    train: TrainConfig = TrainConfig()
     quality: QualityConfig = QualityConfig()
     warehouse: WarehouseConfig = WarehouseConfig()
     sources: dict[str, SourceMapping] = {}

@@ -48,3 +48,11 @@ def con():
     connection = duckdb.connect()
     yield connection
     connection.close()
+
+
+@pytest.fixture(scope="session")
+def ny_windows(tmp_path_factory):
+    """The bundled NY Harbor week prepared into windows (built once per session)."""
+    from tests.prepared import prepare_ny_week
+
+    return prepare_ny_week(tmp_path_factory.mktemp("ny-windows"))

@@ -1,0 +1,154 @@
+"""Finite-difference kinematic physics losses (DESIGN.md §5): expected vs predicted displacement."""
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+import torch
+
+EARTH_RADIUS_M = 6_371_000.0
+DEG = 180.0 / math.pi
+# Column order of the raw last observed state, as the window datasets yield it.
+LAT, LON, SOG, COG, ACCEL, COG_RATE = range(6)
+
+
+def _first_order_step(
+    lat: torch.Tensor,
+    v: torch.Tensor,
+    psi_deg: torch.Tensor,
+    a: torch.Tensor,
+    rate: torch.Tensor,
+    dt: float,
+    earth: str,
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """Forward Euler with the Taylor midpoint of COG: one step's (Δlat, Δlon) in degrees."""
+    psi_mid = torch.deg2rad(psi_deg + 0.5 * rate * dt)
+    d = (v + 0.5 * a * dt) * dt
+    phi1 = torch.deg2rad(lat)
+    if earth == "small_angle":
+        return d * torch.cos(psi_mid) / EARTH_RADIUS_M * DEG, d * torch.sin(psi_mid) / (
+            EARTH_RADIUS_M * torch.cos(phi1)
+        ) * DEG
+    delta = d / EARTH_RADIUS_M
+    phi2 = torch.asin(
+        torch.sin(phi1) * torch.cos(delta) + torch.cos(phi1) * torch.sin(delta) * torch.cos(psi_mid)
+    )
+    dlon = torch.atan2(
+        torch.sin(psi_mid) * torch.sin(delta) * torch.cos(phi1),
+        torch.cos(delta) - torch.sin(phi1) * torch.sin(phi2),
+    )
+    return (phi2 - phi1) * DEG, dlon * DEG
+
+
+def _rates(
+    lat: torch.Tensor, v: torch.Tensor, psi_deg: torch.Tensor
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """f(s): dlat/dt and dlon/dt in degrees per second."""
+    psi = torch.deg2rad(psi_deg)
+    return v * torch.cos(psi) / EARTH_RADIUS_M * DEG, v * torch.sin(psi) / (
+        EARTH_RADIUS_M * torch.cos(torch.deg2rad(lat))
+    ) * DEG
+
+
+def _heun_step(
+    lat: torch.Tensor,
+    v: torch.Tensor,
+    psi_deg: torch.Tensor,
+    a: torch.Tensor,
+    rate: torch.Tensor,
+    dt: float,
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """Heun predictor–corrector: one step's (Δlat, Δlon) in degrees, a and ψ̇ held over the step."""
+    dlat0, dlon0 = _rates(lat, v, psi_deg)
+    dlat1, dlon1 = _rates(lat + dlat0 * dt, v + a * dt, psi_deg + rate * dt)
+    return 0.5 * (dlat0 + dlat1) * dt, 0.5 * (dlon0 + dlon1) * dt
+
+
+def expected_displacements(
+    state: torch.Tensor,
+    horizon: int,
+    dt: float,
+    order: int,
+    earth: str = "small_angle",
+    kinematics: str = "hold",
+) -> torch.Tensor:
+    """Expected per-step displacement (B, H, 2) in degrees from the raw last state (B, 6)."""
+    lat, v, psi = state[:, LAT], state[:, SOG], state[:, COG]
+    a, rate = state[:, ACCEL], state[:, COG_RATE]
+    steps = []
+    for _ in range(horizon if kinematics == "propagate" else 1):
+        if order == 1:
+            dlat, dlon = _first_order_step(lat, v, psi, a, rate, dt, earth)
+        else:
+            dlat, dlon = _heun_step(lat, v, psi, a, rate, dt)
+        steps.append(torch.stack([dlat, dlon], dim=-1))  # (B, 2)
+        lat, v, psi = lat + dlat, torch.clamp(v + a * dt, min=0.0), psi + rate * dt
+    stacked = torch.stack(steps, dim=1)  # (B, 1 or H, 2)
+    return stacked.expand(-1, horizon, -1) if kinematics == "hold" else stacked
+
+
+class LatLonScaler(Protocol):
+    """Anything with per-feature `minimum` and `range`, lat and lon first (tasks.scaling's)."""
+
+    minimum: Sequence[float]
+    range: Sequence[float]
+
+
+@dataclass(frozen=True)
+class PhysicsTargets:
+    """Per window, computed once: the scaled last observed position and expected steps."""
+
+    last_scaled: torch.Tensor  # (B, 2)
+    expected_scaled: torch.Tensor  # (B, H, 2), displacement / training range
+
+
+def physics_targets(
+    state: torch.Tensor,
+    horizon: int,
+    dt: float,
+    order: int,
+    earth: str,
+    kinematics: str,
+    scaler: LatLonScaler,
+) -> PhysicsTargets:
+    """What the loss needs from observed inputs only, so it can be computed once per window."""
+    lo = torch.tensor(scaler.minimum[:2], dtype=torch.float64)
+    span = torch.tensor(scaler.range[:2], dtype=torch.float64)
+    state = state.to(torch.float64)
+    expected = expected_displacements(state, horizon, dt, order, earth, kinematics)  # (B, H, 2)
+    last = (state[:, :2] - lo) / span
+    return PhysicsTargets(last.float(), (expected / span).float())
+
+
+def scaled_residual(pred: torch.Tensor, targets: PhysicsTargets) -> torch.Tensor:
+    """Predicted minus expected displacement per step, in training-range units (B, H, 2)."""
+    path = torch.cat([targets.last_scaled.unsqueeze(1), pred], dim=1)  # (B, H + 1, 2)
+    return path.diff(dim=1) - targets.expected_scaled
+
+
+def physics_loss(
+    pred: torch.Tensor,
+    state: torch.Tensor,
+    dt: float,
+    order: int,
+    earth: str,
+    kinematics: str,
+    scaler: LatLonScaler,
+    targets: PhysicsTargets | None = None,
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """L_phy = mean (r_x² + r_y²) over batch and steps, and the residuals in metres (B, H, 2).
+
+    `pred` are scaled lat/lon (B, H, 2); `state` the raw last observed state (B, 6). Pass
+    `targets` from `physics_targets` to skip recomputing what depends only on the inputs.
+    """
+    if targets is None:
+        targets = physics_targets(state, pred.shape[1], dt, order, earth, kinematics, scaler)
+    residual = scaled_residual(pred, targets)
+    loss = residual.pow(2).sum(dim=-1).mean()
+    span = torch.tensor(scaler.range[:2], dtype=residual.dtype, device=residual.device)
+    metres_per_deg = EARTH_RADIUS_M / DEG
+    cos_lat = torch.cos(torch.deg2rad(state[:, LAT].to(residual))).view(-1, 1)
+    metres = residual.detach() * span * metres_per_deg
+    metres = torch.stack([metres[..., 0], metres[..., 1] * cos_lat], dim=-1)
+    return loss, metres

@@ -1,0 +1,50 @@
+"""The architecture registry: a name and a size to a module with one forward contract."""
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from torch import nn
+
+SIZES = ("basic", "complex")
+N_FEATURES = 6
+
+
+@dataclass(frozen=True)
+class ModelShape:
+    """What every architecture is built for: `x[B, input_steps, 6] → y[B, horizon, 2]`."""
+
+    input_steps: int
+    horizon: int
+
+
+Builder = Callable[[ModelShape, str], nn.Module]
+_REGISTRY: dict[str, Builder] = {}
+
+
+def register(name: str) -> Callable[[Builder], Builder]:
+    """Register `builder(shape, size)` under `name`."""
+
+    def add(builder: Builder) -> Builder:
+        _REGISTRY[name] = builder
+        return builder
+
+    return add
+
+
+def architectures() -> tuple[str, ...]:
+    """Every registered architecture name, in registration order."""
+    return tuple(_REGISTRY)
+
+
+def build_model(name: str, size: str, shape: ModelShape) -> nn.Module:
+    """Instantiate a registered architecture; unknown names and sizes fail here, by name."""
+    if name not in _REGISTRY:
+        raise KeyError(f"unknown architecture {name!r}; known: {', '.join(_REGISTRY)}")
+    if size not in SIZES:
+        raise KeyError(f"unknown size {size!r}; known: {', '.join(SIZES)}")
+    return _REGISTRY[name](shape, size)
+
+
+def count_parameters(model: nn.Module) -> int:
+    """Trainable parameters."""
+    return sum(p.numel() for p in model.parameters() if p.requires_grad)

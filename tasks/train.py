@@ -1,0 +1,271 @@
+"""Training one run: a deterministic, early-stopped fit with an optional physics loss."""
+
+import copy
+import hashlib
+import json
+import os
+import shutil
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import polars as pl
+import torch
+from torch.nn import functional as F
+
+from models import build_model, count_parameters
+from models.physics import PhysicsTargets, physics_targets, scaled_residual
+from models.registry import ModelShape
+from tasks.config import TrainConfig
+from tasks.datasets import WindowDataset
+from tasks.evaluate import haversine_m
+from tasks.scaling import MinMaxScaler, load_scaler
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One point of the grid."""
+
+    architecture: str
+    size: str
+    order: int  # 0: no physics loss, 1: Euler + Taylor midpoint, 2: Heun
+    lam: float
+    horizon: int
+    seed: int
+    earth: str = "small_angle"
+    kinematics: str = "hold"
+
+    def digest(self) -> str:
+        """A stable hash of the spec's fields."""
+        return hashlib.sha256(json.dumps(asdict(self), sort_keys=True).encode()).hexdigest()[:12]
+
+
+@dataclass(frozen=True)
+class PreparedWindows:
+    """A reference to a published data version: its folder, window length and grid step."""
+
+    folder: str
+    input_steps: int
+    step_s: float
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    """What a finished run reports; its files are in `folder`."""
+
+    epochs: int
+    best_epoch: int
+    seconds: float
+    val_loss: float
+    val_ade_m: float
+    parameters: int
+    folder: str
+
+
+@dataclass
+class _Split:
+    data: WindowDataset
+    rows: np.ndarray
+    targets: PhysicsTargets | None
+
+
+def _deterministic(seed: int, threads: int) -> None:
+    torch.manual_seed(seed)
+    np.random.seed(seed % 2**32)
+    torch.set_num_threads(threads)
+    torch.use_deterministic_algorithms(True)
+
+
+def _load(
+    windows: PreparedWindows, split: str, spec: RunSpec, limit: int | None, scaler: MinMaxScaler
+) -> _Split:
+    data = WindowDataset(Path(windows.folder), split, spec.horizon, windows.input_steps)
+    rows = np.arange(len(data))
+    if limit is not None and len(rows) > limit:
+        rows = np.sort(np.random.default_rng(spec.seed).choice(rows, size=limit, replace=False))
+    targets = None
+    if spec.order > 0:
+        _, _, state = data.batch(rows)
+        targets = physics_targets(
+            state, spec.horizon, windows.step_s, spec.order, spec.earth, spec.kinematics, scaler
+        )
+    return _Split(data, rows, targets)
+
+
+def _targets_at(
+    targets: PhysicsTargets | None, idx: torch.Tensor, device: str
+) -> PhysicsTargets | None:
+    if targets is None:
+        return None
+    return PhysicsTargets(
+        targets.last_scaled[idx].to(device), targets.expected_scaled[idx].to(device)
+    )
+
+
+def _losses(
+    model: torch.nn.Module, split: _Split, idx: torch.Tensor, device: str
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Data loss, physics loss (0 without physics) and predictions for batch positions `idx`."""
+    x, y, _ = split.data.batch(split.rows[idx.numpy()])
+    pred = model(x.to(device))  # (B, H, 2)
+    data_loss = F.mse_loss(pred, y.to(device))
+    targets = _targets_at(split.targets, idx, device)
+    physics = (
+        scaled_residual(pred, targets).pow(2).sum(-1).mean()
+        if targets
+        else torch.zeros((), device=device)
+    )
+    return data_loss, physics, pred
+
+
+def _train_epoch(
+    model: torch.nn.Module,
+    optimizer: torch.optim.Optimizer,
+    split: _Split,
+    spec: RunSpec,
+    config: TrainConfig,
+    generator: torch.Generator,
+) -> tuple[float, float]:
+    model.train()
+    order = torch.randperm(len(split.rows), generator=generator)
+    totals = np.zeros(2)
+    for start in range(0, len(order), config.batch_size):
+        idx = order[start : start + config.batch_size]
+        data_loss, physics, _ = _losses(model, split, idx, config.device)
+        optimizer.zero_grad(set_to_none=True)
+        (data_loss + spec.lam * physics).backward()
+        optimizer.step()
+        totals += np.array([data_loss.item(), physics.item()]) * len(idx)
+    return tuple(totals / len(order))
+
+
+@torch.no_grad()
+def _validate(
+    model: torch.nn.Module, split: _Split, spec: RunSpec, config: TrainConfig, scaler: MinMaxScaler
+) -> tuple[float, float]:
+    """Validation loss (the training objective) and ADE in metres."""
+    model.eval()
+    loss_sum, ade_sum = 0.0, 0.0
+    for start in range(0, len(split.rows), 1024):
+        idx = torch.arange(start, min(start + 1024, len(split.rows)))
+        data_loss, physics, pred = _losses(model, split, idx, config.device)
+        loss_sum += (data_loss + spec.lam * physics).item() * len(idx)
+        _, y, _ = split.data.batch(split.rows[idx.numpy()])
+        ade_sum += _ade_m(pred.cpu().numpy(), y.numpy(), scaler).sum()
+    return loss_sum / len(split.rows), ade_sum / len(split.rows)
+
+
+def _ade_m(pred: np.ndarray, truth: np.ndarray, scaler: MinMaxScaler) -> np.ndarray:
+    """Per-window mean haversine distance (m) between scaled predictions and targets."""
+    p, t = scaler.unscale(pred, slice(0, 2)), scaler.unscale(truth, slice(0, 2))
+    return haversine_m(p[..., 0], p[..., 1], t[..., 0], t[..., 1]).mean(axis=1)
+
+
+def _fit(
+    model: torch.nn.Module,
+    train: _Split,
+    validation: _Split,
+    spec: RunSpec,
+    config: TrainConfig,
+    scaler: MinMaxScaler,
+) -> tuple[list[dict], int]:
+    """Epochs until early stopping; the best weights are loaded back. Returns the history."""
+    optimizer = torch.optim.Adam(model.parameters(), lr=config.learning_rate)
+    plateau = torch.optim.lr_scheduler.ReduceLROnPlateau(
+        optimizer, factor=config.lr_factor, patience=config.lr_patience
+    )
+    generator = torch.Generator().manual_seed(spec.seed)
+    history, best, best_state, waited = [], (float("inf"), 0), None, 0
+    for epoch in range(1, config.epochs + 1):
+        started = time.perf_counter()
+        data_loss, physics = _train_epoch(model, optimizer, train, spec, config, generator)
+        val_loss, val_ade = _validate(model, validation, spec, config, scaler)
+        lr = optimizer.param_groups[0]["lr"]
+        plateau.step(val_loss)
+        history.append(
+            {
+                "epoch": epoch,
+                "train_data_loss": data_loss,
+                "train_physics_loss": physics,
+                "val_loss": val_loss,
+                "val_ade_m": val_ade,
+                "lr": lr,
+                "seconds": time.perf_counter() - started,
+            }
+        )
+        if val_loss < best[0]:
+            best, best_state, waited = (val_loss, epoch), copy.deepcopy(model.state_dict()), 0
+        else:
+            waited += 1
+            if waited >= config.patience:
+                break
+    model.load_state_dict(best_state)
+    return history, best[1]
+
+
+@torch.no_grad()
+def _predict(
+    model: torch.nn.Module, test: _Split, scaler: MinMaxScaler, device: str
+) -> pl.DataFrame:
+    """Denormalised predicted and observed lat/lon of every test window and step."""
+    model.eval()
+    frames = []
+    for start in range(0, len(test.rows), 1024):
+        rows = test.rows[start : start + 1024]
+        x, y, _ = test.data.batch(rows)
+        pred = scaler.unscale(model(x.to(device)).cpu().numpy(), slice(0, 2))
+        true = scaler.unscale(y.numpy(), slice(0, 2))
+        steps = pred.shape[1]
+        frames.append(
+            pl.DataFrame(
+                {
+                    "window_id": np.repeat(test.data.window_ids(rows), steps),
+                    "step": np.tile(np.arange(1, steps + 1, dtype=np.int32), len(rows)),
+                    "lat": pred[..., 0].ravel(),
+                    "lon": pred[..., 1].ravel(),
+                    "lat_true": true[..., 0].ravel(),
+                    "lon_true": true[..., 1].ravel(),
+                }
+            )
+        )
+    return pl.concat(frames)
+
+
+def train_one(
+    spec: RunSpec, windows: PreparedWindows, config: TrainConfig, out_dir: Path
+) -> TrainResult:
+    """Train, restore the best epoch, predict the test windows; write the run folder atomically."""
+    started = time.perf_counter()
+    _deterministic(spec.seed, config.threads)
+    scaler = load_scaler(Path(windows.folder))
+    train = _load(windows, "train", spec, config.max_train_windows, scaler)
+    validation = _load(windows, "validation", spec, config.max_validation_windows, scaler)
+    test = _load(windows, "test", spec, None, scaler)
+    model = build_model(
+        spec.architecture, spec.size, ModelShape(windows.input_steps, spec.horizon)
+    ).to(config.device)
+    history, best_epoch = _fit(model, train, validation, spec, config, scaler)
+    out_dir = Path(out_dir)
+    staging = out_dir.with_name(f".{out_dir.name}.tmp-{os.getpid()}")
+    shutil.rmtree(staging, ignore_errors=True)
+    staging.mkdir(parents=True)
+    torch.save(model.state_dict(), staging / "model.pt")
+    pl.DataFrame(history).write_parquet(staging / "history.parquet")
+    _predict(model, test, scaler, config.device).write_parquet(staging / "predictions.parquet")
+    best = history[best_epoch - 1]
+    result = TrainResult(
+        epochs=len(history),
+        best_epoch=best_epoch,
+        seconds=time.perf_counter() - started,
+        val_loss=float(best["val_loss"]),
+        val_ade_m=float(best["val_ade_m"]),
+        parameters=count_parameters(model),
+        folder=str(out_dir),
+    )
+    (staging / "result.json").write_text(
+        json.dumps({"spec": asdict(spec), "result": asdict(result)}, indent=1)
+    )
+    shutil.rmtree(out_dir, ignore_errors=True)
+    os.replace(staging, out_dir)
+    return result

@@ -1,0 +1,42 @@
+"""Every registered architecture and size: the forward contract, a backward pass, its size."""
+
+import re
+
+import pytest
+import torch
+
+from models import architectures, build_model, count_parameters
+from models.registry import SIZES, ModelShape
+from tests.conftest import REPO
+
+
+def readme_counts() -> dict[tuple[str, str], list[int]]:
+    rows = re.findall(
+        r"^\| `(\w+)` \| (basic|complex) \|[^|]*\| ([\d,]+) \| ([\d,]+) \| ([\d,]+) \|$",
+        (REPO / "README.md").read_text(),
+        re.M,
+    )
+    return {(a, s): [int(n.replace(",", "")) for n in ns] for a, s, *ns in rows}
+
+
+def test_registry_lists_the_six_architectures():
+    assert architectures() == ("lstm", "gru", "cnn", "convlstm", "tcn", "transformer")
+    with pytest.raises(KeyError, match="unknown architecture 'rnn'"):
+        build_model("rnn", "basic", ModelShape(15, 5))
+
+
+@pytest.mark.parametrize("size", SIZES)
+@pytest.mark.parametrize("name", ["lstm", "gru", "cnn", "convlstm", "tcn", "transformer"])
+def test_contract_backward_and_parameter_count(name, size):
+    torch.manual_seed(0)
+    counts = readme_counts()
+    for h, horizon in enumerate((5, 10, 15)):
+        model = build_model(name, size, ModelShape(15, horizon))
+        x = torch.randn(4, 15, 6)
+        y = model(x)
+        assert tuple(y.shape) == (4, horizon, 2)
+        y.pow(2).mean().backward()
+        grads = [p.grad for p in model.parameters()]
+        assert all(g is not None and torch.isfinite(g).all() for g in grads)
+        assert any(g.abs().sum() > 0 for g in grads)
+        assert count_parameters(model) == counts[(name, size)][h]

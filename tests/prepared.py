@@ -1,0 +1,36 @@
+"""Prepared NY Harbor windows built from the pure stage functions (no Prefect), for model tests."""
+
+from pathlib import Path
+
+import polars as pl
+
+from tasks import sql_stages, warehouse
+from tasks.config import Config, load_config
+from tasks.ingest import ingest_file
+from tasks.samples import bundled_sample_path
+from tasks.split import split_vessels
+from tasks.train import PreparedWindows
+from tasks.trip_points import build_trip_points, read_tracks, summarise_segments
+from tasks.windows import build_windows, save_windows, split_arrays
+from tests.conftest import CONFIGS
+
+
+def prepare_ny_week(data_dir: Path) -> PreparedWindows:
+    """Ingest the bundled week and run every preparation step into `data_dir/windows`."""
+    config: Config = load_config(CONFIGS / "demo.toml")
+    ingest_file(bundled_sample_path(), data_dir, config.ingest, {})
+    con = warehouse.connect(data_dir)
+    sql_stages.build_clean(con, sql_stages.clean_params(config.clean, {}))
+    sql_stages.build_trips(con, config.clean)
+    tracks, trips = read_tracks(con)
+    vessels = pl.from_arrow(con.sql("select mmsi, ship_type from int_tracks").to_arrow_table())
+    con.close()
+    points, _ = build_trip_points(tracks, trips, config.interpolate, config.segments)
+    segments = summarise_segments(points, vessels)
+    segments = segments.join(split_vessels(segments, config.split), on="mmsi")
+    arrays = split_arrays(points, segments)
+    scaler, index = build_windows(arrays, config.windows)
+    folder = data_dir / "windows"
+    folder.mkdir()
+    save_windows(folder, arrays, scaler, index)
+    return PreparedWindows(str(folder), config.windows.input_steps, config.interpolate.step_s)

@@ -1,0 +1,76 @@
+"""Training on the NY Harbor windows: determinism, λ = 0, files, and that training learns."""
+
+import polars as pl
+import pytest
+import torch
+
+from models import architectures
+from tasks.config import TrainConfig
+from tasks.train import RunSpec, train_one
+
+SMALL = TrainConfig(epochs=2, max_train_windows=1500, max_validation_windows=500, patience=5)
+
+
+def weights(folder):
+    return torch.load(folder / "model.pt", weights_only=True)
+
+
+def test_same_seed_same_weights_other_seed_other_weights(ny_windows, tmp_path):
+    spec = RunSpec("lstm", "basic", 1, 0.1, 5, seed=7)
+    first = train_one(spec, ny_windows, SMALL, tmp_path / "a")
+    second = train_one(spec, ny_windows, SMALL, tmp_path / "b")
+    other = train_one(
+        RunSpec("lstm", "basic", 1, 0.1, 5, seed=8), ny_windows, SMALL, tmp_path / "c"
+    )
+    a, b, c = (weights(tmp_path / n) for n in "abc")
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    assert (first.val_ade_m, first.val_loss) == (second.val_ade_m, second.val_loss)
+    assert not all(torch.equal(a[k], c[k]) for k in a)
+    assert other.folder.endswith("c")
+
+
+def test_lambda_zero_is_exactly_the_data_loss(ny_windows, tmp_path):
+    train_one(RunSpec("gru", "basic", 0, 0.0, 5, seed=3), ny_windows, SMALL, tmp_path / "none")
+    train_one(RunSpec("gru", "basic", 2, 0.0, 5, seed=3), ny_windows, SMALL, tmp_path / "heun0")
+    a, b = weights(tmp_path / "none"), weights(tmp_path / "heun0")
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    history = pl.read_parquet(tmp_path / "heun0" / "history.parquet")
+    assert (history["train_physics_loss"] > 0).all()  # computed and recorded, weighted by 0
+
+
+def test_run_folder_holds_model_history_and_every_test_prediction(ny_windows, tmp_path):
+    out = tmp_path / "run"
+    result = train_one(RunSpec("cnn", "basic", 1, 0.01, 10, seed=1), ny_windows, SMALL, out)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]  # no temporary folder left
+    assert {p.name for p in out.iterdir()} == {
+        "model.pt",
+        "history.parquet",
+        "predictions.parquet",
+        "result.json",
+    }
+    history = pl.read_parquet(out / "history.parquet")
+    assert history.columns == [
+        "epoch",
+        "train_data_loss",
+        "train_physics_loss",
+        "val_loss",
+        "val_ade_m",
+        "lr",
+        "seconds",
+    ]
+    assert history.height == result.epochs == 2
+    predictions = pl.read_parquet(out / "predictions.parquet")
+    windows = pl.read_parquet(f"{ny_windows.folder}/windows.parquet").filter(
+        (pl.col("split") == "test") & (pl.col("horizon_steps") == 10)
+    )
+    assert predictions.height == windows.height * 10
+    assert set(predictions["window_id"]) == set(windows["window_id"])
+    assert predictions["lat"].is_between(39.0, 42.0).all()
+
+
+@pytest.mark.parametrize("name", architectures())
+def test_two_epochs_lower_the_training_loss(ny_windows, tmp_path, name):
+    config = TrainConfig(epochs=2, max_train_windows=2000, max_validation_windows=300, patience=5)
+    train_one(RunSpec(name, "basic", 1, 0.01, 5, seed=0), ny_windows, config, tmp_path / name)
+    losses = pl.read_parquet(tmp_path / name / "history.parquet")["train_data_loss"].to_list()
+    assert losses[1] < losses[0]
