@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import torch
+from torch.nn import functional as F
 
 EARTH_RADIUS_M = 6_371_000.0
 DEG = 180.0 / math.pi
@@ -97,10 +98,17 @@ class LatLonScaler(Protocol):
 
 @dataclass(frozen=True)
 class PhysicsTargets:
-    """Per window, computed once: the scaled last observed position and expected steps."""
+    """Per window, computed once: what each predicted step must move by, in scaled units.
 
-    last_scaled: torch.Tensor  # (B, 2)
-    expected_scaled: torch.Tensor  # (B, H, 2), displacement / training range
+    `offsets[:, 0]` is the scaled last observed position plus the first expected step, and
+    `offsets[:, i]` the i-th expected step, so the residual is `pred − previous pred − offsets`.
+    """
+
+    offsets: torch.Tensor  # (B, H, 2)
+
+    def select(self, rows: torch.Tensor, device: str = "cpu") -> "PhysicsTargets":
+        """The targets of some windows, on a device."""
+        return PhysicsTargets(self.offsets[rows].to(device))
 
 
 def physics_targets(
@@ -117,14 +125,19 @@ def physics_targets(
     span = torch.tensor(scaler.range[:2], dtype=torch.float64)
     state = state.to(torch.float64)
     expected = expected_displacements(state, horizon, dt, order, earth, kinematics)  # (B, H, 2)
-    last = (state[:, :2] - lo) / span
-    return PhysicsTargets(last.float(), (expected / span).float())
+    offsets = expected / span  # (B, H, 2)
+    offsets[:, 0] += (state[:, :2] - lo) / span
+    return PhysicsTargets(offsets.float())
+
+
+def displacements(pred: torch.Tensor) -> torch.Tensor:
+    """Each predicted step minus the one before (the first keeps its position): (B, H, 2)."""
+    return pred - F.pad(pred[:, :-1], (0, 0, 1, 0))
 
 
 def scaled_residual(pred: torch.Tensor, targets: PhysicsTargets) -> torch.Tensor:
     """Predicted minus expected displacement per step, in training-range units (B, H, 2)."""
-    path = torch.cat([targets.last_scaled.unsqueeze(1), pred], dim=1)  # (B, H + 1, 2)
-    return path.diff(dim=1) - targets.expected_scaled
+    return displacements(pred) - targets.offsets
 
 
 def physics_loss(

@@ -6,6 +6,7 @@ import json
 import os
 import shutil
 import time
+from collections.abc import Iterator
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -15,7 +16,7 @@ import torch
 from torch.nn import functional as F
 
 from models import build_model, count_parameters
-from models.physics import PhysicsTargets, physics_targets, scaled_residual
+from models.physics import PhysicsTargets, displacements, physics_targets
 from models.registry import ModelShape
 from tasks.config import TrainConfig
 from tasks.datasets import WindowDataset
@@ -93,30 +94,34 @@ def _load(
     return _Split(data, rows, targets)
 
 
-def _targets_at(
-    targets: PhysicsTargets | None, idx: torch.Tensor, device: str
-) -> PhysicsTargets | None:
-    if targets is None:
-        return None
-    return PhysicsTargets(
-        targets.last_scaled[idx].to(device), targets.expected_scaled[idx].to(device)
-    )
+CHUNK_BATCHES = 64  # gather this many batches at once: fewer, larger copies than per batch
+
+
+def _batches(
+    split: _Split, positions: torch.Tensor, batch_size: int, device: str
+) -> Iterator[tuple[torch.Tensor, torch.Tensor, torch.Tensor | None]]:
+    """x (B, W_in, 6), y (B, H, 2) and physics offsets (B, H, 2) or None, in `positions` order."""
+    chunk = batch_size * CHUNK_BATCHES
+    for first in range(0, len(positions), chunk):
+        idx = positions[first : first + chunk]
+        x, y, _ = split.data.batch(split.rows[idx.numpy()])
+        x, y = x.to(device), y.to(device)
+        offsets = None if split.targets is None else split.targets.select(idx, device).offsets
+        for start in range(0, len(idx), batch_size):
+            end = start + batch_size
+            yield x[start:end], y[start:end], None if offsets is None else offsets[start:end]
 
 
 def _losses(
-    model: torch.nn.Module, split: _Split, idx: torch.Tensor, device: str
-) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-    """Data loss, physics loss (0 without physics) and predictions for batch positions `idx`."""
-    x, y, _ = split.data.batch(split.rows[idx.numpy()])
-    pred = model(x.to(device))  # (B, H, 2)
-    data_loss = F.mse_loss(pred, y.to(device))
-    targets = _targets_at(split.targets, idx, device)
-    physics = (
-        scaled_residual(pred, targets).pow(2).sum(-1).mean()
-        if targets
-        else torch.zeros((), device=device)
-    )
-    return data_loss, physics, pred
+    model: torch.nn.Module, x: torch.Tensor, y: torch.Tensor, offsets: torch.Tensor | None
+) -> tuple[torch.Tensor, torch.Tensor | None, torch.Tensor]:
+    """Data loss, physics loss (None without physics) and the predictions of one batch."""
+    pred = model(x)  # (B, H, 2)
+    data_loss = F.mse_loss(pred, y)
+    if offsets is None:
+        return data_loss, None, pred
+    # 2 × the mean over batch, steps and coordinates = the mean over batch and steps of r_x² + r_y²
+    return data_loss, 2 * F.mse_loss(displacements(pred), offsets), pred
 
 
 def _train_epoch(
@@ -129,15 +134,21 @@ def _train_epoch(
 ) -> tuple[float, float]:
     model.train()
     order = torch.randperm(len(split.rows), generator=generator)
-    totals = np.zeros(2)
-    for start in range(0, len(order), config.batch_size):
-        idx = order[start : start + config.batch_size]
-        data_loss, physics, _ = _losses(model, split, idx, config.device)
+    data_sum = physics_sum = torch.zeros((), device=config.device)
+    for x, y, offsets in _batches(split, order, config.batch_size, config.device):
+        data_loss, physics, _ = _losses(model, x, y, offsets)
         optimizer.zero_grad(set_to_none=True)
-        (data_loss + spec.lam * physics).backward()
+        _objective(data_loss, physics, spec.lam).backward()
         optimizer.step()
-        totals += np.array([data_loss.item(), physics.item()]) * len(idx)
-    return tuple(totals / len(order))
+        data_sum = data_sum + data_loss.detach() * len(x)  # summed on-device: no sync per batch
+        if physics is not None:
+            physics_sum = physics_sum + physics.detach() * len(x)
+    return data_sum.item() / len(order), physics_sum.item() / len(order)
+
+
+def _objective(data_loss: torch.Tensor, physics: torch.Tensor | None, lam: float) -> torch.Tensor:
+    """L = L_data + λ L_phy (just L_data without physics)."""
+    return data_loss if physics is None else data_loss + lam * physics
 
 
 @torch.no_grad()
@@ -147,12 +158,10 @@ def _validate(
     """Validation loss (the training objective) and ADE in metres."""
     model.eval()
     loss_sum, ade_sum = 0.0, 0.0
-    for start in range(0, len(split.rows), 1024):
-        idx = torch.arange(start, min(start + 1024, len(split.rows)))
-        data_loss, physics, pred = _losses(model, split, idx, config.device)
-        loss_sum += (data_loss + spec.lam * physics).item() * len(idx)
-        _, y, _ = split.data.batch(split.rows[idx.numpy()])
-        ade_sum += _ade_m(pred.cpu().numpy(), y.numpy(), scaler).sum()
+    for x, y, offsets in _batches(split, torch.arange(len(split.rows)), 1024, config.device):
+        data_loss, physics, pred = _losses(model, x, y, offsets)
+        loss_sum += _objective(data_loss, physics, spec.lam).item() * len(x)
+        ade_sum += _ade_m(pred.cpu().numpy(), y.cpu().numpy(), scaler).sum()
     return loss_sum / len(split.rows), ade_sum / len(split.rows)
 
 
