@@ -52,12 +52,13 @@ def _print_counts(data_dir: Path) -> None:
 
 
 def _expected_errors() -> tuple[type[Exception], ...]:
+    from flows.train_grid import GridFailed
     from tasks.config import ConfigError
     from tasks.ingest import IngestError
     from tasks.quality import GateFailed
     from tasks.warehouse import StageError
 
-    return (ConfigError, IngestError, GateFailed, StageError)
+    return (ConfigError, IngestError, GateFailed, StageError, GridFailed)
 
 
 @app.command()
@@ -141,6 +142,33 @@ def run(
         _fail(exc)
     typer.echo(summary)
     _print_counts(data_dir)
+
+
+@app.command()
+def train(
+    plan: Annotated[bool, typer.Option("--plan", help="Print the runs; train nothing")] = False,
+    config: ConfigOpt = None,
+    data_dir: DataDirOpt = Path("data"),
+    verbose: VerboseOpt = False,
+    quiet: QuietOpt = False,
+) -> None:
+    """Train the config's grid on the prepared windows (finished runs are not trained again)."""
+    _setup(verbose, quiet)
+    from flows.api import shared_api
+    from flows.train_grid import train_flow
+
+    try:
+        with shared_api():
+            outcome = train_flow(_str(config), str(data_dir), plan)
+    except _expected_errors() as exc:
+        _fail(exc)
+    if plan:
+        typer.echo(outcome["plan"])
+    else:
+        typer.echo(
+            f"data version {outcome['data_version']}: {outcome['runs']} runs, "
+            f"{outcome['trained']} trained now"
+        )
 
 
 @app.command()

@@ -160,6 +160,44 @@ class TrainConfig(_Section):
     threads: int = Field(1, ge=1)
 
 
+class GridConfig(_Section):
+    """DESIGN.md §6: the training grid; λ applies to physics orders 1 and 2 only."""
+
+    architectures: list[str] = ["lstm", "gru", "cnn", "convlstm", "tcn", "transformer"]
+    sizes: list[Literal["basic", "complex"]] = ["basic", "complex"]
+    orders: list[Literal[0, 1, 2]] = [0, 1, 2]
+    lambdas: list[float] = [1e-4, 1e-3, 1e-2, 1e-1, 1.0]
+    horizons: list[int] = [5, 10, 15]
+    seeds: list[int] = [0]
+
+    @field_validator("architectures")
+    @classmethod
+    def _registered(cls, names: list[str]) -> list[str]:
+        from models import architectures
+
+        unknown = [n for n in names if n not in architectures()]
+        if unknown:
+            raise ValueError(
+                f"unknown architectures {unknown}; known: {', '.join(architectures())}"
+            )
+        return names
+
+    @field_validator("lambdas")
+    @classmethod
+    def _positive(cls, lambdas: list[float]) -> list[float]:
+        if any(lam <= 0 for lam in lambdas):
+            raise ValueError("every λ must be > 0 (order 0 is the run without physics)")
+        return lambdas
+
+
+class ExecutorConfig(_Section):
+    """Where the grid runs: local worker processes, or a Dask cluster (local or at `address`)."""
+
+    kind: Literal["process", "dask"] = "process"
+    workers: int = Field(2, ge=1)
+    address: str | None = None
+
+
 class WarehouseConfig(_Section):
     """DuckDB resources: big sorts spill to `<data-dir>/tmp` beyond the memory limit."""
 
@@ -185,9 +223,20 @@ class Config(_Section):
     windows: WindowsConfig = WindowsConfig()
     physics: PhysicsConfig = PhysicsConfig()
     train: TrainConfig = TrainConfig()
+    grid: GridConfig = GridConfig()
+    executor: ExecutorConfig = ExecutorConfig()
     quality: QualityConfig = QualityConfig()
     warehouse: WarehouseConfig = WarehouseConfig()
     sources: dict[str, SourceMapping] = {}
+
+    @model_validator(mode="after")
+    def _horizons_prepared(self) -> "Config":
+        missing = sorted(set(self.grid.horizons) - set(self.windows.horizons))
+        if missing:
+            raise ValueError(
+                f"grid.horizons {missing} are not in windows.horizons {self.windows.horizons}"
+            )
+        return self
 
     @field_validator("sources")
     @classmethod

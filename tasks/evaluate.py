@@ -1,17 +1,127 @@
-"""Evaluation: great-circle errors between predicted and observed positions."""
+"""Evaluation: great-circle errors, the kinematic baselines, and the metric tables."""
 
+import itertools
+import json
+import os
+import shutil
+import time
+from pathlib import Path
+from typing import Any
+
+import duckdb
 import numpy as np
+import polars as pl
+from prefect import task
 
-EARTH_RADIUS_M = 6_371_000.0
+from models.baselines import BASELINES
+from tasks import warehouse
+from tasks.datasets import WindowDataset
+from tasks.geodesy import haversine_m
+from tasks.grid import PlannedRun
+from tasks.runs import finished_on_disk, record_run, refresh_predictions, runs_dir
+from tasks.train import PreparedWindows, RunSpec
 
 
-def haversine_m(
-    lat1: np.ndarray, lon1: np.ndarray, lat2: np.ndarray, lon2: np.ndarray
-) -> np.ndarray:
-    """Great-circle distance in metres between points given in degrees (broadcasting)."""
-    p1, p2 = np.radians(lat1), np.radians(lat2)
-    a = (
-        np.sin((p2 - p1) / 2) ** 2
-        + np.cos(p1) * np.cos(p2) * np.sin(np.radians(lon2 - lon1) / 2) ** 2
-    )
-    return 2 * EARTH_RADIUS_M * np.arcsin(np.sqrt(np.clip(a, 0.0, 1.0)))
+def baseline_predictions(
+    data: WindowDataset, name: str, step_s: float
+) -> tuple[pl.DataFrame, float]:
+    """A baseline's denormalised predictions on every window of `data`, and its mean ADE (m)."""
+    frames, ade_sum = [], 0.0
+    for start in range(0, len(data), 4096):
+        rows = np.arange(start, min(start + 4096, len(data)))
+        _, _, state = data.batch(rows)
+        pred = BASELINES[name](state, data.horizon, step_s).numpy()  # (B, H, 2) degrees
+        block = np.asarray(data.raw)[
+            data.starts[rows, None].astype(np.int64) + data.input_steps + np.arange(data.horizon)
+        ]
+        true = block[..., :2]  # (B, H, 2) raw lat/lon
+        ade_sum += (
+            haversine_m(pred[..., 0], pred[..., 1], true[..., 0], true[..., 1]).mean(axis=1).sum()
+        )
+        steps = data.horizon
+        frames.append(
+            pl.DataFrame(
+                {
+                    "window_id": np.repeat(data.window_ids(rows), steps),
+                    "step": np.tile(np.arange(1, steps + 1, dtype=np.int32), len(rows)),
+                    "lat": pred[..., 0].ravel(),
+                    "lon": pred[..., 1].ravel(),
+                    "lat_true": true[..., 0].ravel(),
+                    "lon_true": true[..., 1].ravel(),
+                }
+            )
+        )
+    return pl.concat(frames), ade_sum / max(len(data), 1)
+
+
+def _write_baseline(folder: Path, frame: pl.DataFrame, result: dict[str, Any]) -> None:
+    staging = folder.with_name(f".{folder.name}.tmp")
+    shutil.rmtree(staging, ignore_errors=True)
+    staging.mkdir(parents=True)
+    frame.write_parquet(staging / "predictions.parquet")
+    (staging / "result.json").write_text(json.dumps({"result": result}, indent=1))
+    shutil.rmtree(folder, ignore_errors=True)
+    os.replace(staging, folder)
+
+
+def score_baselines(
+    con: duckdb.DuckDBPyConnection,
+    data_dir: Path,
+    data_version: str,
+    windows: PreparedWindows,
+    horizons: list[int],
+) -> list[str]:
+    """CV and CTRA on the same test windows as the models (validation ADE too); their run ids."""
+    ids = []
+    for name, horizon in itertools.product(BASELINES, horizons):
+        run = PlannedRun(
+            f"baseline-{name}-h{horizon}-{data_version[:8]}",
+            RunSpec(name, "none", 0, 0.0, horizon, 0),
+        )
+        result = finished_on_disk(data_dir, run)
+        if result is None:
+            started = time.perf_counter()
+            folder = Path(windows.folder)
+            val = WindowDataset(folder, "validation", horizon, windows.input_steps)
+            _, val_ade = baseline_predictions(val, name, windows.step_s)
+            test = WindowDataset(folder, "test", horizon, windows.input_steps)
+            frame, _ = baseline_predictions(test, name, windows.step_s)
+            out = runs_dir(data_dir) / run.run_id
+            result = {
+                "seconds": time.perf_counter() - started,
+                "epochs": 0,
+                "best_epoch": 0,
+                "parameters": 0,
+                "val_loss": None,
+                "val_ade_m": val_ade,
+                "folder": str(out),
+            }
+            _write_baseline(out, frame, result)
+        record_run(con, run, data_version, result, None)
+        ids.append(run.run_id)
+    return ids
+
+
+def build_metrics(con: duckdb.DuckDBPyConnection, data_version: str) -> int:
+    """Rebuild the predictions view and every metric table in one transaction; metric rows."""
+    params = {"data_version": data_version}
+    with warehouse.transaction(con):
+        refresh_predictions(con)
+        rows = warehouse.build_table(con, "metrics", params)
+        warehouse.build_table(con, "metric_steps", params)
+        warehouse.build_table(con, "selected_runs", params)
+        warehouse.build_table(con, "fct_results", params)
+    return rows
+
+
+@task(task_run_name="evaluate-{data_version}")
+def evaluate_task(
+    data_dir: str, data_version: str, windows: PreparedWindows, horizons: list[int]
+) -> int:
+    """Score the baselines and rebuild the metric tables; the number of metric rows."""
+    con = warehouse.connect(Path(data_dir))
+    try:
+        score_baselines(con, Path(data_dir), data_version, windows, horizons)
+        return build_metrics(con, data_version)
+    finally:
+        con.close()

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import polars as pl
 import torch
+from prefect import task
 from torch.nn import functional as F
 
 from models import build_model, count_parameters
@@ -20,7 +21,7 @@ from models.physics import PhysicsTargets, displacements, physics_targets
 from models.registry import ModelShape
 from tasks.config import TrainConfig
 from tasks.datasets import WindowDataset
-from tasks.evaluate import haversine_m
+from tasks.geodesy import haversine_m
 from tasks.scaling import MinMaxScaler, load_scaler
 
 
@@ -278,3 +279,16 @@ def train_one(
     shutil.rmtree(out_dir, ignore_errors=True)
     os.replace(staging, out_dir)
     return result
+
+
+def init_worker(threads: int = 1) -> None:
+    """Worker-process initializer: one torch thread (2 × 2 threads ran 3.7× slower than 2 × 1)."""
+    torch.set_num_threads(threads)
+
+
+@task(task_run_name="train-{run_id}")
+def train_run_task(
+    run_id: str, spec: RunSpec, windows: PreparedWindows, config: TrainConfig, runs_dir: str
+) -> dict:
+    """Prefect task over `train_one`, writing `<runs_dir>/<run_id>/`."""
+    return asdict(train_one(spec, windows, config, Path(runs_dir) / run_id))

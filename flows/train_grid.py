@@ -1,0 +1,124 @@
+"""The training grid flow: plan runs, fan them out to workers, record each, then evaluate."""
+
+from pathlib import Path
+from typing import Any
+
+from prefect import flow, task, unmapped
+from prefect.futures import as_completed
+from prefect.task_runners import ProcessPoolTaskRunner
+
+from tasks import warehouse
+from tasks.config import Config, ExecutorConfig, TrainConfig, load_config
+from tasks.evaluate import evaluate_task
+from tasks.grid import PlannedRun, describe_plan, expand_grid
+from tasks.runs import finished_on_disk, record_run, runs_dir
+from tasks.train import PreparedWindows, init_worker, train_run_task
+from tasks.versions import current_version, prepared_dir
+
+
+class GridFailed(RuntimeError):
+    """Some runs failed; the others finished and were recorded."""
+
+
+def task_runner(executor: ExecutorConfig) -> Any:
+    """Local worker processes (one torch thread each), or a Dask cluster."""
+    if executor.kind == "dask":
+        from prefect_dask import DaskTaskRunner
+
+        if executor.address:
+            return DaskTaskRunner(address=executor.address)
+        return DaskTaskRunner(
+            cluster_kwargs={"n_workers": executor.workers, "threads_per_worker": 1}
+        )
+    return ProcessPoolTaskRunner(
+        max_workers=executor.workers, initializer=init_worker, initargs=(1,)
+    )
+
+
+@task(task_run_name="current-windows")
+def current_windows_task(data_dir: str, config: Config) -> tuple[str, PreparedWindows]:
+    """The published data version and a reference to its windows."""
+    con = warehouse.connect(Path(data_dir), read_only=True)
+    try:
+        version = current_version(con)
+    finally:
+        con.close()
+    if version is None:
+        raise warehouse.StageError("no prepared data: run `vessel-pinn prepare` first")
+    folder = str(prepared_dir(Path(data_dir), version))
+    return version, PreparedWindows(folder, config.windows.input_steps, config.interpolate.step_s)
+
+
+@task(task_run_name="record-{run.run_id}")
+def record_task(
+    data_dir: str, run: PlannedRun, version: str, result: dict | None, error: str | None
+) -> None:
+    """Write one run's outcome to the warehouse (the flow process is its only writer)."""
+    con = warehouse.connect(Path(data_dir))
+    try:
+        record_run(con, run, version, result, error)
+    finally:
+        con.close()
+
+
+@flow(name="grid", log_prints=False)
+def grid_flow(
+    runs: list[PlannedRun],
+    windows: PreparedWindows,
+    config: TrainConfig,
+    data_dir: str,
+    version: str,
+) -> list[str]:
+    """Train `runs` on the flow's task runner, recording each as it finishes; failed run ids."""
+    futures = train_run_task.map(
+        [r.run_id for r in runs],
+        [r.spec for r in runs],
+        unmapped(windows),
+        unmapped(config),
+        unmapped(str(runs_dir(Path(data_dir)))),
+    )
+    by_future = {id(f): run for f, run in zip(futures, runs, strict=True)}
+    failed = []
+    for future in as_completed(futures):
+        run = by_future[id(future)]
+        try:
+            record_task(data_dir, run, version, future.result(), None)
+        except Exception as exc:  # a failed run is recorded and does not stop the others
+            record_task(data_dir, run, version, None, f"{type(exc).__name__}: {exc}")
+            failed.append(run.run_id)
+    return failed
+
+
+@flow(name="train", log_prints=False)
+def train_flow(
+    config_path: str | None = None, data_dir: str = "data", plan_only: bool = False
+) -> dict:
+    """Expand the grid, train what is missing, evaluate; fail after all runs if any failed."""
+    config = load_config(config_path)
+    version, windows = current_windows_task(data_dir, config)
+    runs = expand_grid(config.grid, config.physics, version)
+    done = {r.run_id: result for r in runs if (result := finished_on_disk(Path(data_dir), r))}
+    if plan_only:
+        return {"data_version": version, "plan": describe_plan(runs, set(done)), "trained": 0}
+    for run in runs:
+        if run.run_id in done:
+            record_task(data_dir, run, version, done[run.run_id], None)
+    todo = [r for r in runs if r.run_id not in done]
+    failed = (
+        grid_flow.with_options(task_runner=task_runner(config.executor))(
+            todo, windows, config.train, data_dir, version
+        )
+        if todo
+        else []
+    )
+    metrics = evaluate_task(data_dir, version, windows, sorted(config.grid.horizons))
+    if failed:
+        raise GridFailed(
+            f"{len(failed)} of {len(runs)} runs failed: {', '.join(failed)} (see the runs table)"
+        )
+    return {
+        "data_version": version,
+        "runs": len(runs),
+        "trained": len(todo),
+        "metric_rows": metrics,
+    }

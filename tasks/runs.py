@@ -1,0 +1,97 @@
+"""The warehouse's record of training runs: `runs`, `run_epochs` and the `predictions` view."""
+
+import json
+from dataclasses import asdict
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import duckdb
+import polars as pl
+
+from tasks import warehouse
+from tasks.grid import PlannedRun
+
+RUNS_DDL = """
+create table if not exists runs (
+    run_id varchar primary key,
+    architecture varchar not null,
+    size varchar not null,
+    "order" integer not null,
+    lam double not null,
+    horizon integer not null,
+    seed integer not null,
+    earth varchar not null,
+    kinematics varchar not null,
+    data_version varchar not null,
+    status varchar not null,
+    error varchar,
+    seconds double,
+    epochs integer,
+    best_epoch integer,
+    parameters bigint,
+    val_loss double,
+    val_ade_m double,
+    folder varchar,
+    finished_at timestamp not null
+)
+"""
+EPOCHS_DDL = """
+create table if not exists run_epochs (
+    run_id varchar not null, epoch integer not null, train_data_loss double,
+    train_physics_loss double, val_loss double, val_ade_m double, lr double, seconds double,
+    primary key (run_id, epoch)
+)
+"""
+
+
+def runs_dir(data_dir: Path) -> Path:
+    """Where run folders live: `<data-dir>/runs/<run_id>/`."""
+    return Path(data_dir) / "runs"
+
+
+def finished_on_disk(data_dir: Path, run: PlannedRun) -> dict[str, Any] | None:
+    """The result a run folder holds, if the run completed (folders appear only when complete)."""
+    path = runs_dir(data_dir) / run.run_id / "result.json"
+    return json.loads(path.read_text())["result"] if path.exists() else None
+
+
+def record_run(
+    con: duckdb.DuckDBPyConnection,
+    run: PlannedRun,
+    data_version: str,
+    result: dict | None,
+    error: str | None,
+) -> None:
+    """Insert or replace one run's row and its epochs, in one transaction."""
+    row = asdict(run.spec) | {"run_id": run.run_id, "data_version": data_version}
+    row |= {"status": "completed" if error is None else "failed", "error": error}
+    fields = ("seconds", "epochs", "best_epoch", "parameters", "val_loss", "val_ade_m", "folder")
+    row |= {k: (result or {}).get(k) for k in fields}
+    row["finished_at"] = datetime.now(UTC).replace(tzinfo=None)
+    with warehouse.transaction(con):
+        con.execute(RUNS_DDL)
+        con.execute(EPOCHS_DDL)
+        con.execute("delete from runs where run_id = $id", {"id": run.run_id})
+        con.execute("delete from run_epochs where run_id = $id", {"id": run.run_id})
+        names = ", ".join(f'"{k}"' for k in row)
+        con.execute(f"insert into runs ({names}) values ({', '.join(f'${k}' for k in row)})", row)
+        history_file = Path(result["folder"]) / "history.parquet" if result else None
+        if history_file is not None and history_file.exists():
+            history = pl.read_parquet(history_file)
+            con.register("new_epochs", history.with_columns(pl.lit(run.run_id).alias("run_id")))
+            con.execute("insert into run_epochs by name select * from new_epochs")
+            con.unregister("new_epochs")
+
+
+def refresh_predictions(con: duckdb.DuckDBPyConnection) -> None:
+    """Point the `predictions` view at every completed run's predictions file."""
+    con.execute(RUNS_DDL)
+    rows = con.execute(
+        "select folder from runs where status = 'completed' order by run_id"
+    ).fetchall()
+    files = [str(Path(folder) / "predictions.parquet") for (folder,) in rows]
+    if not files:
+        con.execute("drop view if exists predictions")
+        return
+    warehouse.build_view(con, "predictions", {"prediction_files": files})
