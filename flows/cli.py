@@ -19,6 +19,7 @@ ConfigOpt = Annotated[
 DataDirOpt = Annotated[
     Path, typer.Option("--data-dir", help="Where the archive, warehouse and run outputs live")
 ]
+BuildDirOpt = Annotated[Path, typer.Option("--build-dir", help="Where reports are written")]
 VerboseOpt = Annotated[bool, typer.Option("--verbose", help="Show Prefect's own logs")]
 QuietOpt = Annotated[bool, typer.Option("--quiet", help="No progress lines")]
 
@@ -129,19 +130,79 @@ def run(
     files: Annotated[list[Path] | None, typer.Argument(help="Files to ingest first")] = None,
     config: ConfigOpt = None,
     data_dir: DataDirOpt = Path("data"),
+    build_dir: BuildDirOpt = Path("reports/build"),
     verbose: VerboseOpt = False,
     quiet: QuietOpt = False,
 ) -> None:
-    """Run the pipeline: ingest FILES (else the inbox, else the bundled sample), then prepare."""
+    """Ingest FILES (else the inbox, else the bundled sample), prepare, train and report."""
     _setup(verbose, quiet)
+    import time
+
+    from flows.api import shared_api
     from flows.pipeline import pipeline_flow
 
+    started = time.perf_counter()
     try:
-        summary = pipeline_flow([str(f) for f in files or []], _str(config), str(data_dir))
+        with shared_api():
+            summary = pipeline_flow(
+                [str(f) for f in files or []], _str(config), str(data_dir), str(build_dir)
+            )
     except _expected_errors() as exc:
         _fail(exc)
-    typer.echo(summary)
     _print_counts(data_dir)
+    typer.echo(
+        f"ingested {summary['ingested']} new file(s), skipped {summary['skipped']}; data version "
+        f"{summary['data_version']} {summary['prepared']}; "
+        f"{summary['runs']} runs, {summary['trained']} trained now"
+    )
+    _print_headline(data_dir)
+    typer.echo(f"report: {summary['report']}")
+    typer.echo(f"wall time: {time.perf_counter() - started:,.0f} s")
+
+
+@app.command()
+def report(
+    config: ConfigOpt = None,
+    data_dir: DataDirOpt = Path("data"),
+    build_dir: BuildDirOpt = Path("reports/build"),
+    verbose: VerboseOpt = False,
+    quiet: QuietOpt = False,
+) -> None:
+    """Render the self-contained HTML comparison report and print its path."""
+    _setup(verbose, quiet)
+    from flows.api import shared_api
+    from flows.report import report_flow
+
+    try:
+        with shared_api():
+            path = report_flow(_str(config), str(data_dir), str(build_dir))
+    except _expected_errors() as exc:
+        _fail(exc)
+    _print_headline(data_dir)
+    typer.echo(f"report: {path}")
+
+
+HEADLINE_SQL = """
+select architecture as model, size, "order", horizon * 2 as minutes, lam as lambda,
+    round(ade_m) as ade_m, round(fde_m) as fde_m, round(ade_reduction_pct, 1) as ade_change_pct
+from fct_results where "case" = 'case1' order by ade_m
+"""
+
+
+def _print_headline(data_dir: Path) -> None:
+    import duckdb
+
+    from tasks import warehouse
+
+    con = warehouse.connect(data_dir, read_only=True)
+    try:
+        relation = con.sql(HEADLINE_SQL)
+        typer.echo("headline (Case 1, test split, λ chosen on validation):")
+        relation.show(max_rows=40, max_width=200)
+    except duckdb.Error:
+        typer.echo("(no results yet)")
+    finally:
+        con.close()
 
 
 @app.command()

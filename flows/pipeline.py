@@ -1,4 +1,4 @@
-"""The whole pipeline as one flow: ingest what is new, then prepare."""
+"""The whole pipeline as one flow: ingest what is new, prepare, train the grid, report."""
 
 from pathlib import Path
 
@@ -6,6 +6,8 @@ from prefect import flow
 
 from flows.ingest import ingest_flow
 from flows.prepare import prepare_flow
+from flows.report import report_flow
+from flows.train_grid import train_flow
 from tasks.config import load_config
 from tasks.samples import bundled_sample_path
 
@@ -19,13 +21,26 @@ def inbox_files(data_dir: str) -> list[str]:
 
 
 @flow(name="vessel-pinn", log_prints=False)
-def pipeline_flow(files: list[str], config_path: str | None = None, data_dir: str = "data") -> str:
-    """Ingest FILES, else the inbox, else the bundled sample when the config asks; then prepare."""
+def pipeline_flow(
+    files: list[str],
+    config_path: str | None = None,
+    data_dir: str = "data",
+    build_dir: str = "reports/build",
+) -> dict:
+    """Ingest FILES, else the inbox, else the bundled sample when the config asks; then the rest."""
     config = load_config(config_path)
     inputs = files or inbox_files(data_dir)
     if not inputs and config.ingest.bundled_sample:
         inputs = [str(bundled_sample_path())]
     results = ingest_flow(inputs, config_path, data_dir) if inputs else []
-    prepare_flow(config_path, data_dir)
-    done = sum(r.status != "skipped" for r in results)
-    return f"ingested {done} new file(s), skipped {len(results) - done}; stages rebuilt"
+    prepared = prepare_flow(config_path, data_dir)
+    trained = train_flow(config_path, data_dir)
+    report = report_flow(config_path, data_dir, build_dir)
+    new = sum(r.status != "skipped" for r in results)
+    return {
+        "ingested": new,
+        "skipped": len(results) - new,
+        "prepared": prepared["status"],
+        **trained,
+        "report": report,
+    }

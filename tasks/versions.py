@@ -20,7 +20,8 @@ from tasks.windows import WINDOWS_FILE
 ROOT = Path(__file__).resolve().parents[1]
 SHAPING_SECTIONS = ("clean", "sources", "interpolate", "segments", "split", "windows")
 SHAPING_CODE = (
-    "sql",
+    "sql/staging",
+    "sql/intermediate",
     "tasks/interpolate.py",
     "tasks/kinematics.py",
     "tasks/trip_points.py",

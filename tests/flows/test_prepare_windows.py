@@ -44,7 +44,7 @@ def test_windows_in_all_three_splits(prepared):
     rows = query(data, "select split, horizon_steps, windows from fct_split_summary")
     assert {split for split, _, _ in rows} == {"train", "validation", "test"}
     assert all(windows > 0 for _, _, windows in rows)
-    assert {h for _, h, _ in rows} == {5, 10, 15}
+    assert {h for _, h, _ in rows} == set(load_config(DEMO).windows.horizons)
     counts = query(
         data,
         "select rows_in, rows_out, sum(rows_removed) from quality_counts where stage = 'fct_segments' group by all",

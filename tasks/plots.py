@@ -1,0 +1,147 @@
+"""Small self-contained SVG charts for the offline report: lines, boxes, bars and tracks."""
+
+import math
+from collections.abc import Mapping, Sequence
+from html import escape
+
+W, H, PAD = 560, 300, 48
+COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf", "#7f7f7f")
+
+
+def _scale(lo: float, hi: float, a: float, b: float):  # noqa: ANN202
+    span = (hi - lo) or 1.0
+    return lambda v: a + (v - lo) / span * (b - a)
+
+
+def _ticks(lo: float, hi: float, n: int = 5) -> list[float]:
+    return [lo + (hi - lo) * i / (n - 1) for i in range(n)]
+
+
+def _frame(
+    title: str, x_label: str, y_label: str, body: list[str], y_range: tuple[float, float]
+) -> str:
+    sy = _scale(*y_range, H - PAD, PAD / 2)
+    grid = [
+        f'<line x1="{PAD}" x2="{W - 10}" y1="{sy(t):.1f}" y2="{sy(t):.1f}" class="grid"/>'
+        f'<text x="{PAD - 4}" y="{sy(t) + 4:.1f}" class="tick" text-anchor="end">{t:,.4g}</text>'
+        for t in _ticks(*y_range)
+    ]
+    return (
+        f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {W} {H}" role="img" class="chart">'
+        f"<title>{escape(title)}</title>{''.join(grid)}{''.join(body)}"
+        f'<text x="{W / 2}" y="{H - 6}" class="label" text-anchor="middle">{escape(x_label)}</text>'
+        f'<text x="12" y="{H / 2}" class="label" transform="rotate(-90 12 {H / 2})" text-anchor="middle">'
+        f"{escape(y_label)}</text></svg>"
+    )
+
+
+def _legend(labels: Sequence[str]) -> list[str]:
+    return [
+        f'<rect x="{PAD + 8 + 110 * i}" y="6" width="10" height="10" fill="{COLOURS[i % len(COLOURS)]}"/>'
+        f'<text x="{PAD + 22 + 110 * i}" y="15" class="tick">{escape(label)}</text>'
+        for i, label in enumerate(labels)
+    ]
+
+
+def line_chart(
+    title: str,
+    series: Mapping[str, tuple[Sequence[float], Sequence[float]]],
+    x_label: str,
+    y_label: str,
+    log_x: bool = False,
+) -> str:
+    """One polyline with markers per series; `log_x` for λ sweeps."""
+    fx = (lambda v: math.log10(v)) if log_x else (lambda v: v)
+    xs = [fx(x) for xv, _ in series.values() for x in xv]
+    ys = [y for _, yv in series.values() for y in yv]
+    if not xs:
+        return ""
+    sx = _scale(min(xs), max(xs), PAD + 10, W - 20)
+    y_range = (min(0.0, min(ys)), max(ys) * 1.05 or 1.0)
+    sy = _scale(*y_range, H - PAD, PAD / 2)
+    body = _legend(list(series))
+    for i, (xv, yv) in enumerate(series.values()):
+        colour = COLOURS[i % len(COLOURS)]
+        points = " ".join(f"{sx(fx(x)):.1f},{sy(y):.1f}" for x, y in zip(xv, yv, strict=True))
+        body.append(f'<polyline points="{points}" fill="none" stroke="{colour}" stroke-width="2"/>')
+        body += [
+            f'<circle cx="{sx(fx(x)):.1f}" cy="{sy(y):.1f}" r="3" fill="{colour}"/>'
+            for x, y in zip(xv, yv, strict=True)
+        ]
+    for x in sorted(set(x for xv, _ in series.values() for x in xv)):
+        body.append(
+            f'<text x="{sx(fx(x)):.1f}" y="{H - PAD + 14}" class="tick" text-anchor="middle">{x:g}</text>'
+        )
+    return _frame(title, x_label, y_label, body, y_range)
+
+
+def _quantile(values: Sequence[float], q: float) -> float:
+    ordered = sorted(values)
+    pos = (len(ordered) - 1) * q
+    lo, hi = math.floor(pos), math.ceil(pos)
+    return ordered[lo] + (ordered[hi] - ordered[lo]) * (pos - lo)
+
+
+def box_chart(title: str, groups: Mapping[str, Sequence[float]], y_label: str) -> str:
+    """Box (quartiles), whiskers (5th–95th percentile) and mean marker per group."""
+    groups = {k: v for k, v in groups.items() if len(v)}
+    if not groups:
+        return ""
+    top = max(_quantile(v, 0.95) for v in groups.values()) * 1.05
+    sy, step, body = _scale(0.0, top, H - PAD, PAD / 2), (W - PAD - 20) / len(groups), []
+    for i, (label, values) in enumerate(groups.items()):
+        cx, colour = PAD + step * (i + 0.5), COLOURS[i % len(COLOURS)]
+        q05, q25, q50, q75, q95 = (_quantile(values, q) for q in (0.05, 0.25, 0.5, 0.75, 0.95))
+        mean = sum(values) / len(values)
+        body += [
+            f'<line x1="{cx}" x2="{cx}" y1="{sy(q05):.1f}" y2="{sy(q95):.1f}" stroke="{colour}"/>',
+            f'<rect x="{cx - 18}" y="{sy(q75):.1f}" width="36" height="{sy(q25) - sy(q75):.1f}" '
+            f'fill="{colour}" fill-opacity="0.25" stroke="{colour}"/>',
+            f'<line x1="{cx - 18}" x2="{cx + 18}" y1="{sy(q50):.1f}" y2="{sy(q50):.1f}" stroke="{colour}" stroke-width="2"/>',
+            f'<circle cx="{cx}" cy="{sy(mean):.1f}" r="3" fill="{colour}"/>',
+            f'<text x="{cx}" y="{H - PAD + 14}" class="tick" text-anchor="middle">{escape(label)}</text>',
+        ]
+    return _frame(title, "", y_label, body, (0.0, top))
+
+
+def bar_chart(title: str, values: Mapping[str, float], y_label: str) -> str:
+    """One bar per label."""
+    if not values:
+        return ""
+    top = max(values.values()) * 1.1 or 1.0
+    sy, step, body = _scale(0.0, top, H - PAD, PAD / 2), (W - PAD - 20) / len(values), []
+    for i, (label, value) in enumerate(values.items()):
+        x = PAD + step * i + step * 0.2
+        body += [
+            f'<rect x="{x:.1f}" y="{sy(value):.1f}" width="{step * 0.6:.1f}" height="{sy(0) - sy(value):.1f}" '
+            f'fill="{COLOURS[i % len(COLOURS)]}"/>',
+            f'<text x="{x + step * 0.3:.1f}" y="{H - PAD + 14}" class="tick" text-anchor="middle">{escape(label)}</text>',
+        ]
+    return _frame(title, "", y_label, body, (0.0, top))
+
+
+def track_chart(title: str, tracks: Mapping[str, Sequence[tuple[float, float]]]) -> str:
+    """Lat/lon polylines with equal distances on both axes (lon scaled by cos of mean lat)."""
+    points = [p for track in tracks.values() for p in track]
+    if not points:
+        return ""
+    mean_lat = sum(p[0] for p in points) / len(points)
+    k = math.cos(math.radians(mean_lat))
+    xs, ys = [p[1] * k for p in points], [p[0] for p in points]
+    span = max(max(xs) - min(xs), max(ys) - min(ys)) or 1e-3
+    cx, cy = (max(xs) + min(xs)) / 2, (max(ys) + min(ys)) / 2
+    size = min(W - 2 * PAD, H - 1.5 * PAD)
+    sx = _scale(cx - span / 2, cx + span / 2, W / 2 - size / 2, W / 2 + size / 2)
+    sy = _scale(cy - span / 2, cy + span / 2, H - PAD, H - PAD - size)
+    body = _legend(list(tracks))
+    for i, track in enumerate(tracks.values()):
+        coords = " ".join(f"{sx(lon * k):.1f},{sy(lat):.1f}" for lat, lon in track)
+        dash = ' stroke-dasharray="4 3"' if i else ""
+        body.append(
+            f'<polyline points="{coords}" fill="none" stroke="{COLOURS[i % len(COLOURS)]}" stroke-width="2"{dash}/>'
+        )
+    metres = span * 111_195
+    body.append(
+        f'<text x="{W - 20}" y="{H - 8}" class="tick" text-anchor="end">box side ≈ {metres:,.0f} m</text>'
+    )
+    return f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {W} {H}" role="img" class="chart"><title>{escape(title)}</title>{"".join(body)}</svg>'
