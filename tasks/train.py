@@ -83,6 +83,11 @@ def _load(
     windows: PreparedWindows, split: str, spec: RunSpec, limit: int | None, scaler: MinMaxScaler
 ) -> _Split:
     data = WindowDataset(Path(windows.folder), split, spec.horizon, windows.input_steps)
+    if len(data) == 0:
+        raise ValueError(
+            f"no {split} windows of horizon {spec.horizon} in {windows.folder}: "
+            "is the horizon in windows.horizons, and are the segments long enough?"
+        )
     rows = np.arange(len(data))
     if limit is not None and len(rows) > limit:
         rows = np.sort(np.random.default_rng(spec.seed).choice(rows, size=limit, replace=False))

@@ -16,11 +16,11 @@ def weights(folder):
 
 
 def test_same_seed_same_weights_other_seed_other_weights(ny_windows, tmp_path):
-    spec = RunSpec("lstm", "basic", 1, 0.1, 5, seed=7)
+    spec = RunSpec("lstm", "basic", 1, 0.1, 10, seed=7)
     first = train_one(spec, ny_windows, SMALL, tmp_path / "a")
     second = train_one(spec, ny_windows, SMALL, tmp_path / "b")
     other = train_one(
-        RunSpec("lstm", "basic", 1, 0.1, 5, seed=8), ny_windows, SMALL, tmp_path / "c"
+        RunSpec("lstm", "basic", 1, 0.1, 10, seed=8), ny_windows, SMALL, tmp_path / "c"
     )
     a, b, c = (weights(tmp_path / n) for n in "abc")
     assert all(torch.equal(a[k], b[k]) for k in a)
@@ -30,8 +30,8 @@ def test_same_seed_same_weights_other_seed_other_weights(ny_windows, tmp_path):
 
 
 def test_lambda_zero_is_exactly_the_data_loss(ny_windows, tmp_path):
-    train_one(RunSpec("gru", "basic", 0, 0.0, 5, seed=3), ny_windows, SMALL, tmp_path / "none")
-    train_one(RunSpec("gru", "basic", 2, 0.0, 5, seed=3), ny_windows, SMALL, tmp_path / "heun0")
+    train_one(RunSpec("gru", "basic", 0, 0.0, 10, seed=3), ny_windows, SMALL, tmp_path / "none")
+    train_one(RunSpec("gru", "basic", 2, 0.0, 10, seed=3), ny_windows, SMALL, tmp_path / "heun0")
     a, b = weights(tmp_path / "none"), weights(tmp_path / "heun0")
     assert all(torch.equal(a[k], b[k]) for k in a)
     history = pl.read_parquet(tmp_path / "heun0" / "history.parquet")
@@ -71,6 +71,11 @@ def test_run_folder_holds_model_history_and_every_test_prediction(ny_windows, tm
 @pytest.mark.parametrize("name", architectures())
 def test_two_epochs_lower_the_training_loss(ny_windows, tmp_path, name):
     config = TrainConfig(epochs=2, max_train_windows=2000, max_validation_windows=300, patience=5)
-    train_one(RunSpec(name, "basic", 1, 0.01, 5, seed=0), ny_windows, config, tmp_path / name)
+    train_one(RunSpec(name, "basic", 1, 0.01, 10, seed=0), ny_windows, config, tmp_path / name)
     losses = pl.read_parquet(tmp_path / name / "history.parquet")["train_data_loss"].to_list()
     assert losses[1] < losses[0]
+
+
+def test_a_horizon_without_windows_fails_clearly(ny_windows, tmp_path):
+    with pytest.raises(ValueError, match="no train windows of horizon 7"):
+        train_one(RunSpec("lstm", "basic", 0, 0.0, 7, seed=0), ny_windows, SMALL, tmp_path / "x")

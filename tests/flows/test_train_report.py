@@ -1,0 +1,184 @@
+"""The smoke grid end to end under Prefect's harness: runs on 2 workers, metrics, report."""
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import polars as pl
+import pytest
+
+from flows.ingest import ingest_flow
+from flows.prepare import prepare_flow
+from flows.report import report_flow
+from flows.train_grid import train_flow
+from tasks import warehouse
+from tasks.config import load_config
+from tasks.evaluate import build_metrics
+from tasks.grid import expand_grid
+from tasks.samples import bundled_sample_path
+from tests.conftest import CONFIGS
+
+SMOKE = str(CONFIGS / "smoke.toml")
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    data = tmp_path_factory.mktemp("smoke")
+    ingest_flow([str(bundled_sample_path())], SMOKE, str(data))
+    prepare_flow(SMOKE, str(data))
+    outcome = train_flow(SMOKE, str(data))
+    return data, outcome
+
+
+def query(data_dir, sql, params=None):
+    con = warehouse.connect(data_dir, read_only=True)
+    try:
+        return con.execute(sql, params or {}).fetchall()
+    finally:
+        con.close()
+
+
+def test_every_run_is_trained_recorded_and_scored(trained):
+    data, outcome = trained
+    config = load_config(SMOKE)
+    planned = expand_grid(config.grid, config.physics, outcome["data_version"])
+    assert outcome["runs"] == len(planned) == 2 * (1 + 2 * 2) and outcome["trained"] == len(planned)
+    status = dict(query(data, "select status, count(*) from runs group by 1"))
+    assert status == {"completed": len(planned) + 2}  # + the CV and CTRA baselines
+    epochs = query(data, "select count(distinct run_id), min(epoch), max(epoch) from run_epochs")
+    assert epochs == [(len(planned), 1, 2)]
+    per_run = query(data, "select run_id, count(*) from metrics group by 1 having count(*) <> 2")
+    assert per_run == []
+    assert query(data, "select count(distinct run_id) from metrics") == [(len(planned) + 2,)]
+    cases = query(
+        data, 'select "case", min(windows), max(windows) from metrics group by 1 order by 1'
+    )
+    assert cases[0][0] == "case1" and cases[1][0] == "case2" and cases[1][2] < cases[0][1]
+    assert query(data, "select count(*) from metric_steps where step = 5") == [
+        (2 * (len(planned) + 2),)
+    ]
+    results = query(
+        data, "select count(*), count(ade_reduction_pct) from fct_results where \"case\" = 'case1'"
+    )
+    assert results == [(2 * 3 + 2, 2 * 3 + 2)]
+
+
+def test_a_rerun_trains_nothing(trained):
+    data, outcome = trained
+    again = train_flow(SMOKE, str(data))
+    assert again["trained"] == 0 and again["runs"] == outcome["runs"]
+
+
+def test_lambda_selection_ignores_test_targets(trained, tmp_path):
+    data, outcome = trained
+    before = query(data, "select * from selected_runs order by all")
+    ade_before = query(data, "select sum(ade_m) from metrics")
+    folders = [
+        Path(f) for (f,) in query(data, "select folder from runs where status = 'completed'")
+    ]
+    for folder in folders:  # keep a copy, shuffle the observed test positions
+        shutil.copy(folder / "predictions.parquet", tmp_path / f"{folder.name}.parquet")
+        frame = pl.read_parquet(folder / "predictions.parquet")
+        shuffled = frame.with_columns(pl.col("lat_true", "lon_true").shuffle(seed=1))
+        shuffled.write_parquet(folder / "predictions.parquet")
+    try:
+        con = warehouse.connect(data)
+        build_metrics(con, outcome["data_version"])
+        after = con.execute("select * from selected_runs order by all").fetchall()
+        ade = con.execute("select sum(ade_m) from metrics").fetchall()
+        con.close()
+        assert after == before
+        assert ade != ade_before  # the test metrics did change; the selection did not
+    finally:
+        for folder in folders:
+            shutil.copy(tmp_path / f"{folder.name}.parquet", folder / "predictions.parquet")
+        con = warehouse.connect(data)
+        build_metrics(con, outcome["data_version"])
+        con.close()
+
+
+def test_plan_lists_runs_without_training(trained):
+    data, _ = trained
+    plan = train_flow(SMOKE, str(data), plan_only=True)
+    assert plan["trained"] == 0 and "10 runs, 10 done, 0 to train" in plan["plan"]
+
+
+@pytest.fixture(scope="module")
+def report(trained, tmp_path_factory):
+    data, _ = trained
+    return Path(report_flow(SMOKE, str(data), str(tmp_path_factory.mktemp("build"))))
+
+
+TABLES = [
+    "sources",
+    "splits",
+    "removals",
+    "gates",
+    "headline",
+    "horizons",
+    "cases",
+    "errors",
+    "orders",
+    "baselines",
+    "reduction",
+]
+PLOTS = ["box", "epochs", "lambda", "steps", "tracks"]
+
+
+def test_report_is_self_contained_and_complete(report):
+    html = report.read_text()
+    assert (report.parent.parent / "latest").resolve() == report.parent.resolve()
+    for table in TABLES:
+        assert f'id="table-{table}"' in html
+    for plot in PLOTS:
+        assert f'id="plot-{plot}"' in html
+    assert html.count("<svg") >= 5
+    assert (
+        "http://" not in html.replace("http://www.w3.org/2000/svg", "") and "https://" not in html
+    )
+
+
+def chromium() -> str | None:
+    return shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+def test_report_in_headless_chromium_without_network(report):
+    import os
+
+    browser = chromium()
+    if browser is None:
+        if os.environ.get("CI") == "true":
+            pytest.fail("chromium is missing in CI (.ci/run installs it)")
+        pytest.skip("chromium is not installed")
+    flags = [
+        browser,
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--no-first-run",
+        "--disable-quic",
+        "--proxy-server=127.0.0.1:9",
+        "--proxy-bypass-list=<-loopback>",
+        "--enable-logging=stderr",
+        f"--user-data-dir={report.parent / '.chromium'}",
+    ]
+    dom = subprocess.run(
+        [*flags, "--dump-dom", report.as_uri()], capture_output=True, text=True, timeout=120
+    )
+    assert dom.returncode == 0
+    for table in TABLES:
+        assert f'id="table-{table}"' in dom.stdout
+    for plot in PLOTS:
+        assert f'id="plot-{plot}"' in dom.stdout
+    assert "CONSOLE" not in dom.stderr  # no console messages, errors included
+    shot = report.parent / "screenshot.png"
+    subprocess.run(
+        [*flags, "--window-size=1200,3000", f"--screenshot={shot}", report.as_uri()],
+        capture_output=True,
+        timeout=120,
+    )
+    assert shot.exists() and shot.stat().st_size > 10_000
+    shutil.rmtree(report.parent / ".chromium", ignore_errors=True)
