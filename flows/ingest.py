@@ -17,6 +17,7 @@ def ingest_flow(
     replace: bool = False,
 ) -> list[IngestResult]:
     """Ingest every file; each lands whole or not at all, and failures are reported together."""
+    data_dir = str(Path(data_dir).resolve())  # stored paths must not depend on the cwd
     config = load_config(config_path)
     results, failures = [], []
     for path in paths:

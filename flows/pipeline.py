@@ -28,6 +28,7 @@ def pipeline_flow(
     build_dir: str = "reports/build",
 ) -> dict:
     """Ingest FILES, else the inbox, else the bundled sample when the config asks; then the rest."""
+    data_dir = str(Path(data_dir).resolve())  # stored paths must not depend on the cwd
     config = load_config(config_path)
     inputs = files or inbox_files(data_dir)
     if not inputs and config.ingest.bundled_sample:

@@ -1,5 +1,6 @@
 """The prepare flow: SQL stages to trips, then trip points, split and windows, gated throughout."""
 
+from pathlib import Path
 from typing import Any, Literal
 
 from prefect import flow
@@ -21,6 +22,7 @@ def prepare_flow(
     config_path: str | None = None, data_dir: str = "data", until: Until = "windows"
 ) -> dict[str, Any]:
     """Build every stage in order; a failed gate stops the flow before the next stage."""
+    data_dir = str(Path(data_dir).resolve())  # stored paths must not depend on the cwd
     config = load_config(config_path)
     version, published = plan_version_task(data_dir, config)
     if published and until == "windows":

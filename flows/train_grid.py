@@ -94,6 +94,7 @@ def train_flow(
     config_path: str | None = None, data_dir: str = "data", plan_only: bool = False
 ) -> dict:
     """Expand the grid, train what is missing, evaluate; fail after all runs if any failed."""
+    data_dir = str(Path(data_dir).resolve())  # stored paths must not depend on the cwd
     config = load_config(config_path)
     version, windows = current_windows_task(data_dir, config)
     runs = expand_grid(config.grid, config.physics, version)

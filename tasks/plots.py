@@ -13,6 +13,10 @@ def _scale(lo: float, hi: float, a: float, b: float):  # noqa: ANN202
     return lambda v: a + (v - lo) / span * (b - a)
 
 
+def _tick(value: float) -> str:
+    return f"{value:,.0f}" if abs(value) >= 100 else f"{value:.3g}"
+
+
 def _ticks(lo: float, hi: float, n: int = 5) -> list[float]:
     return [lo + (hi - lo) * i / (n - 1) for i in range(n)]
 
@@ -23,7 +27,7 @@ def _frame(
     sy = _scale(*y_range, H - PAD, PAD / 2)
     grid = [
         f'<line x1="{PAD}" x2="{W - 10}" y1="{sy(t):.1f}" y2="{sy(t):.1f}" class="grid"/>'
-        f'<text x="{PAD - 4}" y="{sy(t) + 4:.1f}" class="tick" text-anchor="end">{t:,.4g}</text>'
+        f'<text x="{PAD - 4}" y="{sy(t) + 4:.1f}" class="tick" text-anchor="end">{_tick(t)}</text>'
         for t in _ticks(*y_range)
     ]
     return (
