@@ -233,6 +233,28 @@ def train(
 
 
 @app.command()
+def status(
+    config: ConfigOpt = None,
+    data_dir: DataDirOpt = Path("data"),
+    build_dir: BuildDirOpt = Path("reports/build"),
+) -> None:
+    """What the data dir holds: months, rows per stage, data version, runs, latest report."""
+    from tasks import warehouse
+    from tasks.config import load_config
+    from tasks.status import describe_status
+
+    try:
+        settings = load_config(config)
+        con = warehouse.connect(data_dir, read_only=True)
+    except _expected_errors() as exc:
+        _fail(exc)
+    try:
+        typer.echo(describe_status(con, data_dir, settings, build_dir))
+    finally:
+        con.close()
+
+
+@app.command()
 def sql(
     query: Annotated[str, typer.Argument(help="A read-only SQL query")],
     format: Annotated[str, typer.Option("--format", help="table, csv or json")] = "table",

@@ -182,3 +182,18 @@ def test_report_in_headless_chromium_without_network(report):
     )
     assert shot.exists() and shot.stat().st_size > 10_000
     shutil.rmtree(report.parent / ".chromium", ignore_errors=True)
+
+
+def test_status_counts_finished_runs_and_finds_the_report(trained, report):
+    from tasks.status import describe_status
+
+    data, outcome = trained
+    con = warehouse.connect(data, read_only=True)
+    try:
+        text = describe_status(con, data, load_config(SMOKE), report.parent.parent)
+    finally:
+        con.close()
+    assert "2020-12: 1 file(s)" in text
+    assert f"data version: {outcome['data_version']}" in text
+    assert "10 runs — 10 finished, 0 failed, 0 missing" in text
+    assert str(report.resolve()) in text

@@ -165,3 +165,33 @@ def test_crash_leftovers_are_swept_and_never_visible(dma_zip, tmp_path):
     con = warehouse.connect(data)
     assert archive.remove_orphans(con, data) == [orphan]
     con.close()
+
+
+def test_quotes_and_semicolons_in_paths_and_values_are_data(noaa_hour, tmp_path):
+    from tasks import sql_stages
+    from tasks.config import CleanConfig, SourceMapping
+
+    data = tmp_path / "it's; drop table ingest_manifest; --"
+    dump = tmp_path / "O'Brien; select 1.csv"
+    rows = [line.split(",") for line in noaa_hour.read_text().splitlines()[1:]]
+    text = "".join(f"{r[3]},{r[0]},{r[2]},{r[1]},Quote'd; type\n" for r in rows)
+    dump.write_text("id,t,y,x,kind\n" + text)
+    mapping = SourceMapping(
+        columns={"mmsi": "id", "ts": "t", "lat": "y", "lon": "x", "ship_type": "kind"},
+        ship_type_map={"Quote'd; type": 70},
+    )
+    result = ingest_file(dump, data, CONFIG, {"odd": mapping}, source="odd")
+    assert result.rows_written == 8_689
+    con = warehouse.connect(data)
+    try:
+        counts = sql_stages.build_clean(
+            con, sql_stages.clean_params(CleanConfig(ship_types=["cargo"]), {"odd": mapping})
+        )
+        assert counts.rows_in == 8_689
+        assert con.execute("select count(*) from ingest_manifest").fetchall() == [(1,)]
+        assert con.execute("select distinct ship_type from stg_positions").fetchall() == [(70,)]
+        assert con.execute("select any_value(source_file) from stg_positions").fetchall() == [
+            (dump.name,)
+        ]
+    finally:
+        con.close()

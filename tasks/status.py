@@ -1,0 +1,65 @@
+"""What a data directory holds: months ingested, rows per stage, data version, runs, report."""
+
+from pathlib import Path
+
+import duckdb
+
+from tasks import sql_stages, warehouse
+from tasks.config import Config
+from tasks.grid import expand_grid
+from tasks.runs import finished_on_disk
+from tasks.versions import current_version, data_version
+
+
+def _months(con: duckdb.DuckDBPyConnection) -> list[str]:
+    if not warehouse.has_relation(con, "ingest_manifest"):
+        return ["  (nothing ingested yet)"]
+    rows = con.execute(
+        "select month, count(*) as files, sum(rows_written) as rows from "
+        "(select unnest(months) as month, rows_written from ingest_manifest) group by 1 order by 1"
+    ).fetchall()
+    return [
+        f"  {month}: {files} file(s), {rows:,} rows (all months of those files)"
+        for month, files, rows in rows
+    ]
+
+
+def _runs(
+    con: duckdb.DuckDBPyConnection, data_dir: Path, config: Config, version: str
+) -> list[str]:
+    planned = expand_grid(config.grid, config.physics, version)
+    failed: set[str] = set()
+    if warehouse.has_relation(con, "runs"):
+        rows = con.execute("select run_id from runs where status = 'failed'").fetchall()
+        failed = {r for (r,) in rows}
+    done = {r.run_id for r in planned if finished_on_disk(data_dir, r)}
+    bad = {r.run_id for r in planned if r.run_id in failed and r.run_id not in done}
+    missing = len(planned) - len(done) - len(bad)
+    counts = f"{len(done)} finished, {len(bad)} failed, {missing} missing"
+    return [f"  configured grid: {len(planned)} runs — {counts}"]
+
+
+def describe_status(
+    con: duckdb.DuckDBPyConnection, data_dir: Path, config: Config, build_dir: Path
+) -> str:
+    """A readable summary of the data directory against a config."""
+    lines = [
+        f"data dir: {Path(data_dir).resolve()}",
+        "months ingested:",
+        *_months(con),
+        "rows per stage:",
+    ]
+    lines += [f"  {name:<20} {rows:>12,}" for name, rows in sql_stages.table_counts(con).items()]
+    current = current_version(con)
+    wanted = data_version(con, config) if warehouse.has_relation(con, "ingest_manifest") else None
+    state = "none prepared" if current is None else current
+    if current and wanted and wanted != current:
+        state += f" (the config and archive now call for {wanted}: run `vessel-pinn prepare`)"
+    lines.append(f"data version: {state}")
+    if current:
+        lines += ["runs:", *_runs(con, Path(data_dir), config, current)]
+    latest = Path(build_dir) / "latest"
+    lines.append(
+        f"latest report: {latest.resolve() / 'index.html' if latest.exists() else 'none yet'}"
+    )
+    return "\n".join(lines)
