@@ -149,6 +149,8 @@ def run(
             )
     except _expected_errors() as exc:
         _fail(exc)
+    if summary["nothing_to_do"]:
+        typer.echo("nothing to do: no new files, data and runs up to date")
     _print_counts(data_dir)
     typer.echo(
         f"ingested {summary['ingested']} new file(s), skipped {summary['skipped']}; data version "
@@ -230,6 +232,27 @@ def train(
             f"data version {outcome['data_version']}: {outcome['runs']} runs, "
             f"{outcome['trained']} trained now"
         )
+
+
+@app.command()
+def serve(
+    config: ConfigOpt = None,
+    data_dir: DataDirOpt = Path("data"),
+    build_dir: BuildDirOpt = Path("reports/build"),
+    cron: Annotated[str | None, typer.Option(help="Override the cron of prefect.yaml")] = None,
+) -> None:
+    """Serve the monthly deployment (needs a Prefect server at PREFECT_API_URL); blocks."""
+    import os
+
+    if not os.environ.get("PREFECT_API_URL"):
+        _fail(
+            RuntimeError(
+                "serve needs a Prefect server: `prefect server start`, then set PREFECT_API_URL"
+            )
+        )
+    from flows.deploy import serve_monthly
+
+    serve_monthly(_str(config), str(data_dir), str(build_dir), cron)
 
 
 @app.command()

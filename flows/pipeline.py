@@ -34,14 +34,12 @@ def pipeline_flow(
     if not inputs and config.ingest.bundled_sample:
         inputs = [str(bundled_sample_path())]
     results = ingest_flow(inputs, config_path, data_dir) if inputs else []
+    new = sum(r.status != "skipped" for r in results)
     prepared = prepare_flow(config_path, data_dir)
     trained = train_flow(config_path, data_dir)
-    report = report_flow(config_path, data_dir, build_dir)
-    new = sum(r.status != "skipped" for r in results)
-    return {
-        "ingested": new,
-        "skipped": len(results) - new,
-        "prepared": prepared["status"],
-        **trained,
-        "report": report,
-    }
+    latest = Path(build_dir) / "latest" / "index.html"
+    idle = new == 0 and prepared["status"] == "up to date" and trained["trained"] == 0
+    idle = idle and latest.exists()
+    report = str(latest.resolve()) if idle else report_flow(config_path, data_dir, build_dir)
+    summary = {"ingested": new, "skipped": len(results) - new, "prepared": prepared["status"]}
+    return summary | trained | {"report": report, "nothing_to_do": idle}

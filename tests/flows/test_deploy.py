@@ -1,0 +1,23 @@
+"""The monthly deployment as declared: entrypoint, parameters and cron dates (no server needed)."""
+
+from datetime import UTC, datetime
+
+from cronsim import CronSim
+
+from flows.deploy import monthly_deployment
+from flows.pipeline import pipeline_flow
+
+
+def test_monthly_deployment_runs_the_pipeline_flow():
+    declared = monthly_deployment()
+    module, name = declared["entrypoint"].split(":")
+    assert module == "flows/pipeline.py" and name == pipeline_flow.fn.__name__
+    assert set(declared["parameters"]) == {"files", "config_path", "data_dir", "build_dir"}
+
+
+def test_cron_fires_at_three_utc_on_the_second_of_each_month():
+    schedule = monthly_deployment()["schedules"][0]
+    assert schedule["timezone"] == "UTC"
+    dates = CronSim(schedule["cron"], datetime(2026, 12, 12, tzinfo=UTC))
+    upcoming = [next(dates) for _ in range(3)]
+    assert upcoming == [datetime(2027, m, 2, 3, 0, tzinfo=UTC) for m in (1, 2, 3)]
