@@ -11,7 +11,7 @@ from tasks import warehouse
 from tasks.config import Config, ExecutorConfig, TrainConfig, load_config
 from tasks.evaluate import evaluate_task
 from tasks.grid import PlannedRun, describe_plan, expand_grid
-from tasks.runs import finished_on_disk, record_run, runs_dir
+from tasks.runs import finished_on_disk, record_run, runs_dir, sweep_partial_runs
 from tasks.train import PreparedWindows, init_worker, train_run_task
 from tasks.versions import current_version, prepared_dir
 
@@ -98,6 +98,7 @@ def train_flow(
     config = load_config(config_path)
     version, windows = current_windows_task(data_dir, config)
     runs = expand_grid(config.grid, config.physics, version)
+    sweep_partial_runs(Path(data_dir))
     done = {r.run_id: result for r in runs if (result := finished_on_disk(Path(data_dir), r))}
     if plan_only:
         return {"data_version": version, "plan": describe_plan(runs, set(done)), "trained": 0}

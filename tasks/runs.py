@@ -1,6 +1,7 @@
 """The warehouse's record of training runs: `runs`, `run_epochs` and the `predictions` view."""
 
 import json
+import shutil
 from dataclasses import asdict
 from datetime import UTC, datetime
 from pathlib import Path
@@ -48,6 +49,14 @@ create table if not exists run_epochs (
 def runs_dir(data_dir: Path) -> Path:
     """Where run folders live: `<data-dir>/runs/<run_id>/`."""
     return Path(data_dir) / "runs"
+
+
+def sweep_partial_runs(data_dir: Path) -> int:
+    """Delete half-written run folders left by a crash (one pipeline per data dir at a time)."""
+    partial = list(runs_dir(data_dir).glob(".*")) if runs_dir(data_dir).exists() else []
+    for folder in partial:
+        shutil.rmtree(folder, ignore_errors=True)
+    return len(partial)
 
 
 def finished_on_disk(data_dir: Path, run: PlannedRun) -> dict[str, Any] | None:

@@ -73,8 +73,9 @@ def current_version(con: duckdb.DuckDBPyConnection) -> str | None:
 
 def staging_dir(data_dir: Path, version: str) -> Path:
     """A fresh folder to build a version in; published only by `publish`."""
+    for stale in (Path(data_dir) / "prepared").glob(".staging-*"):  # left by a crashed prepare
+        shutil.rmtree(stale, ignore_errors=True)
     folder = Path(data_dir) / "prepared" / f".staging-{version}-{os.getpid()}"
-    shutil.rmtree(folder, ignore_errors=True)
     folder.mkdir(parents=True)
     return folder
 
