@@ -1,0 +1,110 @@
+"""The smoke grid on a real Dask cluster (a scheduler and two 1-thread workers on 127.0.0.1)."""
+
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from prefect.settings import get_current_settings
+
+from flows.ingest import ingest_flow
+from flows.prepare import prepare_flow
+from flows.train_grid import train_flow
+from tasks import warehouse
+from tasks.samples import bundled_sample_path
+from tests.conftest import CONFIGS
+
+DASK = Path(sys.executable).with_name("dask")
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture
+def cluster(tmp_path):
+    port = free_port()
+    env = os.environ | {"PREFECT_API_URL": get_current_settings().api.url or ""}
+    common = {
+        "env": env,
+        "cwd": tmp_path,
+        "stdout": subprocess.DEVNULL,
+        "stderr": subprocess.DEVNULL,
+    }
+    scheduler = subprocess.Popen(
+        [str(DASK), "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+        **common,
+    )
+    address = f"tcp://127.0.0.1:{port}"
+    workers = [
+        subprocess.Popen(
+            [
+                str(DASK),
+                "worker",
+                address,
+                "--nthreads",
+                "1",
+                "--no-dashboard",
+                "--local-directory",
+                str(tmp_path / f"w{i}"),
+            ],
+            **common,
+        )
+        for i in range(2)
+    ]
+    try:
+        from distributed import Client
+
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                with Client(address, timeout=5) as client:
+                    if len(client.scheduler_info()["workers"]) == 2:
+                        break
+            except OSError:
+                pass
+            assert time.monotonic() < deadline, "the Dask cluster did not come up"
+            time.sleep(0.5)
+        yield address
+    finally:
+        for proc in [*workers, scheduler]:
+            proc.terminate()
+        for proc in [*workers, scheduler]:
+            try:
+                proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+
+
+def smoke_metrics(tmp_path: Path, name: str, executor: str) -> list[tuple]:
+    config = tmp_path / f"{name}.toml"
+    config.write_text(
+        (CONFIGS / "smoke.toml")
+        .read_text()
+        .replace('[executor]\nkind = "process"\nworkers = 2', executor)
+    )
+    data = tmp_path / name
+    ingest_flow([str(bundled_sample_path())], str(config), str(data))
+    prepare_flow(str(config), str(data))
+    outcome = train_flow(str(config), str(data))
+    assert outcome["trained"] == 10
+    con = warehouse.connect(data, read_only=True)
+    try:
+        return con.execute(
+            'select run_id, "case", windows, ade_m, fde_m from metrics order by all'
+        ).fetchall()
+    finally:
+        con.close()
+
+
+def test_grid_on_a_dask_cluster_matches_the_process_pool(cluster, tmp_path):
+    assert shutil.which(str(DASK))
+    on_dask = smoke_metrics(tmp_path, "dask", f'[executor]\nkind = "dask"\naddress = "{cluster}"')
+    on_pool = smoke_metrics(tmp_path, "pool", '[executor]\nkind = "process"\nworkers = 2')
+    assert on_dask == on_pool and len(on_dask) == 2 * 12
