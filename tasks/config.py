@@ -230,6 +230,17 @@ class Config(_Section):
     sources: dict[str, SourceMapping] = {}
 
     @model_validator(mode="after")
+    def _windows_fit_segments(self) -> "Config":
+        steps = self.segments.min_duration_h * 3600.0 / self.interpolate.step_s
+        longest = self.windows.input_steps + max(self.windows.horizons)
+        if longest > steps:
+            raise ValueError(
+                f"windows.horizons: input_steps + horizon = {longest} steps is longer than the "
+                f"shortest segment ({steps:g} steps of segments.min_duration_h)"
+            )
+        return self
+
+    @model_validator(mode="after")
     def _horizons_prepared(self) -> "Config":
         missing = sorted(set(self.grid.horizons) - set(self.windows.horizons))
         if missing:

@@ -49,6 +49,20 @@ def _count(con: duckdb.DuckDBPyConnection, relation: str) -> int:
     return warehouse.scalar(con, f"select count(*) from {relation}")
 
 
+def _refuse_empty_selection(removed: dict[str, int], passed: int) -> None:
+    """Stop when the region, time range or ship types leave no rows, naming the setting."""
+    if passed:
+        return
+    settings = {
+        "out_of_region": "clean.region",
+        "out_of_time_range": "clean.time_start / clean.time_end",
+        "ship_type": "clean.ship_types",
+    }
+    named = [f"{settings[r]} removed {removed[r]:,} rows" for r in settings if removed.get(r)]
+    if named:  # an empty selection, not bad data: say which setting emptied it
+        raise warehouse.StageError(f"no positions are left after cleaning: {'; '.join(named)}")
+
+
 def build_clean(con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]) -> StageCounts:
     """Build `int_positions_clean` and its removal counts in one transaction."""
     if not warehouse.has_relation(con, "stg_positions"):
@@ -59,6 +73,7 @@ def build_clean(con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]) -> St
         removed = {r["removal_reason"]: r["rows"] for r in reasons if r["removal_reason"]}
         passed = sum(r["rows"] for r in reasons if r["removal_reason"] is None)
         removed["duplicate"] = passed - rows_out
+        _refuse_empty_selection(removed, passed)
         rows_in = sum(r["rows"] for r in reasons)
         counts = StageCounts("int_positions_clean", rows_in, rows_out, removed)
         record_counts(con, counts)

@@ -128,3 +128,14 @@ def test_counts_add_up(con):
     assert counts.rows_in == 32
     assert counts.rows_in == counts.rows_out + sum(counts.removed.values())
     assert counts.removed == {"slow": 10, "duplicate": 1, "invalid_mmsi": 1}
+
+
+def test_a_region_with_no_data_stops_naming_the_setting(con):
+    from tasks.warehouse import StageError
+
+    with pytest.raises(StageError, match=r"clean\.region removed 2 rows"):
+        clean(
+            con,
+            [row(), row(minutes=1)],
+            region={"lon_min": 10, "lon_max": 11, "lat_min": 50, "lat_max": 51},
+        )

@@ -56,3 +56,23 @@ def test_config_is_frozen():
     config = load_config(CONFIGS / "default.toml")
     with pytest.raises(ValueError):
         config.clean.min_points = 5
+
+
+def test_a_horizon_longer_than_a_segment_fails_at_load(tmp_path):
+    path = tmp_path / "long.toml"
+    path.write_text(
+        "[segments]\nmin_duration_h = 0.5\n[windows]\nhorizons = [5, 20]\n[grid]\nhorizons = [5]\n"
+    )
+    with pytest.raises(ConfigError, match=r"windows\.horizons: input_steps \+ horizon = 35 steps"):
+        load_config(path)
+
+
+def test_unknown_architecture_and_non_positive_lambda_fail_at_load(tmp_path):
+    for text, key in (
+        ('[grid]\narchitectures = ["lstm", "rnn"]\n', "grid.architectures"),
+        ("[grid]\nlambdas = [0.0]\n", "grid.lambdas"),
+    ):
+        path = tmp_path / "bad.toml"
+        path.write_text(text)
+        with pytest.raises(ConfigError, match=key):
+            load_config(path)
