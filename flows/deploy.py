@@ -23,7 +23,7 @@ def serve_monthly(
     declared = monthly_deployment()
     schedule = declared["schedules"][0]
     parameters = declared["parameters"] | {
-        "config_path": config_path or declared["parameters"]["config_path"],
+        "config_path": str(Path(config_path or declared["parameters"]["config_path"]).resolve()),
         "data_dir": str(Path(data_dir).resolve()),
         "build_dir": str(Path(build_dir).resolve()),
     }
