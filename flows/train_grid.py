@@ -4,10 +4,11 @@ from pathlib import Path
 from typing import Any
 
 from prefect import flow, task, unmapped
+from prefect.artifacts import create_progress_artifact, update_progress_artifact
 from prefect.futures import as_completed
 from prefect.task_runners import ProcessPoolTaskRunner
 
-from tasks import warehouse
+from tasks import progress, warehouse
 from tasks.config import Config, ExecutorConfig, TrainConfig, load_config
 from tasks.evaluate import evaluate_task
 from tasks.grid import PlannedRun, describe_plan, expand_grid
@@ -78,14 +79,18 @@ def grid_flow(
         unmapped(str(runs_dir(Path(data_dir)))),
     )
     by_future = {id(f): run for f, run in zip(futures, runs, strict=True)}
+    tracker = create_progress_artifact(0.0, key="grid-progress", description=f"{len(runs)} runs")
     failed = []
-    for future in as_completed(futures):
+    for done, future in enumerate(as_completed(futures), start=1):
         run = by_future[id(future)]
         try:
             record_task(data_dir, run, version, future.result(), None)
         except Exception as exc:  # a failed run is recorded and does not stop the others
             record_task(data_dir, run, version, None, f"{type(exc).__name__}: {exc}")
             failed.append(run.run_id)
+        update_progress_artifact(tracker, 100.0 * done / len(runs))
+        outcome = "failed" if run.run_id in failed else "done"
+        progress.report(f"{progress.bar(done, len(runs))} runs  ({run.run_id} {outcome})")
     return failed
 
 

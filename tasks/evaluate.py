@@ -12,6 +12,7 @@ import duckdb
 import numpy as np
 import polars as pl
 from prefect import task
+from prefect.artifacts import create_table_artifact
 
 from models.baselines import BASELINES
 from tasks import warehouse
@@ -114,6 +115,14 @@ def build_metrics(con: duckdb.DuckDBPyConnection, data_version: str) -> int:
     return rows
 
 
+HEADLINE_SQL = """
+select architecture, size, "order", horizon, lam,
+    round(ade_m, 1) as ade_m, round(fde_m, 1) as fde_m,
+    round(ade_reduction_pct, 2) as ade_reduction_pct
+from fct_results where "case" = 'case1' order by ade_m
+"""
+
+
 @task(task_run_name="evaluate-{data_version}")
 def evaluate_task(
     data_dir: str, data_version: str, windows: PreparedWindows, horizons: list[int]
@@ -122,6 +131,10 @@ def evaluate_task(
     con = warehouse.connect(Path(data_dir))
     try:
         score_baselines(con, Path(data_dir), data_version, windows, horizons)
-        return build_metrics(con, data_version)
+        rows = build_metrics(con, data_version)
+        headline = con.sql(HEADLINE_SQL).to_arrow_table().to_pylist()
     finally:
         con.close()
+    description = "Case 1 test metrics, λ chosen on validation"
+    create_table_artifact(headline, key="headline-results", description=description)
+    return rows

@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 from prefect import task
 
-from tasks import warehouse
+from tasks import progress, warehouse
 from tasks.config import Config, QualityConfig, WarehouseConfig
 from tasks.kinematics import FEATURES
 from tasks.quality import GateFailed, GateSpec, describe_failure, store_result, summary, validate
@@ -172,6 +172,9 @@ def gate_task(
         store_result(con, result, Path(data_dir))
     finally:
         con.close()
+    progress.report(
+        f"gate {gate}: {'passed' if result.success else 'FAILED'} ({len(result.checks)} checks)"
+    )
     if not result.success:
         raise GateFailed(describe_failure(result))
     return dict(summary(result))

@@ -7,7 +7,7 @@ from typing import Any
 import duckdb
 from prefect import task
 
-from tasks import warehouse
+from tasks import progress, warehouse
 from tasks.config import CleanConfig, SourceMapping, WarehouseConfig
 from tasks.quality import StageCounts, record_counts
 from tasks.ship_types import codes_for
@@ -119,6 +119,7 @@ def build_clean_task(
     data_dir: str, config: CleanConfig, sources: dict, settings: WarehouseConfig
 ) -> StageCounts:
     """Prefect task over `build_clean`."""
+    progress.report("prepare: cleaning and deduplicating positions")
     con = warehouse.connect(data_dir, settings=settings)
     try:
         return build_clean(con, clean_params(config, sources))
@@ -131,6 +132,7 @@ def build_trips_task(
     data_dir: str, config: CleanConfig, settings: WarehouseConfig
 ) -> list[StageCounts]:
     """Prefect task over `build_trips`."""
+    progress.report("prepare: tracks and trips")
     con = warehouse.connect(data_dir, settings=settings)
     try:
         return build_trips(con, config)

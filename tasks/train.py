@@ -19,6 +19,7 @@ from torch.nn import functional as F
 from models import build_model, count_parameters
 from models.physics import PhysicsTargets, displacements, physics_targets
 from models.registry import ModelShape
+from tasks import progress
 from tasks.config import TrainConfig
 from tasks.datasets import WindowDataset
 from tasks.geodesy import haversine_m
@@ -208,6 +209,10 @@ def _fit(
                 "lr": lr,
                 "seconds": time.perf_counter() - started,
             }
+        )
+        progress.report(
+            f"  {spec.architecture} {spec.size} order {spec.order} λ {spec.lam:g}: epoch {epoch}/"
+            f"{config.epochs}, val ADE {val_ade:,.0f} m"
         )
         if val_loss < best[0]:
             best, best_state, waited = (val_loss, epoch), copy.deepcopy(model.state_dict()), 0

@@ -7,7 +7,7 @@ import numpy as np
 import polars as pl
 from prefect import task
 
-from tasks import warehouse
+from tasks import progress, warehouse
 from tasks.config import InterpolateConfig, SegmentsConfig, WarehouseConfig
 from tasks.interpolate import Tracks, interpolate_parallel, trip_bounds
 from tasks.kinematics import add_features
@@ -113,6 +113,7 @@ def trip_points_task(
         trips_in = len(trips)
     finally:
         con.close()
+    progress.report(f"prepare: interpolating {len(trips):,} trips ({len(tracks):,} points)")
     frame, dropped = build_trip_points(tracks, trips, interpolate, segments)
     if frame.height == 0:
         raise warehouse.StageError(

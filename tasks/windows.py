@@ -7,6 +7,7 @@ import numpy as np
 import polars as pl
 from prefect import task
 
+from tasks import progress
 from tasks.config import WindowsConfig
 from tasks.kinematics import FEATURES
 from tasks.scaling import MinMaxScaler, fit_scaler, save_scaler
@@ -93,6 +94,7 @@ def save_windows(
 def windows_task(staging: str, config: WindowsConfig) -> dict[str, int]:
     """Split arrays, scaler and window index from staged trip points; windows per split."""
     folder = Path(staging)
+    progress.report("prepare: scaling and windows")
     points = pl.read_parquet(folder / TRIP_POINTS_FILE)
     segments = pl.read_parquet(folder / SEGMENTS_FILE)
     arrays = split_arrays(points, segments)
