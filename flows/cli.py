@@ -256,6 +256,38 @@ def serve(
 
 
 @app.command()
+def predict(
+    run: Annotated[str, typer.Option("--run", help="A run_id, or best (lowest validation ADE)")],
+    input: Annotated[Path, typer.Option("--input", help="A new dump (any ingestible format)")],
+    out: Annotated[Path, typer.Option("--out", help="Where to write the predictions (.parquet)")],
+    config: ConfigOpt = None,
+    data_dir: DataDirOpt = Path("data"),
+) -> None:
+    """Predict the next positions of every vessel in a dump with a trained run."""
+    import os
+
+    from tasks import warehouse
+    from tasks.config import load_config
+    from tasks.predict import predict_file
+
+    try:
+        settings = load_config(config)
+        con = warehouse.connect(data_dir, read_only=True)
+        try:
+            frame = predict_file(con, run, input, settings)
+        finally:
+            con.close()
+    except _expected_errors() as exc:
+        _fail(exc)
+    tmp = out.with_name(f".{out.name}.tmp")
+    frame.write_parquet(tmp)
+    os.replace(tmp, out)
+    predicted = frame.filter(frame["status"] == "predicted")["mmsi"].n_unique()
+    skipped = frame.filter(frame["status"] == "skipped").height
+    typer.echo(f"{out}: {predicted} vessels predicted, {skipped} skipped (see the reason column)")
+
+
+@app.command()
 def status(
     config: ConfigOpt = None,
     data_dir: DataDirOpt = Path("data"),

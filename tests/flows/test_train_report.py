@@ -197,3 +197,54 @@ def test_status_counts_finished_runs_and_finds_the_report(trained, report):
     assert f"data version: {outcome['data_version']}" in text
     assert "10 runs — 10 finished, 0 failed, 0 missing" in text
     assert str(report.resolve()) in text
+
+
+def test_predict_with_the_best_run_on_a_new_day(trained, tmp_path):
+    from typer.testing import CliRunner
+
+    from flows.cli import app
+    from tasks.samples import sample_dir
+
+    data, outcome = trained
+    out = tmp_path / "next.parquet"
+    day = sample_dir() / "NYHarbor_2020_12_08.traj"
+    result = CliRunner().invoke(
+        app,
+        [
+            "predict",
+            "--run",
+            "best",
+            "--input",
+            str(day),
+            "--out",
+            str(out),
+            "--config",
+            SMOKE,
+            "--data-dir",
+            str(data),
+        ],
+    )
+    assert result.exit_code == 0, result.output
+    frame = pl.read_parquet(out)
+    predicted = frame.filter(pl.col("status") == "predicted")
+    skipped = frame.filter(pl.col("status") == "skipped")
+    assert predicted.height > 0 and skipped.height > 0
+    assert predicted.group_by("mmsi").len()["len"].unique().to_list() == [5]  # the smoke horizon
+    assert (
+        predicted["lat"].is_between(40.0, 41.5).all()
+        and predicted["lon"].is_between(-75.0, -73.0).all()
+    )
+    assert skipped["reason"].null_count() == 0
+    from tasks.readers import parse_positions, read_raw
+    from tasks.sources import TRACKTABLE
+
+    vessels = parse_positions(read_raw(day, TRACKTABLE, tmp_path), TRACKTABLE, day.name).frame[
+        "mmsi"
+    ]
+    assert set(frame["mmsi"]) == set(vessels)  # every vessel is predicted or listed as skipped
+    best = query(
+        data,
+        "select run_id from runs where architecture not in ('cv', 'ctra') order by val_ade_m limit 1",
+    )
+    assert frame["run_id"].unique().to_list() == [best[0][0]]
+    assert frame["data_version"].unique().to_list() == [outcome["data_version"]]
