@@ -195,3 +195,14 @@ def test_quotes_and_semicolons_in_paths_and_values_are_data(noaa_hour, tmp_path)
         ]
     finally:
         con.close()
+
+
+def test_many_files_of_one_month_all_land_in_its_partition(noaa_hour, tmp_path):
+    lines = noaa_hour.read_text().splitlines(keepends=True)
+    halves = [tmp_path / "AIS_2020_06_30_a.csv", tmp_path / "AIS_2020_06_30_b.csv"]
+    halves[0].write_text("".join(lines[: len(lines) // 2]))
+    halves[1].write_text(lines[0] + "".join(lines[len(lines) // 2 :]))
+    data = tmp_path / "data"
+    assert [ingest(h, data).status for h in halves] == ["ingested", "ingested"]
+    assert len(list((data / "archive" / "month=2020-06").glob("*.parquet"))) == 2
+    assert snapshot(data)[2] == [(8_689,)]
