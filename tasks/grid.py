@@ -3,12 +3,11 @@
 import hashlib
 import itertools
 from dataclasses import dataclass
-from pathlib import Path
 
 from tasks.config import GridConfig, PhysicsConfig
 from tasks.train import RunSpec
+from tasks.versions import digest_files
 
-ROOT = Path(__file__).resolve().parents[1]
 TRAINING_CODE = ("models", "tasks/train.py", "tasks/datasets.py", "tasks/scaling.py")
 
 
@@ -22,12 +21,7 @@ class PlannedRun:
 
 def code_version() -> str:
     """Hash of the model and training code: a change there means new runs."""
-    digest = hashlib.sha256()
-    for entry in TRAINING_CODE:
-        path = ROOT / entry
-        for file in sorted(path.rglob("*.py")) if path.is_dir() else [path]:
-            digest.update(file.relative_to(ROOT).as_posix().encode() + file.read_bytes())
-    return digest.hexdigest()[:12]
+    return digest_files(TRAINING_CODE, ".py")[:12]
 
 
 def run_id(spec: RunSpec, data_version: str, code: str) -> str:

@@ -40,14 +40,19 @@ create table if not exists data_versions (
 """
 
 
-def code_digest() -> str:
-    """Hash of the SQL files and the modules that shape the prepared data."""
+def digest_files(entries: tuple[str, ...], suffix: str) -> str:
+    """Hash of the files under `entries` (folders: every `*suffix` in them), path and content."""
     digest = hashlib.sha256()
-    for entry in SHAPING_CODE:
+    for entry in entries:
         path = ROOT / entry
-        for file in sorted(path.rglob("*.sql")) if path.is_dir() else [path]:
+        for file in sorted(path.rglob(f"*{suffix}")) if path.is_dir() else [path]:
             digest.update(file.relative_to(ROOT).as_posix().encode() + file.read_bytes())
     return digest.hexdigest()
+
+
+def code_digest() -> str:
+    """Hash of the SQL files and the modules that shape the prepared data."""
+    return digest_files(SHAPING_CODE, ".sql")
 
 
 def data_version(con: duckdb.DuckDBPyConnection, config: Config) -> str:

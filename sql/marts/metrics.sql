@@ -1,25 +1,8 @@
 -- grain: one row per run × case (case1: every test window; case2: the begin, middle and end
--- window of each test segment): ADE/FDE in metres (haversine, R = 6 371 000 m) as mean and
--- std over windows, MAE/MSE of lat and lon in degrees. params: none
+-- window of each test segment): ADE/FDE in metres as mean and std over windows, MAE/MSE of lat
+-- and lon in degrees. params: none
 with
-predictions as (select * from predictions),
-windows as (select window_id, case2_position from fct_windows),
-errors as (
-    select
-        p.run_id,
-        p.window_id,
-        p.step,
-        w.case2_position,
-        p.lat - p.lat_true as dlat,
-        p.lon - p.lon_true as dlon,
-        2 * 6371000 * asin(sqrt(least(1,
-            pow(sin(radians(p.lat_true - p.lat) / 2), 2)
-            + cos(radians(p.lat)) * cos(radians(p.lat_true))
-            * pow(sin(radians(p.lon_true - p.lon) / 2), 2)
-        ))) as error_m,
-    from predictions as p
-    join windows as w using (window_id)
-),
+errors as (select * from prediction_errors),
 cases as (select * from (values ('case1'), ('case2')) as c(case_name)),
 in_case as (
     select cases.case_name, errors.*
