@@ -1,12 +1,13 @@
 """The `vessel-pinn` command line: ingest, prepare, run, and read-only SQL on the warehouse."""
 
-import json
 import os
 import sys
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated
 
 import typer
+
+from flows import console
 
 app = typer.Typer(
     add_completion=False,
@@ -36,20 +37,6 @@ def _setup(verbose: bool, quiet: bool) -> None:
 def _fail(exc: Exception) -> None:
     typer.secho(f"error: {exc}", fg="red", err=True)
     raise typer.Exit(code=1)
-
-
-def _print_counts(data_dir: Path) -> None:
-    from tasks import sql_stages, warehouse
-
-    con = warehouse.connect(data_dir, read_only=True)
-    try:
-        counts = sql_stages.table_counts(con)
-    finally:
-        con.close()
-    width = max(len(name) for name in counts)
-    typer.echo("table counts:")
-    for name, rows in counts.items():
-        typer.echo(f"  {name:<{width}}  {rows:>12,}")
 
 
 def _expected_errors() -> tuple[type[Exception], ...]:
@@ -110,19 +97,8 @@ def prepare(
         outcome = prepare_flow(_str(config), str(data_dir), until)
     except _expected_errors() as exc:
         _fail(exc)
-    _print_prepared(outcome)
-    _print_counts(data_dir)
-
-
-def _print_prepared(outcome: dict) -> None:
-    typer.echo(f"data version {outcome['data_version']}: {outcome['status']}")
-    if outcome["status"] == "up to date":
-        typer.echo("nothing changed since it was prepared: no work done")
-    for stage in outcome["stages"]:
-        removed = ", ".join(f"{k} {v:,}" for k, v in stage.removed.items() if v) or "none"
-        typer.echo(
-            f"  {stage.stage}: {stage.rows_in:,} in, {stage.rows_out:,} out; removed: {removed}"
-        )
+    console.print_prepared(outcome)
+    console.print_counts(data_dir)
 
 
 @app.command()
@@ -151,13 +127,13 @@ def run(
         _fail(exc)
     if summary["nothing_to_do"]:
         typer.echo("nothing to do: no new files, data and runs up to date")
-    _print_counts(data_dir)
+    console.print_counts(data_dir)
     typer.echo(
         f"ingested {summary['ingested']} new file(s), skipped {summary['skipped']}; data version "
         f"{summary['data_version']} {summary['prepared']}; "
         f"{summary['runs']} runs, {summary['trained']} trained now"
     )
-    _print_headline(data_dir)
+    console.print_headline(data_dir)
     typer.echo(f"report: {summary['report']}")
     typer.echo(f"wall time: {time.perf_counter() - started:,.0f} s")
 
@@ -180,31 +156,8 @@ def report(
             path = report_flow(_str(config), str(data_dir), str(build_dir))
     except _expected_errors() as exc:
         _fail(exc)
-    _print_headline(data_dir)
+    console.print_headline(data_dir)
     typer.echo(f"report: {path}")
-
-
-HEADLINE_SQL = """
-select architecture as model, size, "order", horizon * 2 as minutes, lam as lambda,
-    round(ade_m) as ade_m, round(fde_m) as fde_m, round(ade_reduction_pct, 1) as ade_change_pct
-from fct_results where "case" = 'case1' order by ade_m
-"""
-
-
-def _print_headline(data_dir: Path) -> None:
-    import duckdb
-
-    from tasks import warehouse
-
-    con = warehouse.connect(data_dir, read_only=True)
-    try:
-        relation = con.sql(HEADLINE_SQL)
-        typer.echo("headline (Case 1, test split, λ chosen on validation):")
-        relation.show(max_rows=40, max_width=200)
-    except duckdb.Error:
-        typer.echo("(no results yet)")
-    finally:
-        con.close()
 
 
 @app.command()
@@ -329,21 +282,7 @@ def sql(
         _fail(exc)
     if relation is None:
         return
-    _print_relation(relation, format)
-
-
-def _print_relation(relation: object, format: Literal["table", "csv", "json"] | str) -> None:
-    table = relation.to_arrow_table()
-    if format == "table":
-        relation.show(max_rows=10_000, max_width=10_000)
-    elif format == "csv":
-        import pyarrow.csv as pacsv
-
-        sys.stdout.flush()
-        pacsv.write_csv(table, sys.stdout.buffer)
-        sys.stdout.buffer.flush()
-    else:
-        typer.echo(json.dumps(table.to_pylist(), default=str, indent=1))
+    console.print_relation(relation, format)
 
 
 def _str(path: Path | None) -> str | None:
