@@ -266,9 +266,17 @@ def status(
 def sql(
     query: Annotated[str, typer.Argument(help="A read-only SQL query")],
     format: Annotated[str, typer.Option("--format", help="table, csv or json")] = "table",
+    config: ConfigOpt = None,
     data_dir: DataDirOpt = Path("data"),
 ) -> None:
     """Run a read-only query on the warehouse and print the result."""
+    if config is not None:  # accepted like every command; the warehouse needs no settings
+        from tasks.config import ConfigError, load_config
+
+        try:
+            load_config(config)
+        except ConfigError as exc:
+            _fail(exc)
     import duckdb
 
     from tasks import warehouse
