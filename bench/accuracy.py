@@ -27,7 +27,7 @@ horizons = [15]
 
 [train]
 epochs = 30
-patience = 5
+patience = 3
 
 [grid]
 architectures = ["lstm", "convlstm", "tcn"]
