@@ -14,6 +14,16 @@ DEG = 180.0 / math.pi
 LAT, LON, SOG, COG, ACCEL, COG_RATE = range(6)
 
 
+def _rates(
+    lat: torch.Tensor, v: torch.Tensor, psi_deg: torch.Tensor
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """f(s): dlat/dt and dlon/dt in degrees per second."""
+    psi = torch.deg2rad(psi_deg)
+    return v * torch.cos(psi) / EARTH_RADIUS_M * DEG, v * torch.sin(psi) / (
+        EARTH_RADIUS_M * torch.cos(torch.deg2rad(lat))
+    ) * DEG
+
+
 def _first_order_step(
     lat: torch.Tensor,
     v: torch.Tensor,
@@ -24,13 +34,11 @@ def _first_order_step(
     earth: str,
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """Forward Euler with the Taylor midpoint of COG: one step's (Δlat, Δlon) in degrees."""
-    psi_mid = torch.deg2rad(psi_deg + 0.5 * rate * dt)
     d = (v + 0.5 * a * dt) * dt
+    if earth == "small_angle":  # the differential form with distance d in place of speed
+        return _rates(lat, d, psi_deg + 0.5 * rate * dt)
+    psi_mid = torch.deg2rad(psi_deg + 0.5 * rate * dt)
     phi1 = torch.deg2rad(lat)
-    if earth == "small_angle":
-        return d * torch.cos(psi_mid) / EARTH_RADIUS_M * DEG, d * torch.sin(psi_mid) / (
-            EARTH_RADIUS_M * torch.cos(phi1)
-        ) * DEG
     delta = d / EARTH_RADIUS_M
     phi2 = torch.asin(
         torch.sin(phi1) * torch.cos(delta) + torch.cos(phi1) * torch.sin(delta) * torch.cos(psi_mid)
@@ -40,16 +48,6 @@ def _first_order_step(
         torch.cos(delta) - torch.sin(phi1) * torch.sin(phi2),
     )
     return (phi2 - phi1) * DEG, dlon * DEG
-
-
-def _rates(
-    lat: torch.Tensor, v: torch.Tensor, psi_deg: torch.Tensor
-) -> tuple[torch.Tensor, torch.Tensor]:
-    """f(s): dlat/dt and dlon/dt in degrees per second."""
-    psi = torch.deg2rad(psi_deg)
-    return v * torch.cos(psi) / EARTH_RADIUS_M * DEG, v * torch.sin(psi) / (
-        EARTH_RADIUS_M * torch.cos(torch.deg2rad(lat))
-    ) * DEG
 
 
 def _heun_step(
