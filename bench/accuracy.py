@@ -1,113 +1,228 @@
-"""Results on real data: a medium grid on the full NY Harbor week, about an hour on 2 cores.
+"""Results on real data: a grid on one region, against the three baselines, to a results file.
 
-LSTM, ConvLSTM and TCN (basic) × no physics / first / second order × three λ, the 30-minute
-horizon, one seed, up to 30 epochs with early stopping, no window cap, plus the CV and CTRA
-baselines. Writes the HTML report and `reports/results/nyharbor-2020-12.md` (headline Case 1 /
-Case 2 ADE/FDE, ADE change vs No PINN, baselines, wall time, config, commit).
+    python bench/accuracy.py gulf       # MarineCadastre 2020-01-01, Gulf of Mexico (SOG/COG)
+    python bench/accuracy.py salish     # the same day, Salish Sea
+    python bench/accuracy.py nyharbor   # the bundled NY Harbor week (positions only)
+
+Each region's config (flows/configs/<region>.toml) in two parts, on one data dir:
+* `grid`: LSTM, TCN and Transformer (basic) × absolute / offset / residual targets × no
+  physics / first / second order (λ 0.01 or 0.1, chosen on validation) × 3 seeds, on a
+  budget (at most 50,000 training windows, 20 epochs) that keeps 135 runs within hours;
+* `full`: the product's defaults (LSTM, residual targets) on every training window for up
+  to 40 epochs, no physics / first / second order × 3 seeds.
+Writes the HTML report of each part and `reports/results/<region>-<date>.md`: Case 1 and
+Case 2 ADE/FDE (mean over seeds, and the range of the per-seed means), skill against the best
+baseline (chosen on validation), the three baselines, vessels per split, wall time, config and
+commit. Text from a "## What it shows" heading on is kept from the existing file: the reading
+is written by hand.
 """
 
+import argparse
 import subprocess
 import sys
 import tempfile
 import time
+import tomllib
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
+SHARED = REPO.parent / "shared" / "data"
 
-CONFIG = """
-[ingest]
-bundled_sample = true
+REGIONS = {
+    "gulf": ("gulf-2020-01-01", [SHARED / "marinecadastre" / "AIS_2020_01_01_gulf.zip"]),
+    "salish": ("salish-2020-01-01", [SHARED / "marinecadastre" / "AIS_2020_01_01_salish_sea.zip"]),
+    "nyharbor": ("nyharbor-2020-12", []),  # the bundled sample
+}
+FAST = {"batch_size": 256, "learning_rate": 0.003, "max_validation_windows": 10000}
+PARTS = {
+    "grid": (
+        {
+            "architectures": ["lstm", "tcn", "transformer"],
+            "targets": ["absolute", "offset", "residual"],
+        },
+        FAST | {"epochs": 20, "patience": 4, "max_train_windows": 50000},
+    ),
+    "full": (
+        {"architectures": ["lstm"], "targets": ["residual"]},
+        FAST | {"epochs": 40, "patience": 6},
+    ),
+}
+TITLES = {
+    "grid": "every architecture and target on a budget (≤ 50,000 training windows, 20 epochs)",
+    "full": "the product's defaults (LSTM, residual targets) on every training window",
+}
+GRID = {
+    "sizes": ["basic"],
+    "orders": [0, 1, 2],
+    "lambdas": [0.01, 0.1],
+    "horizons": [15],
+    "seeds": [0, 1, 2],
+}
+MARKER = "## What it shows"
 
-[clean]
-ship_types = "all"
-
-[windows]
-horizons = [15]
-
-[train]
-epochs = 30
-patience = 3
-
-[grid]
-architectures = ["lstm", "convlstm", "tcn"]
-sizes = ["basic"]
-orders = [0, 1, 2]
-lambdas = [0.001, 0.01, 0.1]
-horizons = [15]
-seeds = [0]
-
-[executor]
-kind = "process"
-workers = 2
+RESULTS_SQL = """
+with
+seeds as (
+    select r.kind, r.architecture, r.target, r."order", r.lam, m."case", r.seed, m.ade_m
+    from runs as r
+    join selected_runs as s using (kind, architecture, size, target, "order", horizon, lam)
+    join metrics as m using (run_id)
+    semi join evaluated_runs using (run_id)
+),
+spread as (
+    select kind, architecture, target, "order", lam, "case",
+        min(ade_m) as ade_lo, max(ade_m) as ade_hi,
+    from seeds group by all
+)
+select f.kind, f.architecture, f.target, f."order", f.lam, f."case", f.windows, f.seeds,
+    f.ade_m, f.fde_m, f.skill_pct, f.best_baseline, spread.ade_lo, spread.ade_hi,
+from fct_results as f join spread using (kind, architecture, target, "order", lam, "case")
+order by f."case", f.kind desc, f.ade_m
 """
-
-SUMMARY_SQL = """
-select architecture, "order", lam, "case", windows,
-    round(ade_m) as ade_m, round(ade_std_m) as ade_std,
-    round(fde_m) as fde_m, round(fde_std_m) as fde_std,
-    round(ade_reduction_pct, 1) as ade_change_pct
-from fct_results order by "case", architecture in ('cv', 'ctra'), architecture, "order"
-"""
+SPLITS_SQL = "select split, vessels, segments, windows from fct_split_summary"
 
 
-def markdown(rows: list[dict], wall_s: float, commit: str, report: str) -> str:
-    head = "| model | order | λ | case | windows | ADE (m) | FDE (m) | ADE change vs No PINN |"
-    lines = [
-        "# NY Harbor, 2020-12-01..07: physics-informed vs plain models",
-        "",
-        head,
-        "|---|---|---|---|---:|---:|---:|---:|",
-    ]
+def to_toml(tree: dict, prefix: str = "") -> str:
+    """A config tree of tables, scalars and lists as TOML text."""
+    scalars = {k: v for k, v in tree.items() if not isinstance(v, dict)}
+    lines = [f"[{prefix}]"] if prefix and scalars else []
+    for key, value in scalars.items():
+        lines.append(f"{key} = {_value(value)}")
+    for key, value in tree.items():
+        if isinstance(value, dict):
+            lines.append(to_toml(value, f"{prefix}.{key}" if prefix else key))
+    return "\n".join(lines) + "\n"
+
+
+def _value(value: object) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, list):
+        return "[" + ", ".join(_value(v) for v in value) + "]"
+    return repr(value)
+
+
+def bench_config(region: str, part: str, smaller: bool) -> str:
+    """The region's shipped config with one part's grid and training budget."""
+    name = "demo" if region == "nyharbor" else region
+    tree = tomllib.loads((REPO / "flows" / "configs" / f"{name}.toml").read_text())
+    tree["windows"] = tree.get("windows", {}) | {"horizons": [15]}
+    grid, train = PARTS[part]
+    tree["grid"] = GRID | grid | ({"seeds": [0, 1]} if smaller else {})
+    tree["train"] = train
+    tree.pop("encoding", None)  # the product's defaults
+    return to_toml(tree)
+
+
+def _row(r: dict) -> str:
     names = {0: "none", 1: "first", 2: "second"}
-    for r in rows:
-        change = (
-            ""
-            if r["ade_change_pct"] is None or r["architecture"] in ("cv", "ctra")
-            else f"{r['ade_change_pct']:+.1f} %"
-        )
-        lines.append(
-            f"| {r['architecture']} | {names[r['order']]} | {r['lam']:g} | {r['case']} | "
-            f"{r['windows']:,} | "
-            f"{r['ade_m']:,.0f} ± {r['ade_std'] or 0:,.0f} | "
-            f"{r['fde_m']:,.0f} ± {r['fde_std'] or 0:,.0f} | {change} |"
-        )
-    lines += [
+    model = r["kind"] == "model"
+    spread = f"{r['ade_lo']:,.0f}–{r['ade_hi']:,.0f}" if model and r["seeds"] > 1 else ""
+    skill = "" if r["skill_pct"] is None else f"{r['skill_pct']:+.1f} %"
+    lam = f"{r['lam']:g}" if model else ""
+    return (
+        f"| {r['kind']} | {r['architecture']} | {r['target'] if model else ''} | "
+        f"{names[r['order']] if model else ''} | {lam} | "
+        f"{r['case']} | {r['windows']:,} | {r['seeds']} | {r['ade_m']:,.0f} | {spread} | "
+        f"{r['fde_m']:,.0f} | {skill} |"
+    )
+
+
+def _section(part: str, outcome: dict) -> list[str]:
+    rows = outcome["rows"]
+    return [
+        f"## Part `{part}`: {TITLES.get(part, part)}",
         "",
-        f"Wall time: {wall_s / 60:.1f} min on 2 cores. Commit `{commit}`. Report: `{report}`.",
+        f"Best baseline (chosen on validation): {rows[0]['best_baseline'] if rows else '—'}. "
+        f"Wall time {outcome['wall_s'] / 60:.1f} min on 2 cores ({outcome['runs']} runs). "
+        f"Report: `{outcome['report']}`.",
         "",
-        "Config:",
+        "| kind | model | target | physics | λ | case | windows | seeds | ADE | seed range | FDE "
+        "| skill |",
+        "|---|---|---|---|---:|---|---:|---:|---:|---:|---:|---:|",
+        *(_row(r) for r in rows),
         "",
         "```toml",
-        CONFIG.strip(),
+        outcome["config"].strip(),
         "```",
         "",
     ]
+
+
+def markdown(title: str, outcomes: dict[str, dict], commit: str) -> str:
+    """The results file: splits, then one table per part."""
+    parts = next(iter(outcomes.values()))["splits"]
+    lines = [
+        f"# {title}: trained models against the stationary, CV and CTRA baselines",
+        "",
+        "Case 1 is every test window, Case 2 the first, middle and last window of each test "
+        "segment. ADE/FDE in metres: the mean over seeds of each seed's mean over windows; "
+        "“seed range” is the lowest and highest per-seed ADE. λ is chosen on validation ADE, "
+        "and so is the best baseline every skill (100 · (1 − ADE / its ADE)) is measured "
+        f"against. Commit `{commit}`; `python bench/accuracy.py` reproduces it.",
+        "",
+        "| split | vessels | segments | windows |",
+        "|---|---:|---:|---:|",
+        *(f"| {r['split']} | {r['vessels']} | {r['segments']} | {r['windows']:,} |" for r in parts),
+        "",
+    ]
+    for part, outcome in outcomes.items():
+        lines += _section(part, outcome)
     return "\n".join(lines)
 
 
-def main() -> None:
-    from flows.api import shared_api
+def run_part(region: str, part: str, args: argparse.Namespace, data: Path, tmp: Path) -> dict:
+    """One part's pipeline run on the shared data dir, and what the results file needs of it."""
     from flows.pipeline import pipeline_flow
     from tasks import warehouse
 
-    with tempfile.TemporaryDirectory(prefix="vessel-pinn-accuracy-") as tmp:
-        config = Path(tmp) / "accuracy.toml"
-        config.write_text(CONFIG)
-        data = Path(tmp) / "data"
-        started = time.perf_counter()
-        with shared_api():
-            outcome = pipeline_flow([], str(config), str(data), str(REPO / "reports" / "build"))
-        wall = time.perf_counter() - started
-        con = warehouse.connect(data, read_only=True)
-        rows = con.sql(SUMMARY_SQL).to_arrow_table().to_pylist()
+    config = tmp / f"{region}-{part}.toml"
+    config.write_text(bench_config(region, part, args.smaller))
+    started = time.perf_counter()
+    files = [str(p) for p in REGIONS[region][1]]
+    outcome = pipeline_flow(files, str(config), str(data), str(REPO / "reports" / "build"))
+    wall = time.perf_counter() - started
+    con = warehouse.connect(data, read_only=True)
+    try:
+        rows = con.sql(RESULTS_SQL).to_arrow_table().to_pylist()
+        splits = con.sql(SPLITS_SQL).to_arrow_table().to_pylist()
+    finally:
         con.close()
+    return {
+        "rows": rows,
+        "splits": splits,
+        "wall_s": wall,
+        "runs": outcome["runs"],
+        "report": outcome["report"],
+        "config": config.read_text(),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("region", choices=sorted(REGIONS))
+    parser.add_argument("--parts", nargs="+", choices=sorted(PARTS), default=list(PARTS))
+    parser.add_argument("--smaller", action="store_true", help="two seeds instead of three")
+    parser.add_argument("--data-dir", type=Path, help="keep the data here (default: a temp dir)")
+    args = parser.parse_args()
+    from flows.api import shared_api
+
+    stem = REGIONS[args.region][0]
+    with tempfile.TemporaryDirectory(prefix="vessel-pinn-accuracy-") as tmp:
+        data = args.data_dir or Path(tmp) / "data"
+        with shared_api():
+            outcomes = {p: run_part(args.region, p, args, data, Path(tmp)) for p in args.parts}
     commit = subprocess.run(
         ["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True, text=True
     ).stdout.strip()
-    target = REPO / "reports" / "results" / "nyharbor-2020-12.md"
+    target = REPO / "reports" / "results" / f"{stem}.md"
+    kept = target.read_text().split(MARKER, 1) if target.exists() else []
+    reading = MARKER + kept[1] if len(kept) == 2 else ""
     target.parent.mkdir(parents=True, exist_ok=True)
-    target.write_text(markdown(rows, wall, commit, outcome["report"]))
+    target.write_text(markdown(stem, outcomes, commit) + reading)
     print(target.read_text())
 
 

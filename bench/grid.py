@@ -14,7 +14,7 @@ ARCHITECTURES = ("lstm", "gru", "cnn", "tcn")
 
 
 def specs():
-    from tasks.train import RunSpec
+    from tasks.specs import RunSpec
 
     return [
         RunSpec(a, "basic", order, 0.1 if order else 0.0, 10, 0)

@@ -1,8 +1,9 @@
 """Benchmark training on the NY Harbor windows: seconds per epoch by physics order, samples/s.
 
-LSTM basic with no physics, order 1 and order 2 in the same run on one thread (targets: each
-order ≤ 1.10× the no-physics epoch), then samples/s of every architecture × size. Prints
-figures; asserts nothing.
+LSTM basic with no physics, order 1 and order 2, for the paper's absolute targets and for
+offset targets, in the same run on one thread (targets: each order ≤ 1.10× the no-physics epoch
+of the same target), then samples/s of every architecture × size. Prints figures; asserts
+nothing.
 """
 
 import argparse
@@ -27,7 +28,8 @@ def main() -> None:
     from models import architectures
     from tasks.config import TrainConfig
     from tasks.datasets import WindowDataset
-    from tasks.train import RunSpec, train_one
+    from tasks.specs import RunSpec
+    from tasks.train import train_one
     from tests.prepared import prepare_ny_week
 
     parser = argparse.ArgumentParser(description=__doc__)
@@ -42,13 +44,15 @@ def main() -> None:
         config = TrainConfig(
             epochs=args.epochs, patience=args.epochs + 1, max_validation_windows=2000
         )
-        samples = {0: [], 1: [], 2: []}
+        targets = ("absolute", "offset")
+        samples = {(t, order): [] for t in targets for order in (0, 1, 2)}
         for repeat in range(args.repeats):  # interleaved, so drift on a shared machine hits all
-            for order in samples:
-                spec = RunSpec("lstm", "basic", order, 0.1, args.horizon, seed=0)
-                out = work / f"order{order}-{repeat}"
-                samples[order].append(epoch_seconds(train_one, spec, windows, config, out))
-        per_order = {order: statistics.median(values) for order, values in samples.items()}
+            for target, order in samples:
+                spec = RunSpec("lstm", "basic", order, 0.1, args.horizon, seed=0, target=target)
+                out = work / f"{target}-order{order}-{repeat}"
+                seconds = epoch_seconds(train_one, spec, windows, config, out)
+                samples[target, order].append(seconds)
+        per_order = {key: statistics.median(values) for key, values in samples.items()}
         n_train = len(
             WindowDataset(Path(windows.folder), "train", args.horizon, windows.input_steps)
         )
@@ -56,9 +60,13 @@ def main() -> None:
             f"LSTM basic, {n_train:,} training windows, horizon {args.horizon}, 1 thread; median "
             f"epoch of {args.repeats} interleaved runs × {args.epochs - 1} timed epochs:"
         )
-        for order, seconds in per_order.items():
-            label = {0: "no physics", 1: "order 1 (Euler + midpoint)", 2: "order 2 (Heun)"}[order]
-            print(f"  {label:<28} {seconds:6.2f} s  ({seconds / per_order[0]:.3f}x; target ≤ 1.10)")
+        names = {0: "no physics", 1: "order 1 (Euler + midpoint)", 2: "order 2 (Heun)"}
+        for (target, order), seconds in per_order.items():
+            ratio = seconds / per_order[target, 0]
+            label = f"{target:<9} {names[order]}"
+            print(f"  {label:<38} {seconds:6.2f} s  ({ratio:.3f}x; target ≤ 1.10)")
+        offset_cost = per_order["offset", 0] / per_order["absolute", 0]
+        print(f"  offset vs absolute targets, no physics: {offset_cost:.2f}x per epoch")
         capped = TrainConfig(
             epochs=2, patience=3, max_train_windows=4000, max_validation_windows=500
         )

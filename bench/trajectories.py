@@ -110,11 +110,11 @@ def main() -> None:
     segs = segs.join(split_vessels(segs.select("mmsi", "ship_type"), SplitConfig()), on="mmsi")
     started = time.perf_counter()
     arrays = split_arrays(frame, segs)
-    scaler, index = build_windows(arrays, WindowsConfig())
+    scaler, stats, index = build_windows(arrays, WindowsConfig(), 120.0)
     windows_s = time.perf_counter() - started
     print(f"windows: {index.height:,} over 3 horizons, built in {windows_s:.2f} s")
     with tempfile.TemporaryDirectory(prefix="vessel-pinn-windows-") as tmp:
-        save_windows(Path(tmp), arrays, scaler, index)
+        save_windows(Path(tmp), arrays, scaler, stats, index)
         data = WindowDataset(Path(tmp), "train", horizon=15, input_steps=15)
         features = data.scaled.nbytes + data.raw.nbytes
         held = data.held_bytes()

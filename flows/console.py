@@ -36,23 +36,31 @@ def print_prepared(outcome: dict) -> None:
 
 
 HEADLINE_SQL = """
-select architecture as model, size, "order", horizon * 2 as minutes, lam as lambda,
-    round(ade_m) as ade_m, round(fde_m) as fde_m, round(ade_reduction_pct, 1) as ade_change_pct
+select kind, architecture as model, case when kind = 'model' then size end as size,
+    case when kind = 'model' then target end as target, "order", horizon * 2 as minutes,
+    lam as lambda, round(ade_m) as ade_m, round(fde_m) as fde_m,
+    round(skill_pct, 1) as skill_pct, round(ade_reduction_pct, 1) as ade_change_pct
 from fct_results where "case" = 'case1' order by ade_m
 """
 
 
 def print_headline(data_dir: Path) -> None:
-    """The Case 1 results table, best ADE first."""
+    """The verdict and the Case 1 results table, best ADE first."""
     import duckdb
 
     from tasks import warehouse
+    from tasks.verdict import verdicts
 
     con = warehouse.connect(data_dir, read_only=True)
     try:
         relation = con.sql(HEADLINE_SQL)
-        typer.echo("headline (Case 1, test split, λ chosen on validation):")
+        typer.echo("headline (Case 1, test split, λ chosen on validation; skill against the best")
+        typer.echo("baseline, chosen on validation):")
         relation.show(max_rows=40, max_width=200)
+        for verdict in verdicts(con):
+            typer.echo(verdict["sentence"])
+            if verdict["warning"]:
+                typer.secho(f"warning: {verdict['warning']}", fg="yellow")
     except duckdb.Error:
         typer.echo("(no results yet)")
     finally:

@@ -46,7 +46,7 @@ def prepare_flow(
     )
     gate_task(data_dir, "fct_trip_points", staged, **resources)
     vessels = split_task(staging, config.split)
-    windows = windows_task(staging, config.windows)
+    windows = windows_task(staging, config.windows, config.interpolate.step_s)
     gate_task(data_dir, "fct_windows", staged, **resources)
     trips_in = dropped.pop("trips_in")
     segments = StageCounts("fct_segments", trips_in, trips_in - sum(dropped.values()), dropped)

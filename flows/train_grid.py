@@ -11,9 +11,10 @@ from prefect.task_runners import ProcessPoolTaskRunner
 from tasks import progress, warehouse
 from tasks.config import Config, ExecutorConfig, TrainConfig, load_config
 from tasks.evaluate import evaluate_task
-from tasks.grid import PlannedRun, describe_plan, expand_grid
-from tasks.runs import finished_on_disk, record_run, runs_dir, sweep_partial_runs
-from tasks.train import PreparedWindows, init_worker, train_run_task
+from tasks.grid import PlannedRun, expand_grid
+from tasks.runs import finished_on_disk, plan_task, record_run, runs_dir, sweep_partial_runs
+from tasks.specs import PreparedWindows
+from tasks.train import init_worker, train_run_task
 from tasks.versions import current_version, prepared_dir
 
 
@@ -102,11 +103,12 @@ def train_flow(
     data_dir = str(Path(data_dir).resolve())  # stored paths must not depend on the cwd
     config = load_config(config_path)
     version, windows = current_windows_task(data_dir, config)
-    runs = expand_grid(config.grid, config.physics, version)
+    runs = expand_grid(config, version)
     sweep_partial_runs(Path(data_dir))
     done = {r.run_id: result for r in runs if (result := finished_on_disk(Path(data_dir), r))}
     if plan_only:
-        return {"data_version": version, "plan": describe_plan(runs, set(done)), "trained": 0}
+        plan = plan_task(data_dir, runs, version, set(done))
+        return {"data_version": version, "plan": plan, "trained": 0}
     for run in runs:
         if run.run_id in done:
             record_task(data_dir, run, version, done[run.run_id], None)
@@ -118,7 +120,9 @@ def train_flow(
         if todo
         else []
     )
-    metrics = evaluate_task(data_dir, version, windows, sorted(config.grid.horizons))
+    metrics = evaluate_task(
+        data_dir, version, windows, sorted(config.grid.horizons), [r.run_id for r in runs]
+    )
     if failed:
         raise GridFailed(
             f"{len(failed)} of {len(runs)} runs failed: {', '.join(failed)} (see the runs table)"

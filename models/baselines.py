@@ -1,4 +1,4 @@
-"""Kinematic dead-reckoning baselines with no training: constant velocity and CTRA."""
+"""Baselines with no training: stationary, constant velocity and CTRA dead reckoning."""
 
 import math
 
@@ -7,6 +7,11 @@ import torch
 from models.physics import ACCEL, COG, COG_RATE, EARTH_RADIUS_M, LAT, LON, SOG
 
 CTRA_SUBSTEPS = 12
+
+
+def stationary(state: torch.Tensor, horizon: int, dt: float) -> torch.Tensor:
+    """Positions (B, H, 2) in degrees: the vessel stays at its last observed position."""
+    return state[:, None, LAT : LON + 1].expand(-1, horizon, -1).clone()
 
 
 def constant_velocity(state: torch.Tensor, horizon: int, dt: float) -> torch.Tensor:
@@ -55,4 +60,4 @@ def ctra(
     return torch.rad2deg(torch.stack(out, dim=1))
 
 
-BASELINES = {"cv": constant_velocity, "ctra": ctra}
+BASELINES = {"stationary": stationary, "cv": constant_velocity, "ctra": ctra}

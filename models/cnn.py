@@ -3,7 +3,7 @@
 import torch
 from torch import nn
 
-from models.registry import N_FEATURES, ModelShape, register
+from models.registry import ModelShape, register
 
 BLOCKS = {"basic": 1, "complex": 3}
 CHANNELS = 64
@@ -17,7 +17,7 @@ class ConvForecaster(nn.Module):
         layers: list[nn.Module] = []
         for i in range(blocks):
             layers += [
-                nn.Conv1d(N_FEATURES if i == 0 else CHANNELS, CHANNELS, 3, padding=1),
+                nn.Conv1d(shape.features if i == 0 else CHANNELS, CHANNELS, 3, padding=1),
                 nn.ReLU(),
             ]
         self.body = nn.Sequential(*layers)

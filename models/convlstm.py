@@ -3,7 +3,7 @@
 import torch
 from torch import nn
 
-from models.registry import N_FEATURES, ModelShape, register
+from models.registry import ModelShape, register
 
 FILTERS = {"basic": (64,), "complex": (64, 32)}
 KERNEL = 3
@@ -42,7 +42,7 @@ class ConvLSTMForecaster(nn.Module):
             ConvLSTMCell(in_channels=channels[i], filters=channels[i + 1])
             for i in range(len(filters))
         )
-        self.head = nn.Linear(filters[-1] * N_FEATURES, shape.horizon * 2)
+        self.head = nn.Linear(filters[-1] * shape.features, shape.horizon * 2)
         self.horizon = shape.horizon
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:

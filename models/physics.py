@@ -96,10 +96,11 @@ class LatLonScaler(Protocol):
 
 @dataclass(frozen=True)
 class PhysicsTargets:
-    """Per window, computed once: what each predicted step must move by, in scaled units.
+    """Per window, computed once: what each predicted step must move by, in prediction units.
 
-    `offsets[:, 0]` is the scaled last observed position plus the first expected step, and
-    `offsets[:, i]` the i-th expected step, so the residual is `pred − previous pred − offsets`.
+    For absolute targets `offsets[:, 0]` is the scaled last observed position plus the first
+    expected step, and `offsets[:, i]` the i-th expected step, so the residual is
+    `pred − previous pred − offsets`; relative targets start at 0, so `offsets[:, 0]` is a step.
     """
 
     offsets: torch.Tensor  # (B, H, 2)
@@ -118,7 +119,7 @@ def physics_targets(
     kinematics: str,
     scaler: LatLonScaler,
 ) -> PhysicsTargets:
-    """What the loss needs from observed inputs only, so it can be computed once per window."""
+    """Absolute targets: what the loss needs from observed inputs only, once per window."""
     lo = torch.tensor(scaler.minimum[:2], dtype=torch.float64)
     span = torch.tensor(scaler.range[:2], dtype=torch.float64)
     state = state.to(torch.float64)
@@ -134,32 +135,15 @@ def displacements(pred: torch.Tensor) -> torch.Tensor:
 
 
 def scaled_residual(pred: torch.Tensor, targets: PhysicsTargets) -> torch.Tensor:
-    """Predicted minus expected displacement per step, in training-range units (B, H, 2)."""
+    """Predicted minus expected displacement per step, in the units of the predictions (B, H, 2)."""
     return displacements(pred) - targets.offsets
 
 
-def physics_loss(
-    pred: torch.Tensor,
-    state: torch.Tensor,
-    dt: float,
-    order: int,
-    earth: str,
-    kinematics: str,
-    scaler: LatLonScaler,
-    targets: PhysicsTargets | None = None,
-) -> tuple[torch.Tensor, torch.Tensor]:
-    """L_phy = mean (r_x² + r_y²) over batch and steps, and the residuals in metres (B, H, 2).
+def physics_loss(pred: torch.Tensor, targets: PhysicsTargets) -> torch.Tensor:
+    """L_phy = mean over batch and steps of r_x² + r_y²: the function the training loop calls.
 
-    `pred` are scaled lat/lon (B, H, 2); `state` the raw last observed state (B, 6). Pass
-    `targets` from `physics_targets` to skip recomputing what depends only on the inputs.
+    `pred` (B, H, 2) and `targets` are in the same units: scaled lat/lon for the paper's
+    `absolute` target, metres / loss scale for `offset` and `residual` (tasks.targets).
     """
-    if targets is None:
-        targets = physics_targets(state, pred.shape[1], dt, order, earth, kinematics, scaler)
-    residual = scaled_residual(pred, targets)
-    loss = residual.pow(2).sum(dim=-1).mean()
-    span = torch.tensor(scaler.range[:2], dtype=residual.dtype, device=residual.device)
-    metres_per_deg = EARTH_RADIUS_M / DEG
-    cos_lat = torch.cos(torch.deg2rad(state[:, LAT].to(residual))).view(-1, 1)
-    metres = residual.detach() * span * metres_per_deg
-    metres = torch.stack([metres[..., 0], metres[..., 1] * cos_lat], dim=-1)
-    return loss, metres
+    # 2 × the mean over batch, steps and coordinates = the mean over batch and steps of r_x² + r_y²
+    return 2 * F.mse_loss(displacements(pred), targets.offsets)

@@ -3,7 +3,7 @@
 import torch
 from torch import nn
 
-from models.registry import N_FEATURES, ModelShape, register
+from models.registry import ModelShape, register
 
 HIDDEN = {"basic": (64,), "complex": (64, 32)}
 
@@ -15,7 +15,7 @@ class RecurrentForecaster(nn.Module):
         self, *, cell: type[nn.Module], widths: tuple[int, ...], shape: ModelShape
     ) -> None:
         super().__init__()
-        sizes = (N_FEATURES, *widths)
+        sizes = (shape.features, *widths)
         self.layers = nn.ModuleList(
             cell(sizes[i], sizes[i + 1], batch_first=True) for i in range(len(widths))
         )

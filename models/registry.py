@@ -6,15 +6,15 @@ from dataclasses import dataclass
 from torch import nn
 
 SIZES = ("basic", "complex")
-N_FEATURES = 6
 
 
 @dataclass(frozen=True)
 class ModelShape:
-    """What every architecture is built for: `x[B, input_steps, 6] → y[B, horizon, 2]`."""
+    """What every architecture is built for: `x[B, input_steps, features] → y[B, horizon, 2]`."""
 
     input_steps: int
     horizon: int
+    features: int
 
 
 Builder = Callable[[ModelShape, str], nn.Module]
@@ -43,6 +43,13 @@ def build_model(name: str, size: str, shape: ModelShape) -> nn.Module:
     if size not in SIZES:
         raise KeyError(f"unknown size {size!r}; known: {', '.join(SIZES)}")
     return _REGISTRY[name](shape, size)
+
+
+def zero_head(model: nn.Module) -> nn.Module:
+    """Zero the output layer (every architecture names it `head`): the model then outputs 0."""
+    nn.init.zeros_(model.head.weight)
+    nn.init.zeros_(model.head.bias)
+    return model
 
 
 def count_parameters(model: nn.Module) -> int:

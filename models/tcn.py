@@ -4,7 +4,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from models.registry import N_FEATURES, ModelShape, register
+from models.registry import ModelShape, register
 
 DILATIONS = (1, 2, 4, 8, 16)
 SETTINGS = {"basic": {"channels": 32, "convs": 1}, "complex": {"channels": 64, "convs": 2}}
@@ -37,7 +37,7 @@ class TCNForecaster(nn.Module):
 
     def __init__(self, *, channels: int, convs: int, shape: ModelShape) -> None:
         super().__init__()
-        widths = (N_FEATURES, *[channels] * len(DILATIONS))
+        widths = (shape.features, *[channels] * len(DILATIONS))
         self.blocks = nn.Sequential(
             *(
                 CausalBlock(in_channels=widths[i], channels=channels, dilation=d, convs=convs)

@@ -5,7 +5,7 @@ import math
 import torch
 from torch import nn
 
-from models.registry import N_FEATURES, ModelShape, register
+from models.registry import ModelShape, register
 
 D_MODEL, HEADS, FEED_FORWARD, DROPOUT = 128, 4, 256, 0.1
 LAYERS = {"basic": 2, "complex": 4}
@@ -25,7 +25,7 @@ class TransformerForecaster(nn.Module):
 
     def __init__(self, *, layers: int, shape: ModelShape) -> None:
         super().__init__()
-        self.embed = nn.Linear(N_FEATURES, D_MODEL)
+        self.embed = nn.Linear(shape.features, D_MODEL)
         self.register_buffer("positions", sinusoidal_encoding(shape.input_steps, D_MODEL))
         block = nn.TransformerEncoderLayer(D_MODEL, HEADS, FEED_FORWARD, DROPOUT, batch_first=True)
         self.encoder = nn.TransformerEncoder(block, layers, enable_nested_tensor=False)

@@ -3,7 +3,7 @@
 import tomllib
 from datetime import datetime
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
@@ -154,10 +154,24 @@ class TrainConfig(_Section):
     patience: int = Field(5, ge=1)
     lr_patience: int = Field(2, ge=0)
     lr_factor: float = Field(0.5, gt=0.0, lt=1.0)
+    loss: Literal["mse", "distance"] = "distance"
+    grad_clip_norm: float = Field(1.0, ge=0.0)  # 0 turns clipping off
     max_train_windows: int | None = Field(None, ge=1)
     max_validation_windows: int | None = Field(None, ge=1)
     device: Literal["cpu", "cuda"] = "cpu"
     threads: int = Field(1, ge=1)
+
+    def result_settings(self) -> dict[str, Any]:
+        """The settings that change a trained model (device and threads change only its speed)."""
+        return self.model_dump(mode="json", exclude={"device", "threads"})
+
+
+class EncodingConfig(_Section):
+    """How the `offset` and `residual` targets present a window to the model (tasks.targets)."""
+
+    frame: Literal["north_east", "course"] = "course"
+    step_inputs: bool = True
+    position_inputs: bool = True
 
 
 class GridConfig(_Section):
@@ -166,6 +180,7 @@ class GridConfig(_Section):
     architectures: list[str] = ["lstm", "gru", "cnn", "convlstm", "tcn", "transformer"]
     sizes: list[Literal["basic", "complex"]] = ["basic", "complex"]
     orders: list[Literal[0, 1, 2]] = [0, 1, 2]
+    targets: list[Literal["absolute", "offset", "residual"]] = ["residual"]
     lambdas: list[float] = [1e-4, 1e-3, 1e-2, 1e-1, 1.0]
     horizons: list[int] = [5, 10, 15]
     seeds: list[int] = [0]
@@ -188,6 +203,13 @@ class GridConfig(_Section):
         if any(lam <= 0 for lam in lambdas):
             raise ValueError("every λ must be > 0 (order 0 is the run without physics)")
         return lambdas
+
+
+class ReportConfig(_Section):
+    """What the HTML report shows; changes here never retrain or re-prepare anything."""
+
+    track_windows: int = Field(4, ge=0, le=24)
+    headline_rows: int = Field(12, ge=1)
 
 
 class ExecutorConfig(_Section):
@@ -223,8 +245,10 @@ class Config(_Section):
     windows: WindowsConfig = WindowsConfig()
     physics: PhysicsConfig = PhysicsConfig()
     train: TrainConfig = TrainConfig()
+    encoding: EncodingConfig = EncodingConfig()
     grid: GridConfig = GridConfig()
     executor: ExecutorConfig = ExecutorConfig()
+    report: ReportConfig = ReportConfig()
     quality: QualityConfig = QualityConfig()
     warehouse: WarehouseConfig = WarehouseConfig()
     sources: dict[str, SourceMapping] = {}

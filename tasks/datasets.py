@@ -1,4 +1,4 @@
-"""Torch access to prepared windows: scaled inputs and targets plus the raw last observed state."""
+"""Torch access to prepared windows: model inputs and targets plus the raw last observed state."""
 
 from pathlib import Path
 
@@ -7,11 +7,12 @@ import polars as pl
 import torch
 from torch.utils.data import Dataset
 
+from tasks.targets import Encoding
 from tasks.windows import WINDOWS_FILE
 
 
 class WindowDataset(Dataset):
-    """Windows of one split and horizon: `x (W_in, 6)`, `y (W_out, 2)`, `state (6,)` raw."""
+    """Windows of one split and horizon: `x (W_in, F)`, `y (W_out, 2)`, `state (6,)` raw."""
 
     def __init__(
         self, folder: Path, split: str, horizon: int, input_steps: int, limit: int | None = None
@@ -45,8 +46,23 @@ class WindowDataset(Dataset):
         x, y, state = self.batch(np.array([i]))
         return x[0], y[0], state[0]
 
-    def batch(self, rows: np.ndarray) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """Many windows at once by fancy indexing: x (B, W_in, 6), y (B, W_out, 2), state (B, 6)."""
+    def raw_block(self, rows: np.ndarray) -> np.ndarray:
+        """Raw features of whole windows (B, W_in + W_out, 6), float64."""
+        starts = self.starts[rows].astype(np.int64)
+        return np.asarray(self.raw)[starts[:, None] + np.arange(self.input_steps + self.horizon)]
+
+    def batch(
+        self, rows: np.ndarray, encoding: Encoding | None = None
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """x (B, W_in, F), y (B, W_out, 2) and the raw last state (B, 6) of many windows at once.
+
+        Without an encoding, or with `absolute`, x and y come from the min-max-scaled arrays.
+        """
+        if encoding is not None and encoding.target != "absolute":
+            raw = self.raw_block(rows)  # (B, W_in + W_out, 6)
+            x, y = encoding.inputs(raw[:, : self.input_steps]), encoding.outputs(raw)
+            state = np.ascontiguousarray(raw[:, self.input_steps - 1])
+            return torch.from_numpy(x), torch.from_numpy(y), torch.from_numpy(state)
         starts = self.starts[rows].astype(np.int64)
         steps = np.arange(self.input_steps + self.horizon)
         block = np.asarray(self.scaled)[starts[:, None] + steps]  # (B, W_in + W_out, 6)

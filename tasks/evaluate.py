@@ -18,9 +18,9 @@ from models.baselines import BASELINES
 from tasks import warehouse
 from tasks.datasets import WindowDataset
 from tasks.geodesy import haversine_m
-from tasks.grid import PlannedRun
+from tasks.grid import PlannedRun, code_version
 from tasks.runs import finished_on_disk, record_run, refresh_predictions, runs_dir
-from tasks.train import PreparedWindows, RunSpec
+from tasks.specs import PreparedWindows, RunSpec
 
 
 def baseline_predictions(
@@ -72,12 +72,14 @@ def score_baselines(
     windows: PreparedWindows,
     horizons: list[int],
 ) -> list[str]:
-    """CV and CTRA on the same test windows as the models (validation ADE too); their run ids."""
-    ids = []
+    """Every baseline on the same test windows as the models (validation ADE too); their ids."""
+    ids, code = [], code_version()
     for name, horizon in itertools.product(BASELINES, horizons):
         run = PlannedRun(
-            f"baseline-{name}-h{horizon}-{data_version[:8]}",
-            RunSpec(name, "none", 0, 0.0, horizon, 0),
+            f"baseline-{name}-h{horizon}-{data_version[:8]}-{code[:6]}",
+            RunSpec(name, "none", 0, 0.0, horizon, 0, target="none"),
+            kind="baseline",
+            code_version=code,
         )
         result = finished_on_disk(data_dir, run)
         if result is None:
@@ -103,38 +105,50 @@ def score_baselines(
     return ids
 
 
-def build_metrics(con: duckdb.DuckDBPyConnection, data_version: str) -> int:
-    """Rebuild the predictions view and every metric table in one transaction; metric rows."""
-    params = {"data_version": data_version}
+def build_metrics(con: duckdb.DuckDBPyConnection, run_ids: list[str] | None = None) -> int:
+    """Rebuild the predictions view and every metric table in one transaction; metric rows.
+
+    `run_ids` (the grid's runs and the baselines) replace `evaluated_runs`; without them the
+    last evaluated grid is scored again.
+    """
+    params: dict[str, Any] = {}
     with warehouse.transaction(con):
+        if run_ids is not None:
+            con.execute("create or replace table evaluated_runs (run_id varchar primary key)")
+            con.executemany("insert into evaluated_runs values (?)", [[r] for r in run_ids])
         refresh_predictions(con)
         rows = warehouse.build_table(con, "metrics", params)
         warehouse.build_table(con, "metric_steps", params)
         warehouse.build_table(con, "selected_runs", params)
+        warehouse.build_table(con, "fct_best_baselines", params)
         warehouse.build_table(con, "fct_results", params)
     return rows
 
 
 HEADLINE_SQL = """
-select architecture, size, "order", horizon, lam,
+select kind, architecture, size, target, "order", horizon, lam,
     round(ade_m, 1) as ade_m, round(fde_m, 1) as fde_m,
-    round(ade_reduction_pct, 2) as ade_reduction_pct
+    round(skill_pct, 2) as skill_pct, round(ade_reduction_pct, 2) as ade_reduction_pct
 from fct_results where "case" = 'case1' order by ade_m
 """
 
 
 @task(task_run_name="evaluate-{data_version}")
 def evaluate_task(
-    data_dir: str, data_version: str, windows: PreparedWindows, horizons: list[int]
+    data_dir: str,
+    data_version: str,
+    windows: PreparedWindows,
+    horizons: list[int],
+    run_ids: list[str],
 ) -> int:
-    """Score the baselines and rebuild the metric tables; the number of metric rows."""
+    """Score the baselines, rebuild the metric tables over the grid's runs; metric rows."""
     con = warehouse.connect(Path(data_dir))
     try:
-        score_baselines(con, Path(data_dir), data_version, windows, horizons)
-        rows = build_metrics(con, data_version)
+        baselines = score_baselines(con, Path(data_dir), data_version, windows, horizons)
+        rows = build_metrics(con, [*run_ids, *baselines])
         headline = con.sql(HEADLINE_SQL).to_arrow_table().to_pylist()
     finally:
         con.close()
-    description = "Case 1 test metrics, λ chosen on validation"
+    description = "Case 1 test metrics, λ chosen on validation; skill against the best baseline"
     create_table_artifact(headline, key="headline-results", description=description)
     return rows

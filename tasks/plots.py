@@ -22,9 +22,14 @@ def _ticks(lo: float, hi: float, n: int = 5) -> list[float]:
 
 
 def _frame(
-    title: str, x_label: str, y_label: str, body: list[str], y_range: tuple[float, float]
+    title: str,
+    x_label: str,
+    y_label: str,
+    body: list[str],
+    y_range: tuple[float, float],
+    top: float = PAD / 2,
 ) -> str:
-    sy = _scale(*y_range, H - PAD, PAD / 2)
+    sy = _scale(*y_range, H - PAD, top)
     grid = [
         f'<line x1="{PAD}" x2="{W - 10}" y1="{sy(t):.1f}" y2="{sy(t):.1f}" class="grid"/>'
         f'<text x="{PAD - 4}" y="{sy(t) + 4:.1f}" class="tick" text-anchor="end">{_tick(t)}</text>'
@@ -39,11 +44,30 @@ def _frame(
     )
 
 
+def _legend_layout(labels: Sequence[str]) -> list[tuple[float, float]]:
+    """Where each label's swatch goes: along the top, wrapped into rows that fit the width."""
+    places, x, y = [], PAD + 8, 6
+    for label in labels:
+        width = 22 + 6 * len(label)
+        if x + width > W - 10 and x > PAD + 8:
+            x, y = PAD + 8, y + 13
+        places.append((x, y))
+        x += width
+    return places
+
+
+def _legend_top(labels: Sequence[str]) -> float:
+    """Where the plot area starts below a legend of these labels."""
+    rows = len({y for _, y in _legend_layout(labels)})
+    return PAD / 2 + 13 * max(rows - 1, 0)
+
+
 def _legend(labels: Sequence[str]) -> list[str]:
+    """Swatches and labels along the top."""
     return [
-        f'<rect x="{PAD + 8 + 110 * i}" y="6" width="10" height="10" fill="{COLOURS[i % len(COLOURS)]}"/>'
-        f'<text x="{PAD + 22 + 110 * i}" y="15" class="tick">{escape(label)}</text>'
-        for i, label in enumerate(labels)
+        f'<rect x="{x}" y="{y}" width="10" height="10" fill="{COLOURS[i % len(COLOURS)]}"/>'
+        f'<text x="{x + 14}" y="{y + 9}" class="tick">{escape(label)}</text>'
+        for i, (label, (x, y)) in enumerate(zip(labels, _legend_layout(labels), strict=True))
     ]
 
 
@@ -62,7 +86,8 @@ def line_chart(
         return ""
     sx = _scale(min(xs), max(xs), PAD + 10, W - 20)
     y_range = (min(0.0, min(ys)), max(ys) * 1.05 or 1.0)
-    sy = _scale(*y_range, H - PAD, PAD / 2)
+    top = _legend_top(list(series))
+    sy = _scale(*y_range, H - PAD, top)
     body = _legend(list(series))
     for i, (xv, yv) in enumerate(series.values()):
         colour = COLOURS[i % len(COLOURS)]
@@ -76,7 +101,7 @@ def line_chart(
         body.append(
             f'<text x="{sx(fx(x)):.1f}" y="{H - PAD + 14}" class="tick" text-anchor="middle">{x:g}</text>'
         )
-    return _frame(title, x_label, y_label, body, y_range)
+    return _frame(title, x_label, y_label, body, y_range, top)
 
 
 def _quantile(values: Sequence[float], q: float) -> float:
@@ -125,27 +150,26 @@ def bar_chart(title: str, values: Mapping[str, float], y_label: str) -> str:
 
 
 def track_chart(title: str, tracks: Mapping[str, Sequence[tuple[float, float]]]) -> str:
-    """Lat/lon polylines with equal distances on both axes (lon scaled by cos of mean lat)."""
+    """Tracks of (east, north) metres on equal axes; the origin (last observed point) marked."""
     points = [p for track in tracks.values() for p in track]
     if not points:
         return ""
-    mean_lat = sum(p[0] for p in points) / len(points)
-    k = math.cos(math.radians(mean_lat))
-    xs, ys = [p[1] * k for p in points], [p[0] for p in points]
-    span = max(max(xs) - min(xs), max(ys) - min(ys)) or 1e-3
+    xs, ys = [p[0] for p in points], [p[1] for p in points]
+    span = max(max(xs) - min(xs), max(ys) - min(ys)) * 1.08 or 100.0
     cx, cy = (max(xs) + min(xs)) / 2, (max(ys) + min(ys)) / 2
     size = min(W - 2 * PAD, H - 1.5 * PAD)
     sx = _scale(cx - span / 2, cx + span / 2, W / 2 - size / 2, W / 2 + size / 2)
     sy = _scale(cy - span / 2, cy + span / 2, H - PAD, H - PAD - size)
     body = _legend(list(tracks))
     for i, track in enumerate(tracks.values()):
-        coords = " ".join(f"{sx(lon * k):.1f},{sy(lat):.1f}" for lat, lon in track)
-        dash = ' stroke-dasharray="4 3"' if i else ""
+        coords = " ".join(f"{sx(x):.1f},{sy(y):.1f}" for x, y in track)
+        dash = ' stroke-dasharray="4 3"' if i > 1 else ""
         body.append(
             f'<polyline points="{coords}" fill="none" stroke="{COLOURS[i % len(COLOURS)]}" stroke-width="2"{dash}/>'
         )
-    metres = span * 111_195
+    body.append(f'<circle cx="{sx(0.0):.1f}" cy="{sy(0.0):.1f}" r="3.5" fill="#1d2330"/>')
     body.append(
-        f'<text x="{W - 20}" y="{H - 8}" class="tick" text-anchor="end">box side ≈ {metres:,.0f} m</text>'
+        f'<text x="{W - 20}" y="{H - 8}" class="tick" text-anchor="end">box side {span:,.0f} m; '
+        "north up, equal axes; dot: last observed position</text>"
     )
     return f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {W} {H}" role="img" class="chart"><title>{escape(title)}</title>{"".join(body)}</svg>'

@@ -10,21 +10,21 @@ import numpy as np
 import polars as pl
 import torch
 
-from models import build_model
-from models.registry import ModelShape
 from tasks import sql_stages, warehouse
 from tasks.config import Config
 from tasks.ingest import ingest_file
 from tasks.interpolate import interpolate_tracks
 from tasks.kinematics import FEATURES, add_features
-from tasks.scaling import load_scaler
+from tasks.run_data import encoding_for
+from tasks.specs import PreparedWindows, RunSpec
+from tasks.train import new_model
 from tasks.trip_points import read_tracks
 from tasks.versions import current_version
 
 BEST_SQL = """
-select runs.* from runs join selected_runs using (architecture, size, "order", horizon, lam)
-where runs.status = 'completed' and runs.data_version = $v
-    and runs.architecture not in ('cv', 'ctra')
+select runs.* from runs
+join selected_runs using (kind, architecture, size, target, "order", horizon, lam)
+where runs.status = 'completed' and runs.data_version = $v and runs.kind = 'model'
 order by runs.val_ade_m limit 1
 """
 
@@ -38,7 +38,7 @@ def resolve_run(con: duckdb.DuckDBPyConnection, run: str) -> dict[str, Any]:
             "select * from runs where run_id = $r and status = 'completed'", params={"r": run}
         )
         rows = rows.to_arrow_table().to_pylist()
-    if not rows or rows[0]["architecture"] in ("cv", "ctra"):
+    if not rows or rows[0]["kind"] != "model":
         hint = "vessel-pinn sql 'select run_id, val_ade_m from runs'"
         raise warehouse.StageError(f"no completed model run {run!r}; list them with: {hint}")
     return rows[0]
@@ -88,23 +88,23 @@ def predict_file(
     folder = con.execute(
         "select folder from data_versions where data_version = $v", version
     ).fetchall()[0][0]
-    scaler, steps, horizon = (
-        load_scaler(Path(folder)),
-        config.windows.input_steps,
-        chosen["horizon"],
-    )
-    model = build_model(chosen["architecture"], chosen["size"], ModelShape(steps, horizon))
+    steps, horizon = config.windows.input_steps, chosen["horizon"]
+    windows = PreparedWindows(folder, steps, config.interpolate.step_s)
+    fields = ("architecture", "size", "order", "lam", "horizon", "seed", "earth", "kinematics")
+    extra = ("target", "frame", "step_inputs", "position_inputs")
+    spec = RunSpec(*(chosen[f] for f in fields), *(chosen[f] for f in extra))
+    encoding = encoding_for(windows, spec)
+    model = new_model(spec, encoding)
     model.load_state_dict(torch.load(Path(chosen["folder"]) / "model.pt", weights_only=True))
     model.eval()
     ready, skipped = latest_steps(input_path, config, steps)
     rows = []
     if ready:
         mmsis = sorted(ready)
-        x = np.stack(
-            [scaler.scale(ready[m].select(FEATURES).to_numpy()) for m in mmsis]
-        )  # (V, W_in, 6)
+        raw = np.stack([ready[m].select(FEATURES).to_numpy() for m in mmsis])  # (V, W_in, 6)
         with torch.no_grad():
-            pred = scaler.unscale(model(torch.from_numpy(x)).numpy(), slice(0, 2))  # (V, H, 2)
+            out = model(torch.from_numpy(encoding.inputs(raw))).numpy() * encoding.gain
+        pred = encoding.to_latlon(out, np.ascontiguousarray(raw[:, -1]))  # (V, H, 2)
         for i, mmsi in enumerate(mmsis):
             last = ready[mmsi]["t_s"][-1]
             for step in range(horizon):

@@ -9,13 +9,15 @@ from typing import Any
 
 import duckdb
 import polars as pl
+from prefect import task
 
 from tasks import warehouse
-from tasks.grid import PlannedRun
+from tasks.grid import PlannedRun, describe_plan, why_train
 
 RUNS_DDL = """
 create table if not exists runs (
     run_id varchar primary key,
+    kind varchar not null,
     architecture varchar not null,
     size varchar not null,
     "order" integer not null,
@@ -24,6 +26,10 @@ create table if not exists runs (
     seed integer not null,
     earth varchar not null,
     kinematics varchar not null,
+    target varchar not null,
+    frame varchar not null,
+    step_inputs boolean not null,
+    position_inputs boolean not null,
     data_version varchar not null,
     status varchar not null,
     error varchar,
@@ -34,9 +40,21 @@ create table if not exists runs (
     val_loss double,
     val_ade_m double,
     folder varchar,
+    train_settings varchar,
+    code_version varchar,
     finished_at timestamp not null
 )
 """
+# Columns added since the first release, for warehouses that hold runs from before them.
+RUNS_MIGRATIONS = (
+    "alter table runs add column if not exists kind varchar default 'model'",
+    "alter table runs add column if not exists target varchar default 'absolute'",
+    "alter table runs add column if not exists frame varchar default 'north_east'",
+    "alter table runs add column if not exists step_inputs boolean default false",
+    "alter table runs add column if not exists position_inputs boolean default false",
+    "alter table runs add column if not exists train_settings varchar",
+    "alter table runs add column if not exists code_version varchar",
+)
 EPOCHS_DDL = """
 create table if not exists run_epochs (
     run_id varchar not null, epoch integer not null, train_data_loss double,
@@ -73,14 +91,14 @@ def record_run(
     error: str | None,
 ) -> None:
     """Insert or replace one run's row and its epochs, in one transaction."""
-    row = asdict(run.spec) | {"run_id": run.run_id, "data_version": data_version}
+    row = asdict(run.spec) | {"run_id": run.run_id, "kind": run.kind, "data_version": data_version}
+    row |= {"train_settings": run.train_settings, "code_version": run.code_version}
     row |= {"status": "completed" if error is None else "failed", "error": error}
     fields = ("seconds", "epochs", "best_epoch", "parameters", "val_loss", "val_ade_m", "folder")
     row |= {k: (result or {}).get(k) for k in fields}
     row["finished_at"] = datetime.now(UTC).replace(tzinfo=None)
     with warehouse.transaction(con):
-        con.execute(RUNS_DDL)
-        con.execute(EPOCHS_DDL)
+        create_run_tables(con)
         con.execute("delete from runs where run_id = $id", {"id": run.run_id})
         con.execute("delete from run_epochs where run_id = $id", {"id": run.run_id})
         names = ", ".join(f'"{k}"' for k in row)
@@ -93,9 +111,39 @@ def record_run(
             con.unregister("new_epochs")
 
 
+def create_run_tables(con: duckdb.DuckDBPyConnection) -> None:
+    """`runs` and `run_epochs`, created or brought up to the current columns."""
+    con.execute(RUNS_DDL)
+    for statement in RUNS_MIGRATIONS:
+        con.execute(statement)
+    con.execute(EPOCHS_DDL)
+
+
+def latest_runs(con: duckdb.DuckDBPyConnection) -> dict[tuple, dict[str, Any]]:
+    """The latest completed model run of each grid point, as a row."""
+    if not warehouse.has_relation(con, "runs"):
+        return {}
+    rows = con.sql(
+        "select * from runs where status = 'completed' and kind = 'model' order by finished_at"
+    )
+    return {_spec_key(r): r for r in rows.to_arrow_table().to_pylist()}
+
+
+def _spec_key(row: dict[str, Any]) -> tuple:
+    """A run's place in the grid; the other spec fields are what `why_train` compares."""
+    return tuple(
+        row[n] for n in ("architecture", "size", "target", "order", "lam", "horizon", "seed")
+    )
+
+
+def spec_key(run: PlannedRun) -> tuple:
+    """The key `latest_runs` uses for a planned run."""
+    return _spec_key(asdict(run.spec))
+
+
 def refresh_predictions(con: duckdb.DuckDBPyConnection) -> None:
     """Point the `predictions` view at every completed run's predictions file."""
-    con.execute(RUNS_DDL)
+    create_run_tables(con)
     rows = con.execute(
         "select folder from runs where status = 'completed' order by run_id"
     ).fetchall()
@@ -104,3 +152,18 @@ def refresh_predictions(con: duckdb.DuckDBPyConnection) -> None:
         con.execute("drop view if exists predictions")
         return
     warehouse.build_view(con, "predictions", {"prediction_files": files})
+
+
+@task(task_run_name="plan-{data_version}")
+def plan_task(data_dir: str, runs: list[PlannedRun], data_version: str, done: set[str]) -> str:
+    """The plan table: each run done, or to train and why (against the warehouse's runs)."""
+    path = Path(data_dir) / warehouse.WAREHOUSE_FILE
+    earlier: dict[tuple, dict[str, Any]] = {}
+    if path.exists():
+        con = warehouse.connect(Path(data_dir), read_only=True)
+        try:
+            earlier = latest_runs(con)
+        finally:
+            con.close()
+    reasons = {r.run_id: why_train(r, data_version, earlier.get(spec_key(r))) for r in runs}
+    return describe_plan(runs, done, reasons)

@@ -27,7 +27,7 @@ def _months(con: duckdb.DuckDBPyConnection) -> list[str]:
 def _runs(
     con: duckdb.DuckDBPyConnection, data_dir: Path, config: Config, version: str
 ) -> list[str]:
-    planned = expand_grid(config.grid, config.physics, version)
+    planned = expand_grid(config, version)
     failed: set[str] = set()
     if warehouse.has_relation(con, "runs"):
         rows = con.execute("select run_id from runs where status = 'failed'").fetchall()

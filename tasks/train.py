@@ -1,12 +1,10 @@
 """Training one run: a deterministic, early-stopped fit with an optional physics loss."""
 
 import copy
-import hashlib
 import json
 import os
 import shutil
 import time
-from collections.abc import Iterator
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -14,63 +12,16 @@ import numpy as np
 import polars as pl
 import torch
 from prefect import task
-from torch.nn import functional as F
 
 from models import build_model, count_parameters
-from models.physics import PhysicsTargets, displacements, physics_targets
-from models.registry import ModelShape
+from models.physics import PhysicsTargets, physics_loss
+from models.registry import ModelShape, zero_head
 from tasks import progress
 from tasks.config import TrainConfig
-from tasks.datasets import WindowDataset
 from tasks.geodesy import haversine_m
-from tasks.scaling import MinMaxScaler, load_scaler
-
-
-@dataclass(frozen=True)
-class RunSpec:
-    """One point of the grid."""
-
-    architecture: str
-    size: str
-    order: int  # 0: no physics loss, 1: Euler + Taylor midpoint, 2: Heun
-    lam: float
-    horizon: int
-    seed: int
-    earth: str = "small_angle"
-    kinematics: str = "hold"
-
-    def digest(self) -> str:
-        """A stable hash of the spec's fields."""
-        return hashlib.sha256(json.dumps(asdict(self), sort_keys=True).encode()).hexdigest()[:12]
-
-
-@dataclass(frozen=True)
-class PreparedWindows:
-    """A reference to a published data version: its folder, window length and grid step."""
-
-    folder: str
-    input_steps: int
-    step_s: float
-
-
-@dataclass(frozen=True)
-class TrainResult:
-    """What a finished run reports; its files are in `folder`."""
-
-    epochs: int
-    best_epoch: int
-    seconds: float
-    val_loss: float
-    val_ade_m: float
-    parameters: int
-    folder: str
-
-
-@dataclass
-class _Split:
-    data: WindowDataset
-    rows: np.ndarray
-    targets: PhysicsTargets | None
+from tasks.run_data import RunSplit, batches, encoding_for, load_split
+from tasks.specs import PreparedWindows, RunSpec, TrainResult
+from tasks.targets import Encoding
 
 
 def _deterministic(seed: int, threads: int) -> None:
@@ -80,113 +31,98 @@ def _deterministic(seed: int, threads: int) -> None:
     torch.use_deterministic_algorithms(True)
 
 
-def _load(
-    windows: PreparedWindows, split: str, spec: RunSpec, limit: int | None, scaler: MinMaxScaler
-) -> _Split:
-    data = WindowDataset(Path(windows.folder), split, spec.horizon, windows.input_steps)
-    if len(data) == 0:
-        raise ValueError(
-            f"no {split} windows of horizon {spec.horizon} in {windows.folder}: "
-            "is the horizon in windows.horizons, and are the segments long enough?"
-        )
-    rows = np.arange(len(data))
-    if limit is not None and len(rows) > limit:
-        rows = np.sort(np.random.default_rng(spec.seed).choice(rows, size=limit, replace=False))
-    targets = None
-    if spec.order > 0:
-        _, _, state = data.batch(rows)
-        targets = physics_targets(
-            state, spec.horizon, windows.step_s, spec.order, spec.earth, spec.kinematics, scaler
-        )
-    return _Split(data, rows, targets)
+@dataclass(frozen=True)
+class _Fit:
+    """What every step of one run needs besides the data."""
+
+    spec: RunSpec
+    config: TrainConfig
+    encoding: Encoding
 
 
-CHUNK_BATCHES = 64  # gather this many batches at once: fewer, larger copies than per batch
+def _forward(model: torch.nn.Module, x: torch.Tensor, gain: float) -> torch.Tensor:
+    """Predictions (B, H, 2) in loss units: the standardised outputs times the target's gain."""
+    pred = model(x)  # (B, H, 2)
+    return pred if gain == 1.0 else pred * gain
 
 
-def _batches(
-    split: _Split, positions: torch.Tensor, batch_size: int, device: str
-) -> Iterator[tuple[torch.Tensor, torch.Tensor, torch.Tensor | None]]:
-    """x (B, W_in, 6), y (B, H, 2) and physics offsets (B, H, 2) or None, in `positions` order."""
-    chunk = batch_size * CHUNK_BATCHES
-    for first in range(0, len(positions), chunk):
-        idx = positions[first : first + chunk]
-        x, y, _ = split.data.batch(split.rows[idx.numpy()])
-        x, y = x.to(device), y.to(device)
-        offsets = None if split.targets is None else split.targets.select(idx, device).offsets
-        for start in range(0, len(idx), batch_size):
-            end = start + batch_size
-            yield x[start:end], y[start:end], None if offsets is None else offsets[start:end]
+def data_loss(pred: torch.Tensor, y: torch.Tensor, kind: str) -> torch.Tensor:
+    """`mse` (the paper) or `distance`: the mean length of the error vector, which ADE averages."""
+    if kind == "mse":
+        return torch.nn.functional.mse_loss(pred, y)
+    return torch.sqrt((pred - y).pow(2).sum(dim=-1) + 1e-12).mean()  # ε: a finite gradient at 0
 
 
 def _losses(
-    model: torch.nn.Module, x: torch.Tensor, y: torch.Tensor, offsets: torch.Tensor | None
+    model: torch.nn.Module,
+    x: torch.Tensor,
+    y: torch.Tensor,
+    targets: PhysicsTargets | None,
+    gain: float,
+    loss: str = "mse",
 ) -> tuple[torch.Tensor, torch.Tensor | None, torch.Tensor]:
-    """Data loss, physics loss (None without physics) and the predictions of one batch."""
-    pred = model(x)  # (B, H, 2)
-    data_loss = F.mse_loss(pred, y)
-    if offsets is None:
-        return data_loss, None, pred
-    # 2 × the mean over batch, steps and coordinates = the mean over batch and steps of r_x² + r_y²
-    return data_loss, 2 * F.mse_loss(displacements(pred), offsets), pred
+    """Data loss, physics loss (None without physics) and the predictions, in loss units."""
+    pred = _forward(model, x, gain)
+    physics = None if targets is None else physics_loss(pred, targets)
+    return data_loss(pred, y, loss), physics, pred
 
 
 def _train_epoch(
     model: torch.nn.Module,
     optimizer: torch.optim.Optimizer,
-    split: _Split,
-    spec: RunSpec,
-    config: TrainConfig,
+    split: RunSplit,
+    fit: _Fit,
     generator: torch.Generator,
 ) -> tuple[float, float]:
     model.train()
+    config, gain = fit.config, fit.encoding.gain
     order = torch.randperm(len(split.rows), generator=generator)
     data_sum = physics_sum = torch.zeros((), device=config.device)
-    for x, y, offsets in _batches(split, order, config.batch_size, config.device):
-        data_loss, physics, _ = _losses(model, x, y, offsets)
+    for x, y, _, targets in batches(split, order, config.batch_size, fit.encoding, config.device):
+        fitted, physics, _ = _losses(model, x, y, targets, gain, config.loss)
         optimizer.zero_grad(set_to_none=True)
-        _objective(data_loss, physics, spec.lam).backward()
+        _objective(fitted, physics, fit.spec.lam).backward()
+        if config.grad_clip_norm > 0:
+            torch.nn.utils.clip_grad_norm_(model.parameters(), config.grad_clip_norm)
         optimizer.step()
-        data_sum = data_sum + data_loss.detach() * len(x)  # summed on-device: no sync per batch
+        data_sum = data_sum + fitted.detach() * len(x)  # summed on-device: no sync per batch
         if physics is not None:
             physics_sum = physics_sum + physics.detach() * len(x)
     return data_sum.item() / len(order), physics_sum.item() / len(order)
 
 
-def _objective(data_loss: torch.Tensor, physics: torch.Tensor | None, lam: float) -> torch.Tensor:
+def _objective(fitted: torch.Tensor, physics: torch.Tensor | None, lam: float) -> torch.Tensor:
     """L = L_data + λ L_phy (just L_data without physics)."""
-    return data_loss if physics is None else data_loss + lam * physics
+    return fitted if physics is None else fitted + lam * physics
 
 
 @torch.no_grad()
-def _validate(
-    model: torch.nn.Module, split: _Split, spec: RunSpec, config: TrainConfig, scaler: MinMaxScaler
-) -> tuple[float, float]:
+def _validate(model: torch.nn.Module, split: RunSplit, fit: _Fit) -> tuple[float, float]:
     """Validation loss (the training objective) and ADE in metres."""
     model.eval()
     loss_sum, ade_sum = 0.0, 0.0
-    for x, y, offsets in _batches(split, torch.arange(len(split.rows)), 1024, config.device):
-        data_loss, physics, pred = _losses(model, x, y, offsets)
-        loss_sum += _objective(data_loss, physics, spec.lam).item() * len(x)
-        ade_sum += _ade_m(pred.cpu().numpy(), y.cpu().numpy(), scaler).sum()
+    for x, y, state, targets in batches(
+        split, torch.arange(len(split.rows)), 1024, fit.encoding, fit.config.device
+    ):
+        fitted, physics, pred = _losses(model, x, y, targets, fit.encoding.gain, fit.config.loss)
+        loss_sum += _objective(fitted, physics, fit.spec.lam).item() * len(x)
+        ade_sum += _ade_m(pred.cpu().numpy(), y.cpu().numpy(), state.numpy(), fit.encoding).sum()
     return loss_sum / len(split.rows), ade_sum / len(split.rows)
 
 
-def _ade_m(pred: np.ndarray, truth: np.ndarray, scaler: MinMaxScaler) -> np.ndarray:
-    """Per-window mean haversine distance (m) between scaled predictions and targets."""
-    p, t = scaler.unscale(pred, slice(0, 2)), scaler.unscale(truth, slice(0, 2))
+def _ade_m(
+    pred: np.ndarray, truth: np.ndarray, state: np.ndarray, encoding: Encoding
+) -> np.ndarray:
+    """Per-window mean haversine distance (m) between predictions and targets in loss units."""
+    p, t = encoding.to_latlon(pred, state), encoding.to_latlon(truth, state)
     return haversine_m(p[..., 0], p[..., 1], t[..., 0], t[..., 1]).mean(axis=1)
 
 
 def _fit(
-    model: torch.nn.Module,
-    train: _Split,
-    validation: _Split,
-    spec: RunSpec,
-    config: TrainConfig,
-    scaler: MinMaxScaler,
+    model: torch.nn.Module, train: RunSplit, validation: RunSplit, fit: _Fit
 ) -> tuple[list[dict], int]:
     """Epochs until early stopping; the best weights are loaded back. Returns the history."""
+    spec, config = fit.spec, fit.config
     optimizer = torch.optim.Adam(model.parameters(), lr=config.learning_rate)
     plateau = torch.optim.lr_scheduler.ReduceLROnPlateau(
         optimizer, factor=config.lr_factor, patience=config.lr_patience
@@ -195,14 +131,14 @@ def _fit(
     history, best, best_state, waited = [], (float("inf"), 0), None, 0
     for epoch in range(1, config.epochs + 1):
         started = time.perf_counter()
-        data_loss, physics = _train_epoch(model, optimizer, train, spec, config, generator)
-        val_loss, val_ade = _validate(model, validation, spec, config, scaler)
+        fitted, physics = _train_epoch(model, optimizer, train, fit, generator)
+        val_loss, val_ade = _validate(model, validation, fit)
         lr = optimizer.param_groups[0]["lr"]
         plateau.step(val_loss)
         history.append(
             {
                 "epoch": epoch,
-                "train_data_loss": data_loss,
+                "train_data_loss": fitted,
                 "train_physics_loss": physics,
                 "val_loss": val_loss,
                 "val_ade_m": val_ade,
@@ -211,8 +147,8 @@ def _fit(
             }
         )
         progress.report(
-            f"  {spec.architecture} {spec.size} order {spec.order} λ {spec.lam:g}: epoch {epoch}/"
-            f"{config.epochs}, val ADE {val_ade:,.0f} m"
+            f"  {spec.architecture} {spec.size} {spec.target} order {spec.order} λ {spec.lam:g}: "
+            f"epoch {epoch}/{config.epochs}, val ADE {val_ade:,.0f} m"
         )
         if val_loss < best[0]:
             best, best_state, waited = (val_loss, epoch), copy.deepcopy(model.state_dict()), 0
@@ -225,17 +161,16 @@ def _fit(
 
 
 @torch.no_grad()
-def _predict(
-    model: torch.nn.Module, test: _Split, scaler: MinMaxScaler, device: str
-) -> pl.DataFrame:
-    """Denormalised predicted and observed lat/lon of every test window and step."""
+def _predict(model: torch.nn.Module, test: RunSplit, fit: _Fit) -> pl.DataFrame:
+    """Predicted and observed lat/lon (degrees) of every test window and step."""
     model.eval()
     frames = []
     for start in range(0, len(test.rows), 1024):
         rows = test.rows[start : start + 1024]
-        x, y, _ = test.data.batch(rows)
-        pred = scaler.unscale(model(x.to(device)).cpu().numpy(), slice(0, 2))
-        true = scaler.unscale(y.numpy(), slice(0, 2))
+        x, y, state = test.data.batch(rows, fit.encoding)
+        pred = _forward(model, x.to(fit.config.device), fit.encoding.gain).cpu().numpy()
+        pred = fit.encoding.to_latlon(pred, state.numpy())  # (B, H, 2) degrees
+        true = fit.encoding.to_latlon(y.numpy(), state.numpy())
         steps = pred.shape[1]
         frames.append(
             pl.DataFrame(
@@ -252,27 +187,34 @@ def _predict(
     return pl.concat(frames)
 
 
+def new_model(spec: RunSpec, encoding: Encoding) -> torch.nn.Module:
+    """The untrained model of a spec; a `residual` model starts at zero: at constant velocity."""
+    shape = ModelShape(encoding.input_steps, spec.horizon, encoding.features)
+    model = build_model(spec.architecture, spec.size, shape)
+    return zero_head(model) if spec.target == "residual" else model
+
+
 def train_one(
     spec: RunSpec, windows: PreparedWindows, config: TrainConfig, out_dir: Path
 ) -> TrainResult:
     """Train, restore the best epoch, predict the test windows; write the run folder atomically."""
     started = time.perf_counter()
     _deterministic(spec.seed, config.threads)
-    scaler = load_scaler(Path(windows.folder))
-    train = _load(windows, "train", spec, config.max_train_windows, scaler)
-    validation = _load(windows, "validation", spec, config.max_validation_windows, scaler)
-    test = _load(windows, "test", spec, None, scaler)
-    model = build_model(
-        spec.architecture, spec.size, ModelShape(windows.input_steps, spec.horizon)
-    ).to(config.device)
-    history, best_epoch = _fit(model, train, validation, spec, config, scaler)
+    fit = _Fit(spec, config, encoding_for(windows, spec))
+    train = load_split(windows, "train", spec, config.max_train_windows, fit.encoding)
+    validation = load_split(
+        windows, "validation", spec, config.max_validation_windows, fit.encoding
+    )
+    test = load_split(windows, "test", spec, None, fit.encoding)
+    model = new_model(spec, fit.encoding).to(config.device)
+    history, best_epoch = _fit(model, train, validation, fit)
     out_dir = Path(out_dir)
     staging = out_dir.with_name(f".{out_dir.name}.tmp-{os.getpid()}")
     shutil.rmtree(staging, ignore_errors=True)
     staging.mkdir(parents=True)
     torch.save(model.state_dict(), staging / "model.pt")
     pl.DataFrame(history).write_parquet(staging / "history.parquet")
-    _predict(model, test, scaler, config.device).write_parquet(staging / "predictions.parquet")
+    _predict(model, test, fit).write_parquet(staging / "predictions.parquet")
     best = history[best_epoch - 1]
     result = TrainResult(
         epochs=len(history),

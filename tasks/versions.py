@@ -28,6 +28,9 @@ SHAPING_CODE = (
     "tasks/split.py",
     "tasks/scaling.py",
     "tasks/windows.py",
+    "tasks/relative.py",
+    "tasks/target_stats.py",
+    "tasks/geodesy.py",
 )
 VERSIONS_DDL = """
 create table if not exists data_versions (

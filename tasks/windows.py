@@ -12,6 +12,7 @@ from tasks.config import WindowsConfig
 from tasks.kinematics import FEATURES
 from tasks.scaling import MinMaxScaler, fit_scaler, save_scaler
 from tasks.split import SPLITS
+from tasks.target_stats import TargetStats, fit_target_stats, save_target_stats
 from tasks.trip_points import SEGMENTS_FILE, TRIP_POINTS_FILE
 
 WINDOWS_FILE = "windows.parquet"
@@ -63,9 +64,9 @@ def window_index(arrays: SplitArrays, input_steps: int, horizon: int) -> pl.Data
 
 
 def build_windows(
-    arrays: dict[str, SplitArrays], config: WindowsConfig
-) -> tuple[MinMaxScaler, pl.DataFrame]:
-    """Fit the scaler on train; index every window of every split and horizon."""
+    arrays: dict[str, SplitArrays], config: WindowsConfig, step_s: float
+) -> tuple[MinMaxScaler, TargetStats, pl.DataFrame]:
+    """Fit the scaler and the target statistics on train; index every window of every split."""
     scaler = fit_scaler(arrays["train"].raw)
     parts = [
         window_index(arrays[split], config.input_steps, horizon).with_columns(
@@ -76,29 +77,40 @@ def build_windows(
     ]
     index = pl.concat(parts).with_row_index("window_id").cast({"window_id": pl.Int64})
     columns = ["window_id", "segment_id", "split", "horizon_steps", "start_idx", "case2_position"]
-    return scaler, index.select(columns)
+    train = index.filter(pl.col("split") == "train")
+    starts = {
+        h: train.filter(pl.col("horizon_steps") == h)["start_idx"].to_numpy()
+        for h in config.horizons
+    }
+    stats = fit_target_stats(arrays["train"].raw, starts, config.input_steps, step_s)
+    return scaler, stats, index.select(columns)
 
 
 def save_windows(
-    folder: Path, arrays: dict[str, SplitArrays], scaler: MinMaxScaler, index: pl.DataFrame
+    folder: Path,
+    arrays: dict[str, SplitArrays],
+    scaler: MinMaxScaler,
+    stats: TargetStats,
+    index: pl.DataFrame,
 ) -> None:
-    """Write raw and scaled arrays per split, the scaler and the window index into `folder`."""
+    """Write raw and scaled arrays per split, the scaler, target statistics and window index."""
     for split, part in arrays.items():
         np.save(folder / f"{split}_raw.npy", part.raw)
         np.save(folder / f"{split}_scaled.npy", scaler.scale(part.raw))
     save_scaler(scaler, folder)
+    save_target_stats(stats, folder)
     index.write_parquet(folder / WINDOWS_FILE)
 
 
 @task(task_run_name="windows")
-def windows_task(staging: str, config: WindowsConfig) -> dict[str, int]:
+def windows_task(staging: str, config: WindowsConfig, step_s: float) -> dict[str, int]:
     """Split arrays, scaler and window index from staged trip points; windows per split."""
     folder = Path(staging)
     progress.report("prepare: scaling and windows")
     points = pl.read_parquet(folder / TRIP_POINTS_FILE)
     segments = pl.read_parquet(folder / SEGMENTS_FILE)
     arrays = split_arrays(points, segments)
-    scaler, index = build_windows(arrays, config)
-    save_windows(folder, arrays, scaler, index)
+    scaler, stats, index = build_windows(arrays, config, step_s)
+    save_windows(folder, arrays, scaler, stats, index)
     counts = index.group_by("split").len()
     return {row["split"]: row["len"] for row in counts.iter_rows(named=True)}

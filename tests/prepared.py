@@ -8,8 +8,8 @@ from tasks import sql_stages, warehouse
 from tasks.config import Config, load_config
 from tasks.ingest import ingest_file
 from tasks.samples import bundled_sample_path
+from tasks.specs import PreparedWindows
 from tasks.split import split_vessels
-from tasks.train import PreparedWindows
 from tasks.trip_points import build_trip_points, read_tracks, summarise_segments
 from tasks.windows import build_windows, save_windows, split_arrays
 from tests.conftest import CONFIGS
@@ -29,8 +29,8 @@ def prepare_ny_week(data_dir: Path) -> PreparedWindows:
     segments = summarise_segments(points, vessels)
     segments = segments.join(split_vessels(segments, config.split), on="mmsi")
     arrays = split_arrays(points, segments)
-    scaler, index = build_windows(arrays, config.windows)
+    scaler, stats, index = build_windows(arrays, config.windows, config.interpolate.step_s)
     folder = data_dir / "windows"
     folder.mkdir()
-    save_windows(folder, arrays, scaler, index)
+    save_windows(folder, arrays, scaler, stats, index)
     return PreparedWindows(str(folder), config.windows.input_steps, config.interpolate.step_s)

@@ -1,9 +1,11 @@
--- grain: one row per (architecture, size, order, horizon) of the current data version: the λ
--- with the lowest mean validation ADE over seeds. Reads no test data. params: $data_version
+-- grain: one row per (kind, architecture, size, target, order, horizon) of the evaluated grid:
+-- the λ with the lowest mean validation ADE over seeds. Reads no test data. params: none
 with
-runs as (select * from runs where status = 'completed' and data_version = $data_version),
+runs as (select * from int_evaluated_runs),
 per_lambda as (
-    select architecture, size, "order", horizon, lam, avg(val_ade_m) as val_ade_m, count(*) as seeds,
+    select
+        kind, architecture, size, target, "order", horizon, lam,
+        avg(val_ade_m) as val_ade_m, count(*) as seeds,
     from runs
     group by all
 ),
@@ -11,7 +13,8 @@ ranked as (
     select
         *,
         row_number() over (
-            partition by architecture, size, "order", horizon order by val_ade_m, lam
+            partition by kind, architecture, size, target, "order", horizon
+            order by val_ade_m, lam
         ) as rank,
     from per_lambda
 )

@@ -1,7 +1,12 @@
--- grain: one row: the architecture and size whose selected physics run has the lowest Case 1
--- test ADE. params: none
+-- grain: one row: the model (architecture, size, target, horizon, order, λ) whose selected run
+-- has the lowest validation ADE, the report's "best model". Reads no test data. params: none
 -- materialized: ephemeral
 with
-results as (select * from fct_results where "case" = 'case1' and "order" > 0),
-ranked as (select architecture, size, horizon from results order by ade_m limit 1)
+models as (select * from selected_runs where kind = 'model'),
+ranked as (
+    select architecture, size, target, horizon, "order", lam, val_ade_m,
+    from models
+    order by val_ade_m, architecture, size, target, "order"
+    limit 1
+)
 select * from ranked

@@ -1,10 +1,7 @@
 -- grain: one row per physics order: mean training seconds per epoch over the trained runs.
--- params: $data_version
+-- params: none
 with
-runs as (
-    select * from runs
-    where status = 'completed' and data_version = $data_version and epochs > 0
-),
+runs as (select * from int_evaluated_runs where kind = 'model' and epochs > 0),
 epochs as (select * from run_epochs semi join runs using (run_id)),
 joined as (select runs."order", epochs.seconds from epochs join runs using (run_id)),
 per_order as (select "order", avg(seconds) as seconds from joined group by all order by "order")

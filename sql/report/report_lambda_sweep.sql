@@ -1,18 +1,15 @@
--- grain: one row per physics run setting (architecture, size, order, horizon, λ): validation
--- ADE (the selection criterion) and test ADE, averaged over seeds. params: $data_version
+-- grain: one row per physics run setting (architecture, size, target, order, horizon, λ):
+-- validation ADE (the selection criterion) and test ADE, averaged over seeds. params: none
 with
-runs as (
-    select * from runs
-    where status = 'completed' and data_version = $data_version and "order" > 0
-),
+runs as (select * from int_evaluated_runs where kind = 'model' and "order" > 0),
 metrics as (select * from metrics where "case" = 'case1'),
 swept as (
     select
-        architecture, size, "order", horizon, lam,
+        architecture, size, target, "order", horizon, lam,
         avg(runs.val_ade_m) as val_ade_m,
         avg(metrics.ade_m) as test_ade_m,
     from runs join metrics using (run_id)
     group by all
-    order by architecture, size, "order", horizon, lam
+    order by architecture, size, target, "order", horizon, lam
 )
 select * from swept

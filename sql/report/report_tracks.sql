@@ -1,42 +1,43 @@
--- grain: one row per shown test window × series × step: observed positions and the best
--- model's predictions without and with physics (middle windows of four test segments).
--- params: $data_version
+-- grain: one row per shown test window × series × step: the true future and the predictions
+-- of the best model's runs (first seed) and of the best baseline, for the middle windows of
+-- the first test segments. params: $track_windows
 with
 best as (select * from report_best),
-selected as (select * from selected_runs),
-runs as (select * from runs where status = 'completed' and data_version = $data_version),
+best_baseline as (select * from fct_best_baselines where horizon in (select horizon from best)),
 chosen as (
-    select runs.run_id, runs."order"
-    from selected join runs using (architecture, size, "order", horizon, lam)
-    where (runs.architecture, runs.size, runs.horizon) in (select (architecture, size, horizon) from best)
-),
-no_physics as (select run_id from chosen where "order" = 0 limit 1),
-physics as (
-    select chosen.run_id from chosen join fct_results as r on r."order" = chosen."order"
-    where chosen."order" > 0 and r."case" = 'case1'
-        and (r.architecture, r.size, r.horizon) in (select (architecture, size, horizon) from best)
-    order by r.ade_m limit 1
+    select * from report_chosen_runs
+    where kind = 'model' or architecture in (select baseline from best_baseline)
+    qualify row_number() over (partition by label order by seed, run_id) = 1
 ),
 shown as (
-    select window_id from fct_windows
+    select window_id, start_idx from fct_windows
     where split = 'test' and case2_position = 'middle'
         and horizon_steps in (select horizon from best)
-    order by segment_id limit 4
+    order by segment_id
+    limit $track_windows
 ),
-predictions as (select * from predictions semi join shown using (window_id)),
+picked as (
+    select p.*, chosen.label, chosen.kind, chosen."order",
+    from predictions as p
+    join chosen using (run_id)
+    semi join shown using (window_id)
+),
+first_run as (select run_id from chosen order by run_id limit 1),
 observed as (
-    select distinct window_id, 'observed' as series, step, lat_true as lat, lon_true as lon,
-    from predictions semi join no_physics using (run_id)
+    select window_id, 'observed future' as series, 0 as rank, step, lat_true as lat, lon_true as lon,
+    from picked semi join first_run using (run_id)
 ),
-without as (
-    select window_id, 'no physics' as series, step, lat, lon,
-    from predictions semi join no_physics using (run_id)
-),
-with_physics as (
-    select window_id, 'with physics' as series, step, lat, lon,
-    from predictions semi join physics using (run_id)
+predicted as (
+    select
+        window_id,
+        label as series,
+        case when kind = 'baseline' then 1 else 2 + "order" end as rank,
+        step, lat, lon,
+    from picked
 ),
 tracks as (
-    select * from observed union all select * from without union all select * from with_physics
+    select shown.start_idx, t.*
+    from (select * from observed union all select * from predicted) as t
+    join shown using (window_id)
 )
-select * from tracks
+select * from tracks order by window_id, rank, series, step

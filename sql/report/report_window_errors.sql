@@ -1,16 +1,15 @@
--- grain: one row per selected run (and baseline) × Case 1 test window: that window's ADE.
--- params: $data_version
+-- grain: one row per chart series (the best model's orders and the baselines) × Case 1 test
+-- window: that window's ADE, averaged over the series' runs (seeds). params: none
 with
-selected as (select * from selected_runs),
-runs as (select * from runs where status = 'completed' and data_version = $data_version),
-chosen as (
-    select runs.run_id, runs.architecture, runs."order"
-    from selected join runs using (architecture, size, "order", horizon, lam)
-),
+chosen as (select * from report_chosen_runs),
 errors as (
     select run_id, window_id, avg(error_m) as ade_m,
     from prediction_errors semi join chosen using (run_id)
     group by all
+),
+per_series as (
+    select chosen.kind, chosen.label, chosen."order", errors.window_id, avg(errors.ade_m) as ade_m,
+    from errors join chosen using (run_id)
+    group by all
 )
-select chosen.architecture, chosen."order", errors.ade_m
-from errors join chosen using (run_id)
+select * from per_series

@@ -78,13 +78,13 @@ def test_sigkill_during_training_then_rerun_resumes(tmp_path):
     proc.wait(timeout=30)
     time.sleep(1)
     survivors = finished(data)
-    assert 2 <= len(survivors) < 10
+    assert 2 <= len(survivors) < 20
     stamps = {r: (data / "runs" / r / "result.json").stat().st_mtime_ns for r in survivors}
 
     again = run_cli(tmp_path, cfg, data)
     out, _ = again.communicate(timeout=600)
     assert again.returncode == 0, out
-    assert f"10 runs, {10 - len(survivors)} trained now" in out
+    assert f"20 runs, {20 - len(survivors)} trained now" in out
     assert {r: (data / "runs" / r / "result.json").stat().st_mtime_ns for r in survivors} == stamps
     assert not list((data / "runs").glob(".*"))  # the killed runs' partial folders were swept
 

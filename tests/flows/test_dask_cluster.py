@@ -93,7 +93,7 @@ def smoke_metrics(tmp_path: Path, name: str, executor: str) -> list[tuple]:
     ingest_flow([str(bundled_sample_path())], str(config), str(data))
     prepare_flow(str(config), str(data))
     outcome = train_flow(str(config), str(data))
-    assert outcome["trained"] == 10
+    assert outcome["trained"] == 20
     con = warehouse.connect(data, read_only=True)
     try:
         return con.execute(
@@ -107,4 +107,4 @@ def test_grid_on_a_dask_cluster_matches_the_process_pool(cluster, tmp_path):
     assert shutil.which(str(DASK))
     on_dask = smoke_metrics(tmp_path, "dask", f'[executor]\nkind = "dask"\naddress = "{cluster}"')
     on_pool = smoke_metrics(tmp_path, "pool", '[executor]\nkind = "process"\nworkers = 2')
-    assert on_dask == on_pool and len(on_dask) == 2 * 12
+    assert on_dask == on_pool and len(on_dask) == 2 * (20 + 3)

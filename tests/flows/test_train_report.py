@@ -41,26 +41,31 @@ def query(data_dir, sql, params=None):
 def test_every_run_is_trained_recorded_and_scored(trained):
     data, outcome = trained
     config = load_config(SMOKE)
-    planned = expand_grid(config.grid, config.physics, outcome["data_version"])
-    assert outcome["runs"] == len(planned) == 2 * (1 + 2 * 2) and outcome["trained"] == len(planned)
+    planned = expand_grid(config, outcome["data_version"])
+    assert outcome["runs"] == len(planned) == 2 * 2 * (1 + 2 * 2)
+    assert outcome["trained"] == len(planned)
     status = dict(query(data, "select status, count(*) from runs group by 1"))
-    assert status == {"completed": len(planned) + 2}  # + the CV and CTRA baselines
+    assert status == {"completed": len(planned) + 3}  # + the stationary, CV and CTRA baselines
+    kinds = dict(query(data, "select kind, count(*) from runs group by 1"))
+    assert kinds == {"model": len(planned), "baseline": 3}
     epochs = query(data, "select count(distinct run_id), min(epoch), max(epoch) from run_epochs")
     assert epochs == [(len(planned), 1, 2)]
     per_run = query(data, "select run_id, count(*) from metrics group by 1 having count(*) <> 2")
     assert per_run == []
-    assert query(data, "select count(distinct run_id) from metrics") == [(len(planned) + 2,)]
+    assert query(data, "select count(distinct run_id) from metrics") == [(len(planned) + 3,)]
     cases = query(
         data, 'select "case", min(windows), max(windows) from metrics group by 1 order by 1'
     )
     assert cases[0][0] == "case1" and cases[1][0] == "case2" and cases[1][2] < cases[0][1]
     assert query(data, "select count(*) from metric_steps where step = 5") == [
-        (2 * (len(planned) + 2),)
+        (2 * (len(planned) + 3),)
     ]
     results = query(
-        data, "select count(*), count(ade_reduction_pct) from fct_results where \"case\" = 'case1'"
+        data,
+        "select count(*), count(ade_reduction_pct), count(skill_pct) from fct_results "
+        "where \"case\" = 'case1'",
     )
-    assert results == [(2 * 3 + 2, 2 * 3 + 2)]
+    assert results == [(2 * 2 * 3 + 3, 2 * 2 * 3, 2 * 2 * 3 + 3)]
 
 
 def test_a_rerun_trains_nothing(trained):
@@ -83,7 +88,7 @@ def test_lambda_selection_ignores_test_targets(trained, tmp_path):
         shuffled.write_parquet(folder / "predictions.parquet")
     try:
         con = warehouse.connect(data)
-        build_metrics(con, outcome["data_version"])
+        build_metrics(con)
         after = con.execute("select * from selected_runs order by all").fetchall()
         ade = con.execute("select sum(ade_m) from metrics").fetchall()
         con.close()
@@ -93,14 +98,27 @@ def test_lambda_selection_ignores_test_targets(trained, tmp_path):
         for folder in folders:
             shutil.copy(tmp_path / f"{folder.name}.parquet", folder / "predictions.parquet")
         con = warehouse.connect(data)
-        build_metrics(con, outcome["data_version"])
+        build_metrics(con)
         con.close()
 
 
 def test_plan_lists_runs_without_training(trained):
     data, _ = trained
     plan = train_flow(SMOKE, str(data), plan_only=True)
-    assert plan["trained"] == 0 and "10 runs, 10 done, 0 to train" in plan["plan"]
+    assert plan["trained"] == 0 and "20 runs, 20 done, 0 to train" in plan["plan"]
+
+
+def test_plan_says_why_runs_are_to_be_trained_again(trained, tmp_path):
+    data, _ = trained
+    text = Path(SMOKE).read_text()
+    changed = text.replace("epochs = 2\n", "epochs = 3\n")
+    assert changed != text
+    config = tmp_path / "longer.toml"
+    config.write_text(changed)
+    plan = train_flow(str(config), str(data), plan_only=True)["plan"]
+    assert "20 runs, 0 done, 20 to train" in plan
+    rows = [line for line in plan.splitlines() if "to train:" in line]
+    assert len(rows) == 20 and all("train.epochs 2 → 3" in line for line in rows)
 
 
 @pytest.fixture(scope="module")
@@ -195,7 +213,7 @@ def test_status_counts_finished_runs_and_finds_the_report(trained, report):
         con.close()
     assert "2020-12: 1 file(s)" in text
     assert f"data version: {outcome['data_version']}" in text
-    assert "10 runs — 10 finished, 0 failed, 0 missing" in text
+    assert "20 runs — 20 finished, 0 failed, 0 missing" in text
     assert str(report.resolve()) in text
 
 
@@ -244,7 +262,7 @@ def test_predict_with_the_best_run_on_a_new_day(trained, tmp_path):
     assert set(frame["mmsi"]) == set(vessels)  # every vessel is predicted or listed as skipped
     best = query(
         data,
-        "select run_id from runs where architecture not in ('cv', 'ctra') order by val_ade_m limit 1",
+        "select run_id from runs where kind = 'model' order by val_ade_m limit 1",
     )
     assert frame["run_id"].unique().to_list() == [best[0][0]]
     assert frame["data_version"].unique().to_list() == [outcome["data_version"]]

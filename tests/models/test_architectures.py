@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from models import architectures, build_model, count_parameters
-from models.registry import SIZES, ModelShape
+from models.registry import SIZES, ModelShape, zero_head
 from tests.conftest import REPO
 
 
@@ -22,7 +22,7 @@ def readme_counts() -> dict[tuple[str, str], list[int]]:
 def test_registry_lists_the_six_architectures():
     assert architectures() == ("lstm", "gru", "cnn", "convlstm", "tcn", "transformer")
     with pytest.raises(KeyError, match="unknown architecture 'rnn'"):
-        build_model("rnn", "basic", ModelShape(15, 5))
+        build_model("rnn", "basic", ModelShape(15, 5, 6))
 
 
 @pytest.mark.parametrize("size", SIZES)
@@ -31,7 +31,7 @@ def test_contract_backward_and_parameter_count(name, size):
     torch.manual_seed(0)
     counts = readme_counts()
     for h, horizon in enumerate((5, 10, 15)):
-        model = build_model(name, size, ModelShape(15, horizon))
+        model = build_model(name, size, ModelShape(15, horizon, 6))
         x = torch.randn(4, 15, 6)
         y = model(x)
         assert tuple(y.shape) == (4, horizon, 2)
@@ -40,3 +40,12 @@ def test_contract_backward_and_parameter_count(name, size):
         assert all(g is not None and torch.isfinite(g).all() for g in grads)
         assert any(g.abs().sum() > 0 for g in grads)
         assert count_parameters(model) == counts[(name, size)][h]
+
+
+@pytest.mark.parametrize("name", ["lstm", "gru", "cnn", "convlstm", "tcn", "transformer"])
+def test_input_width_comes_from_the_shape_and_a_zeroed_head_outputs_zero(name):
+    model = zero_head(build_model(name, "basic", ModelShape(15, 10, 7)))
+    y = model(torch.randn(3, 15, 7))  # (B, T, 7): the relative targets' inputs
+    assert tuple(y.shape) == (3, 10, 2) and torch.equal(y, torch.zeros_like(y))
+    with pytest.raises(RuntimeError):
+        model(torch.randn(3, 15, 6))

@@ -9,7 +9,13 @@ import pytest
 import torch
 from scipy.integrate import solve_ivp
 
-from models.physics import EARTH_RADIUS_M, expected_displacements, physics_loss, physics_targets
+from models.physics import (
+    EARTH_RADIUS_M,
+    expected_displacements,
+    physics_loss,
+    physics_targets,
+    scaled_residual,
+)
 from tests.conftest import require_shared
 
 R = EARTH_RADIUS_M
@@ -83,8 +89,11 @@ def test_a_track_that_follows_the_kinematics_has_zero_residual(order, earth, kin
         steps = expected_displacements(s, 10, 120.0, order, earth, "propagate")
     positions = track_from(steps, s[:, :2])
     pred = ((positions - torch.tensor(scaler.minimum)) / torch.tensor(scaler.range)).float()
-    loss, residual_m = physics_loss(pred, s, 120.0, order, earth, kinematics, scaler)
-    assert residual_m.abs().max() < 0.01  # metres: float32 scaled positions, nothing else
+    targets = physics_targets(s, 10, 120.0, order, earth, kinematics, scaler)
+    loss = physics_loss(pred, targets)  # what the training loop calls
+    residual = scaled_residual(pred, targets).double() * torch.tensor(scaler.range)  # degrees
+    residual_m = metres(residual[..., 0].numpy(), residual[..., 1].numpy(), 40.6)
+    assert residual_m.max() < 0.01  # metres: float32 scaled positions, nothing else
     assert loss.item() < 1e-12
 
 
@@ -170,15 +179,19 @@ def test_heading_across_north_is_continuous():
 def test_gradients_reach_the_predictions():
     s = state(40.6, -74.0)
     pred = torch.full((1, 5, 2), 0.5, requires_grad=True)
-    loss, _ = physics_loss(pred, s, 120.0, 2, "small_angle", "hold", Scaler())
+    loss = physics_loss(pred, physics_targets(s, 5, 120.0, 2, "small_angle", "hold", Scaler()))
     loss.backward()
     assert pred.grad is not None and pred.grad.abs().sum() > 0
 
 
-def test_precomputed_targets_give_the_same_loss():
+def test_the_loss_is_the_mean_squared_residual_length_and_training_uses_it():
+    from tasks.train import _losses
+
     s, scaler = state(40.6, -74.0, 5.0, 200.0, 0.01, -0.1), Scaler()
-    pred = torch.rand(1, 5, 2)
-    plain, _ = physics_loss(pred, s, 120.0, 1, "great_circle", "propagate", scaler)
     targets = physics_targets(s, 5, 120.0, 1, "great_circle", "propagate", scaler)
-    cached, _ = physics_loss(pred, s, 120.0, 1, "great_circle", "propagate", scaler, targets)
-    assert torch.equal(plain, cached)
+    pred = torch.rand(1, 5, 2)
+    by_hand = scaled_residual(pred, targets).pow(2).sum(dim=-1).mean()
+    assert torch.allclose(physics_loss(pred, targets), by_hand, rtol=1e-6)
+    model = torch.nn.Identity()  # the "model" returns its input: the loop's physics term is ours
+    _, physics, _ = _losses(model, pred, pred, targets, 1.0)
+    assert torch.equal(physics, physics_loss(pred, targets))

@@ -6,7 +6,9 @@ from tasks.config import ConfigError, load_config
 from tests.conftest import CONFIGS
 
 
-@pytest.mark.parametrize("name", ["default", "demo", "georgia", "arctic"])
+@pytest.mark.parametrize(
+    "name", ["default", "paper", "demo", "smoke", "gulf", "salish", "georgia", "arctic"]
+)
 def test_shipped_configs_load(name):
     config = load_config(CONFIGS / f"{name}.toml")
     assert config.clean.min_points == 300 and config.clean.trip_gap_min == 60
@@ -24,8 +26,34 @@ def test_presets_carry_the_papers_regions():
     assert (arctic.lon_min, arctic.lon_max, arctic.lat_min, arctic.lat_max) == (-95, -75, 55, 66)
 
 
-def test_default_is_the_paper_and_demo_takes_everything():
-    assert load_config(CONFIGS / "default.toml").clean.ship_types == ["cargo", "tanker"]
+def test_paper_is_the_papers_formulation_and_default_the_products():
+    paper = load_config(CONFIGS / "paper.toml")
+    assert paper.clean.ship_types == ["cargo", "tanker"]
+    assert paper.grid.targets == ["absolute"] and paper.train.loss == "mse"
+    assert paper.train.grad_clip_norm == 0 and (paper.train.epochs, paper.train.batch_size) == (
+        50,
+        32,
+    )
+    assert len(paper.grid.architectures) == 6 and paper.grid.sizes == ["basic", "complex"]
+    assert paper.grid.lambdas == [1e-4, 1e-3, 1e-2, 1e-1, 1.0] and paper.grid.horizons == [
+        5,
+        10,
+        15,
+    ]
+    default = load_config(CONFIGS / "default.toml")
+    assert default.clean.ship_types == ["cargo", "tanker"]
+    assert "absolute" not in default.grid.targets and len(default.grid.seeds) >= 3
+
+
+def test_real_kinematics_configs_cover_their_cuts():
+    gulf, salish = (load_config(CONFIGS / f"{n}.toml") for n in ("gulf", "salish"))
+    assert (gulf.clean.region.lat_min, gulf.clean.region.lon_max) == (27.0, -88.0)
+    assert (salish.clean.region.lat_max, salish.clean.region.lon_min) == (49.5, -126.0)
+    assert gulf.clean.ship_types == salish.clean.ship_types == "all"
+    assert not gulf.ingest.bundled_sample and not salish.ingest.bundled_sample
+
+
+def test_demo_takes_everything():
     demo = load_config(CONFIGS / "demo.toml")
     assert (
         demo.clean.ship_types == "all" and demo.clean.region is None and demo.ingest.bundled_sample

@@ -51,8 +51,8 @@ def test_window_count_and_case2_positions_on_a_known_segment():
 def test_scaler_is_fitted_on_train_only(tmp_path):
     data = points({1: 30, 2: 30, 3: 30})
     arrays = split_arrays(data, segments({1: "train", 2: "validation", 3: "test"}))
-    scaler, index = build_windows(arrays, WindowsConfig(horizons=[5]))
-    save_windows(tmp_path, arrays, scaler, index)
+    scaler, stats, index = build_windows(arrays, WindowsConfig(horizons=[5]), 120.0)
+    save_windows(tmp_path, arrays, scaler, stats, index)
     train = np.load(tmp_path / "train_scaled.npy")
     test = np.load(tmp_path / "test_scaled.npy")
     assert train.min() == 0.0 and train.max() == 1.0
@@ -64,8 +64,8 @@ def test_dataset_yields_scaled_inputs_targets_and_the_raw_last_state(tmp_path):
     arrays = split_arrays(
         points({1: 30, 2: 30, 3: 30}), segments({1: "train", 2: "validation", 3: "test"})
     )
-    scaler, index = build_windows(arrays, WindowsConfig(horizons=[5, 10]))
-    save_windows(tmp_path, arrays, scaler, index)
+    scaler, stats, index = build_windows(arrays, WindowsConfig(horizons=[5, 10]), 120.0)
+    save_windows(tmp_path, arrays, scaler, stats, index)
     data = WindowDataset(tmp_path, "train", horizon=10, input_steps=15)
     assert len(data) == 30 - 15 - 10 + 1
     x, y, state = data[2]

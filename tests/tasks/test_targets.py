@@ -1,0 +1,153 @@
+"""Target encodings: exact round trips, an untrained residual model is constant velocity,
+physics in metres, and statistics from the training split only."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from models import architectures
+from models.baselines import constant_velocity
+from models.physics import expected_displacements, physics_loss
+from tasks.config import WindowsConfig
+from tasks.geodesy import from_local_m, haversine_m
+from tasks.scaling import fit_scaler
+from tasks.specs import RunSpec
+from tasks.target_stats import fit_target_stats
+from tasks.targets import TARGETS, Encoding
+from tasks.train import new_model
+from tasks.windows import SplitArrays, build_windows
+
+W_IN, STEP_S = 15, 120.0
+
+
+def windows_near(
+    lat0: float, lon0: float, n: int, horizon: int, seed: int = 0, max_speed: float = 12.0
+) -> np.ndarray:
+    """Raw windows (n, W_in + H, 6) of vessels moving and turning near a point."""
+    rng = np.random.default_rng(seed)
+    steps = W_IN + horizon
+    bearing = rng.uniform(0, 2 * np.pi, (n, 1)) + np.linspace(0, 1.5, steps) * rng.normal(
+        size=(n, 1)
+    )
+    speed = rng.uniform(1.0, max_speed, (n, 1))
+    along = (np.arange(steps) - (W_IN - 1)) * speed * STEP_S  # metres from the last input step
+    north = along * np.cos(bearing) + rng.uniform(-10_000, 10_000, (n, 1))
+    east = along * np.sin(bearing) + rng.uniform(-10_000, 10_000, (n, 1))
+    lat, lon = from_local_m(north, east, lat0, lon0)
+    cog = np.degrees(bearing) % 360.0
+    accel = rng.normal(0, 0.002, (n, steps))
+    rate = rng.normal(0, 0.02, (n, steps))
+    return np.stack([lat, lon, np.broadcast_to(speed, (n, steps)), cog, accel, rate], axis=-1)
+
+
+def encoding(
+    target: str, raw: np.ndarray, horizon: int, frame: str = "course", rich: bool = True
+) -> Encoding:
+    """`rich`: step displacements and positions as inputs too; else the issue's 7 features."""
+    starts = {horizon: np.arange(len(raw)) * (W_IN + horizon)}
+    flat = raw.reshape(-1, 6)
+    stats = fit_target_stats(flat, starts, W_IN, STEP_S)
+    scaler = fit_scaler(flat)
+    return Encoding(target, horizon, W_IN, STEP_S, scaler, stats, frame, rich, rich)
+
+
+@pytest.mark.parametrize("lat0", [-85.0, -60.0, 0.0, 40.6, 60.0, 85.0])
+@pytest.mark.parametrize("frame", ["north_east", "course"])
+@pytest.mark.parametrize("target", TARGETS)
+def test_every_target_round_trips_to_lat_lon_within_a_centimetre(target, frame, lat0):
+    # relative targets also across the antimeridian; absolute (float32 min-max degrees) is
+    # exact to a centimetre only while the box is regional, which ±180° is not
+    lon0 = 10.0 if target == "absolute" else 179.5
+    raw = windows_near(lat0, lon0, 400, 15, max_speed=28.0)  # reaching 50 km
+    code = encoding(target, raw, 15, frame)
+    origin = np.ascontiguousarray(raw[:, W_IN - 1])
+    back = code.to_latlon(code.outputs(raw), origin)  # (B, H, 2) through float32 targets
+    true = raw[:, W_IN:, :2]
+    far = haversine_m(origin[:, None, 0], origin[:, None, 1], true[..., 0], true[..., 1]).max()
+    assert far > 45_000  # the windows do reach ~50 km from their last observed point
+    assert haversine_m(back[..., 0], back[..., 1], true[..., 0], true[..., 1]).max() < 0.01
+
+
+@pytest.mark.parametrize("name", architectures())
+@pytest.mark.parametrize(("frame", "rich"), [("north_east", False), ("course", True)])
+def test_an_untrained_residual_model_is_constant_velocity(name, frame, rich):
+    raw = windows_near(29.5, -94.0, 64, 15, seed=3)
+    code = encoding("residual", raw, 15, frame, rich)
+    assert code.features == (13 if rich else 7)
+    torch.manual_seed(0)
+    model = new_model(RunSpec(name, "basic", 0, 0.0, 15, 0, target="residual"), code)
+    origin = np.ascontiguousarray(raw[:, W_IN - 1])
+    with torch.no_grad():
+        out = model(torch.from_numpy(code.inputs(raw[:, :W_IN]))).numpy() * code.gain
+    pred = code.to_latlon(out, origin)  # (B, 15, 2)
+    cv = constant_velocity(torch.from_numpy(origin), 15, STEP_S).numpy()
+    gap = haversine_m(pred[..., 0], pred[..., 1], cv[..., 0], cv[..., 1])  # (B, 15)
+    assert gap.max() < 10.0
+    moved = haversine_m(origin[:, None, 0], origin[:, None, 1], cv[..., 0], cv[..., 1])
+    assert moved[:, -1].min() > 1_000  # CV itself goes somewhere: not a trivially zero track
+
+
+def test_an_untrained_residual_model_on_real_windows_is_the_cv_baseline(ny_windows):
+    from tasks.datasets import WindowDataset
+    from tasks.evaluate import baseline_predictions
+    from tasks.run_data import encoding_for
+
+    spec = RunSpec("lstm", "basic", 0, 0.0, 10, 0, target="residual", frame="course")
+    code = encoding_for(ny_windows, spec)
+    data = WindowDataset(Path(ny_windows.folder), "test", 10, W_IN)
+    rows = np.arange(min(len(data), 500))
+    x, _, state = data.batch(rows, code)
+    model = new_model(spec, code)
+    with torch.no_grad():
+        pred = code.to_latlon(model(x).numpy() * code.gain, state.numpy())
+    frame, _ = baseline_predictions(data, "cv", STEP_S)
+    cv = frame.head(len(rows) * 10)[["lat", "lon"]].to_numpy().reshape(len(rows), 10, 2)
+    assert haversine_m(pred[..., 0], pred[..., 1], cv[..., 0], cv[..., 1]).max() < 10.0
+
+
+@pytest.mark.parametrize("frame", ["north_east", "course"])
+@pytest.mark.parametrize("target", ["offset", "residual"])
+@pytest.mark.parametrize(("order", "kinematics"), [(1, "hold"), (2, "hold"), (1, "propagate")])
+def test_a_track_that_follows_the_kinematics_has_zero_physics_loss_in_metres(
+    target, frame, order, kinematics
+):
+    raw = windows_near(60.0, 5.0, 50, 10, seed=1)
+    code = encoding(target, raw, 10, frame)
+    state = torch.from_numpy(np.ascontiguousarray(raw[:, W_IN - 1]))
+    degrees = expected_displacements(state, 10, STEP_S, order, "small_angle", kinematics)
+    raw[:, W_IN:, :2] = raw[:, W_IN - 1 : W_IN, :2] + degrees.numpy().cumsum(axis=1)
+    pred = torch.from_numpy(code.outputs(raw))  # the kinematic track, in loss units
+    targets = code.physics_targets(state, order, "small_angle", kinematics)
+    assert physics_loss(pred, targets).item() * code.stats.loss_scale_m**2 < 1e-4  # (m)²
+    wrong = pred + torch.linspace(0, 1, 10).view(1, 10, 1)  # drifting away from it
+    assert physics_loss(wrong, targets).item() > 1e-3
+
+
+def split_arrays_from(raw: dict[str, np.ndarray], length: int) -> dict[str, SplitArrays]:
+    out = {}
+    for split, block in raw.items():
+        flat = block.reshape(-1, 6)
+        n = len(block)
+        offsets = np.arange(n, dtype=np.int64) * length
+        out[split] = SplitArrays(flat, np.arange(n), offsets, np.full(n, length, dtype=np.int64))
+    return out
+
+
+def test_scaler_and_target_statistics_come_from_the_training_split_only():
+    length, config = W_IN + 15, WindowsConfig(horizons=[5, 15])
+    raw = {s: windows_near(48.0, -123.0, 30, 15, seed=i) for i, s in enumerate(SPLITS)}
+    scaler, stats, _ = build_windows(split_arrays_from(raw, length), config, STEP_S)
+    changed = dict(raw)
+    for split in ("validation", "test"):
+        changed[split] = raw[split] * 1.01 + 0.3  # other positions, speeds and courses
+    again = build_windows(split_arrays_from(changed, length), config, STEP_S)
+    assert (again[0], again[1]) == (scaler, stats)
+    changed["train"] = raw["train"] * 1.01
+    other = build_windows(split_arrays_from(changed, length), config, STEP_S)
+    assert other[0] != scaler and other[1] != stats
+    assert set(stats.output_scale_m) == {"offset-h5", "offset-h15", "residual-h5", "residual-h15"}
+
+
+SPLITS = ("train", "validation", "test")
