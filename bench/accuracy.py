@@ -4,12 +4,14 @@
     python bench/accuracy.py salish     # the same day, Salish Sea
     python bench/accuracy.py nyharbor   # the bundled NY Harbor week (positions only)
 
-Each region's config (flows/configs/<region>.toml) in two parts, on one data dir:
-* `grid`: LSTM, TCN and Transformer (basic) × absolute / offset / residual targets × no
-  physics / first / second order (λ 0.01 or 0.1, chosen on validation) × 3 seeds, on a
-  budget (at most 50,000 training windows, 20 epochs) that keeps 135 runs within hours;
+Each region's config (flows/configs/<region>.toml) in three parts, on one data dir, each
+× no physics / first / second order (λ 0.01 or 0.1, chosen on validation) × 3 seeds:
+* `grid`: LSTM and TCN (basic) × absolute / offset / residual targets, on a budget (at most
+  50,000 training windows, 20 epochs);
+* `transformer`: the Transformer (basic) × offset / residual targets on a smaller budget (at
+  most 10,000 training windows, 12 epochs): it trains ~10× slower per window than the LSTM;
 * `full`: the product's defaults (LSTM, residual targets) on every training window for up
-  to 40 epochs, no physics / first / second order × 3 seeds.
+  to 40 epochs.
 Writes the HTML report of each part and `reports/results/<region>-<date>.md`: Case 1 and
 Case 2 ADE/FDE (mean over seeds, and the range of the per-seed means), skill against the best
 baseline (chosen on validation), the three baselines, vessels per split, wall time, config and
@@ -35,13 +37,15 @@ REGIONS = {
     "nyharbor": ("nyharbor-2020-12", []),  # the bundled sample
 }
 FAST = {"batch_size": 256, "learning_rate": 0.003, "max_validation_windows": 10000}
+TARGETS = ["absolute", "offset", "residual"]
 PARTS = {
     "grid": (
-        {
-            "architectures": ["lstm", "tcn", "transformer"],
-            "targets": ["absolute", "offset", "residual"],
-        },
+        {"architectures": ["lstm", "tcn"], "targets": TARGETS},
         FAST | {"epochs": 20, "patience": 4, "max_train_windows": 50000},
+    ),
+    "transformer": (
+        {"architectures": ["transformer"], "targets": ["offset", "residual"]},
+        FAST | {"epochs": 12, "patience": 4, "max_train_windows": 10000},
     ),
     "full": (
         {"architectures": ["lstm"], "targets": ["residual"]},
@@ -49,7 +53,8 @@ PARTS = {
     ),
 }
 TITLES = {
-    "grid": "every architecture and target on a budget (≤ 50,000 training windows, 20 epochs)",
+    "grid": "LSTM and TCN, every target, on a budget (≤ 50,000 training windows, 20 epochs)",
+    "transformer": "the Transformer, relative targets, on ≤ 10,000 training windows, 12 epochs",
     "full": "the product's defaults (LSTM, residual targets) on every training window",
 }
 GRID = {

@@ -9,6 +9,7 @@ from flows.prepare import prepare_flow
 from flows.report import report_flow
 from flows.train_grid import train_flow
 from tasks.config import load_config
+from tasks.report_builds import up_to_date_report_task
 from tasks.samples import bundled_sample_path
 
 INBOX_SUFFIXES = (".csv", ".zip", ".traj", ".parquet")
@@ -37,9 +38,9 @@ def pipeline_flow(
     new = sum(r.status != "skipped" for r in results)
     prepared = prepare_flow(config_path, data_dir)
     trained = train_flow(config_path, data_dir)
-    latest = Path(build_dir) / "latest" / "index.html"
     idle = new == 0 and prepared["status"] == "up to date" and trained["trained"] == 0
-    idle = idle and latest.exists()
-    report = str(latest.resolve()) if idle else report_flow(config_path, data_dir, build_dir)
+    existing = up_to_date_report_task(data_dir) if idle else None
+    idle = existing is not None  # a report of exactly these data and runs exists
+    report = existing if idle else report_flow(config_path, data_dir, build_dir)
     summary = {"ingested": new, "skipped": len(results) - new, "prepared": prepared["status"]}
     return summary | trained | {"report": report, "nothing_to_do": idle}

@@ -1,6 +1,5 @@
 """The comparison report: gather every table and chart from the warehouse into one HTML file."""
 
-import os
 import subprocess
 import time
 from datetime import UTC, datetime
@@ -15,6 +14,7 @@ from prefect import task
 from tasks import plots, warehouse
 from tasks.config import ReportConfig, load_config
 from tasks.geodesy import to_local_m
+from tasks.report_builds import record_build, write_report
 from tasks.target_stats import TARGET_STATS_FILE, load_target_stats
 from tasks.verdict import verdicts
 from tasks.versions import current_version
@@ -224,25 +224,9 @@ def render_report(
     return env.get_template("report.html.j2").render(**context)
 
 
-def write_report(html: str, build_dir: Path) -> Path:
-    """`<build>/<timestamp>/index.html`, renamed into place, and `<build>/latest` pointing at it."""
-    stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S%fZ")
-    final = Path(build_dir) / stamp
-    staging = Path(build_dir) / f".{stamp}.tmp"
-    staging.mkdir(parents=True)
-    (staging / "index.html").write_text(html)
-    os.replace(staging, final)
-    link = Path(build_dir) / "latest"
-    tmp_link = Path(build_dir) / f".latest-{os.getpid()}"
-    tmp_link.unlink(missing_ok=True)
-    tmp_link.symlink_to(stamp)
-    os.replace(tmp_link, link)
-    return final / "index.html"
-
-
 @task(task_run_name="report")
 def report_task(data_dir: str, config_path: str | None, build_dir: str) -> str:
-    """Render and write the report; publish a Prefect markdown artifact with the headline table."""
+    """Render, write and record the report; publish a markdown artifact with the verdict."""
     started = time.perf_counter()
     settings = load_config(config_path).report
     con = warehouse.connect(Path(data_dir))
@@ -251,9 +235,10 @@ def report_task(data_dir: str, config_path: str | None, build_dir: str) -> str:
         html = render_report(con, config_text, settings, started)
         headline = _rows(con, HEADLINE_SQL, {"rows": settings.headline_rows})
         sentences = [v["sentence"] for v in verdicts(con)]
+        path = write_report(html, Path(build_dir))
+        record_build(con, path)
     finally:
         con.close()
-    path = write_report(html, Path(build_dir))
     _artifact(headline, sentences, path)
     return str(path)
 

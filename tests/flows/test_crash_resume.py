@@ -60,8 +60,10 @@ def finished(data: Path) -> set[str]:
 def metrics(data: Path) -> list[tuple]:
     con = warehouse.connect(data, read_only=True)
     try:
+        # rounded to a micrometre: DuckDB's parallel avg sums in no fixed order (last-bit noise)
         return con.execute(
-            'select run_id, "case", windows, ade_m, fde_m from metrics order by all'
+            'select run_id, "case", windows, round(ade_m, 6), round(fde_m, 6) from metrics '
+            "order by all"
         ).fetchall()
     finally:
         con.close()

@@ -266,3 +266,15 @@ def test_predict_with_the_best_run_on_a_new_day(trained, tmp_path):
     )
     assert frame["run_id"].unique().to_list() == [best[0][0]]
     assert frame["data_version"].unique().to_list() == [outcome["data_version"]]
+
+
+def test_a_run_with_nothing_new_points_at_the_report_of_these_runs(trained, report, tmp_path):
+    from flows.pipeline import pipeline_flow
+
+    data, _ = trained
+    decoy = tmp_path / "build" / "latest"  # another data dir's latest report: not this one's
+    decoy.mkdir(parents=True)
+    (decoy / "index.html").write_text("another data dir's report")
+    outcome = pipeline_flow([], SMOKE, str(data), str(tmp_path / "build"))
+    assert outcome["nothing_to_do"] and outcome["trained"] == 0
+    assert outcome["report"] == str(report.resolve())
