@@ -86,6 +86,10 @@ from fct_results as f join spread using (kind, architecture, target, "order", la
 order by f."case", f.kind desc, f.ade_m
 """
 SPLITS_SQL = "select split, vessels, segments, windows from fct_split_summary"
+COMPARISONS_SQL = """
+select * from fct_comparisons where metric = 'ade'
+order by "case", comparison desc, architecture, target, control desc, treatment
+"""
 
 
 def to_toml(tree: dict, prefix: str = "") -> str:
@@ -136,6 +140,21 @@ def _row(r: dict) -> str:
     )
 
 
+def _comparison(c: dict) -> str:
+    lam = {
+        "first order": f" (λ {c['treatment_lam']:g})",
+        "second order": f" (λ {c['treatment_lam']:g})",
+    }
+    power = " †" if c["low_power"] else ""
+    return (
+        f"| {c['case']} | {c['architecture']} | {c['target']} | "
+        f"{c['treatment']}{lam.get(c['treatment'], '')} | {c['control']} | "
+        f"{c['mean_diff_m']:+,.1f} | [{c['ci_low_m']:+,.1f}, {c['ci_high_m']:+,.1f}]{power} | "
+        f"{c['p_value']:.2g} | {c['p_holm']:.2g} | {c['vessels']} | "
+        f"{c['vessels_improved_pct']:.0f} % | {c['seeds']} | {c['verdict']} |"
+    )
+
+
 def _section(part: str, outcome: dict) -> list[str]:
     rows = outcome["rows"]
     return [
@@ -149,6 +168,16 @@ def _section(part: str, outcome: dict) -> list[str]:
         "| skill |",
         "|---|---|---|---|---:|---|---:|---:|---:|---:|---:|---:|",
         *(_row(r) for r in rows),
+        "",
+        "`fct_comparisons` (ADE): treatment − control per window, the mean over test vessels of "
+        "each vessel's mean, seeds paired; 95 % bootstrap interval over vessels; Wilcoxon "
+        "signed-rank p over vessels, Holm-adjusted over every comparison of this part's report "
+        "(ADE and FDE, both cases).",
+        "",
+        "| case | model | target | treatment | control | Δ ADE (m) | 95 % interval | p | p (Holm) "
+        "| vessels | improved | seeds | verdict |",
+        "|---|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---|",
+        *(_comparison(c) for c in outcome["comparisons"]),
         "",
         "```toml",
         outcome["config"].strip(),
@@ -193,11 +222,13 @@ def run_part(region: str, part: str, args: argparse.Namespace, data: Path, tmp: 
     con = warehouse.connect(data, read_only=True)
     try:
         rows = con.sql(RESULTS_SQL).to_arrow_table().to_pylist()
+        comparisons = con.sql(COMPARISONS_SQL).to_arrow_table().to_pylist()
         splits = con.sql(SPLITS_SQL).to_arrow_table().to_pylist()
     finally:
         con.close()
     return {
         "rows": rows,
+        "comparisons": comparisons,
         "splits": splits,
         "wall_s": wall,
         "runs": outcome["runs"],

@@ -210,6 +210,7 @@ class ReportConfig(_Section):
 
     track_windows: int = Field(4, ge=0, le=24)
     headline_rows: int = Field(12, ge=1)
+    map_points: int = Field(15000, ge=100, le=200_000)  # the track map's points, in all
 
 
 class ExecutorConfig(_Section):

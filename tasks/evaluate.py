@@ -16,6 +16,7 @@ from prefect.artifacts import create_table_artifact
 
 from models.baselines import BASELINES
 from tasks import warehouse
+from tasks.comparison_mart import build_comparisons
 from tasks.datasets import WindowDataset
 from tasks.geodesy import haversine_m
 from tasks.grid import PlannedRun, code_version
@@ -122,6 +123,7 @@ def build_metrics(con: duckdb.DuckDBPyConnection, run_ids: list[str] | None = No
         warehouse.build_table(con, "selected_runs", params)
         warehouse.build_table(con, "fct_best_baselines", params)
         warehouse.build_table(con, "fct_results", params)
+        build_comparisons(con)
     return rows
 
 

@@ -77,15 +77,18 @@ def line_chart(
     x_label: str,
     y_label: str,
     log_x: bool = False,
+    from_zero: bool = True,
 ) -> str:
-    """One polyline with markers per series; `log_x` for λ sweeps."""
+    """One polyline with markers per series; `log_x` for λ sweeps; `from_zero`: y axis from 0."""
     fx = (lambda v: math.log10(v)) if log_x else (lambda v: v)
     xs = [fx(x) for xv, _ in series.values() for x in xv]
     ys = [y for _, yv in series.values() for y in yv]
     if not xs:
         return ""
     sx = _scale(min(xs), max(xs), PAD + 10, W - 20)
-    y_range = (min(0.0, min(ys)), max(ys) * 1.05 or 1.0)
+    spread = (max(ys) - min(ys)) or abs(max(ys)) * 0.05 or 1.0
+    low = min(0.0, min(ys)) if from_zero else min(ys) - spread * 0.1
+    y_range = (low, max(ys) + spread * (0.05 if from_zero else 0.1))
     top = _legend_top(list(series))
     sy = _scale(*y_range, H - PAD, top)
     body = _legend(list(series))
@@ -111,26 +114,119 @@ def _quantile(values: Sequence[float], q: float) -> float:
     return ordered[lo] + (ordered[hi] - ordered[lo]) * (pos - lo)
 
 
-def box_chart(title: str, groups: Mapping[str, Sequence[float]], y_label: str) -> str:
-    """Box (quartiles), whiskers (5th–95th percentile) and mean marker per group."""
-    groups = {k: v for k, v in groups.items() if len(v)}
-    if not groups:
+def _box(cx: float, half: float, values: Sequence[float], sy, colour: str) -> list[str]:  # noqa: ANN001
+    q05, q25, q50, q75, q95 = (_quantile(values, q) for q in (0.05, 0.25, 0.5, 0.75, 0.95))
+    mean = sum(values) / len(values)
+    return [
+        f'<line x1="{cx:.1f}" x2="{cx:.1f}" y1="{sy(q05):.1f}" y2="{sy(q95):.1f}" stroke="{colour}"/>',
+        f'<rect x="{cx - half:.1f}" y="{sy(q75):.1f}" width="{2 * half:.1f}" '
+        f'height="{sy(q25) - sy(q75):.1f}" fill="{colour}" fill-opacity="0.25" stroke="{colour}"/>',
+        f'<line x1="{cx - half:.1f}" x2="{cx + half:.1f}" y1="{sy(q50):.1f}" y2="{sy(q50):.1f}" '
+        f'stroke="{colour}" stroke-width="2"/>',
+        f'<circle cx="{cx:.1f}" cy="{sy(mean):.1f}" r="2.5" fill="{colour}"/>',
+    ]
+
+
+def box_chart(title: str, groups: Mapping[str, Mapping[str, Sequence[float]]], y_label: str) -> str:
+    """Boxes (quartiles), whiskers (5th–95th percentile) and means, side by side per group.
+
+    `groups` maps a group (an architecture) to its series (physics orders, or baselines); a
+    series keeps one colour across groups and is named in the legend.
+    """
+    boxes = {g: {k: v for k, v in inner.items() if len(v)} for g, inner in groups.items()}
+    boxes = {g: inner for g, inner in boxes.items() if inner}
+    if not boxes:
         return ""
-    top = max(_quantile(v, 0.95) for v in groups.values()) * 1.05
-    sy, step, body = _scale(0.0, top, H - PAD, PAD / 2), (W - PAD - 20) / len(groups), []
-    for i, (label, values) in enumerate(groups.items()):
-        cx, colour = PAD + step * (i + 0.5), COLOURS[i % len(COLOURS)]
-        q05, q25, q50, q75, q95 = (_quantile(values, q) for q in (0.05, 0.25, 0.5, 0.75, 0.95))
-        mean = sum(values) / len(values)
+    series = list(dict.fromkeys(k for inner in boxes.values() for k in inner))
+    top = max(_quantile(v, 0.95) for inner in boxes.values() for v in inner.values()) * 1.05
+    legend_top = _legend_top(series)
+    sy = _scale(0.0, top, H - PAD, legend_top)
+    slots = sum(len(inner) for inner in boxes.values()) + len(boxes) - 1  # a gap between groups
+    step, slot, body = (W - PAD - 20) / slots, 0, _legend(series)
+    for group, inner in boxes.items():
+        first = slot
+        for name, values in inner.items():
+            colour = COLOURS[series.index(name) % len(COLOURS)]
+            body += _box(PAD + step * (slot + 0.5), min(18.0, step * 0.4), values, sy, colour)
+            slot += 1
+        centre = PAD + step * (first + slot) / 2
+        body.append(
+            f'<text x="{centre:.1f}" y="{H - PAD + 14}" class="tick" text-anchor="middle">'
+            f"{escape(group)}</text>"
+        )
+        slot += 1
+    return _frame(title, "", y_label, body, (0.0, top), legend_top)
+
+
+VERDICT_COLOURS = {"better": "#2ca02c", "worse": "#d62728", "no clear difference": "#555"}
+
+
+def forest_chart(title: str, rows: Sequence[Mapping], x_label: str) -> str:
+    """Mean difference and 95 % interval per row (`label, mean, low, high, verdict`), zero marked."""
+    if not rows:
+        return ""
+    left, height = 210, 44 + 22 * len(rows)
+    values = [v for r in rows for v in (r["low"], r["high"], 0.0)]
+    lo, hi = min(values), max(values)
+    pad = (hi - lo) * 0.08 or 1.0
+    sx = _scale(lo - pad, hi + pad, left, W - 16)
+    body = [
+        f'<line x1="{sx(0.0):.1f}" x2="{sx(0.0):.1f}" y1="8" y2="{height - 30}" class="zero"/>',
+        f'<text x="{sx(0.0):.1f}" y="{height - 18}" class="tick" text-anchor="middle">0</text>',
+        f'<text x="{(left + W) / 2:.1f}" y="{height - 4}" class="label" text-anchor="middle">'
+        f"{escape(x_label)}</text>",
+    ]
+    for tick in (lo - pad / 2, hi + pad / 2):
+        body.append(
+            f'<text x="{sx(tick):.1f}" y="{height - 18}" class="tick" text-anchor="middle">'
+            f"{tick:+,.0f}".replace("-", "−")
+            + "</text>"
+        )
+    for i, r in enumerate(rows):
+        y, colour = 20 + 22 * i, VERDICT_COLOURS.get(r["verdict"], "#555")
         body += [
-            f'<line x1="{cx}" x2="{cx}" y1="{sy(q05):.1f}" y2="{sy(q95):.1f}" stroke="{colour}"/>',
-            f'<rect x="{cx - 18}" y="{sy(q75):.1f}" width="36" height="{sy(q25) - sy(q75):.1f}" '
-            f'fill="{colour}" fill-opacity="0.25" stroke="{colour}"/>',
-            f'<line x1="{cx - 18}" x2="{cx + 18}" y1="{sy(q50):.1f}" y2="{sy(q50):.1f}" stroke="{colour}" stroke-width="2"/>',
-            f'<circle cx="{cx}" cy="{sy(mean):.1f}" r="3" fill="{colour}"/>',
-            f'<text x="{cx}" y="{H - PAD + 14}" class="tick" text-anchor="middle">{escape(label)}</text>',
+            f'<text x="{left - 8}" y="{y + 4}" class="tick" text-anchor="end">'
+            f"{escape(r['label'])}</text>",
+            f'<line x1="{sx(r["low"]):.1f}" x2="{sx(r["high"]):.1f}" y1="{y}" y2="{y}" '
+            f'stroke="{colour}" stroke-width="2"/>',
+            f'<rect x="{sx(r["mean"]) - 4:.1f}" y="{y - 4}" width="8" height="8" fill="{colour}">'
+            f"<title>{escape(r['verdict'])}</title></rect>",
         ]
-    return _frame(title, "", y_label, body, (0.0, top))
+    return (
+        f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {W} {height}" role="img" '
+        f'class="chart"><title>{escape(title)}</title>{"".join(body)}</svg>'
+    )
+
+
+def map_chart(title: str, tracks: Mapping[str, Sequence[Sequence[tuple[float, float]]]]) -> str:
+    """Every track as a lon/lat polyline (x scaled by cos of the mid latitude), one colour a key."""
+    points = [p for lines in tracks.values() for line in lines for p in line]
+    if not points:
+        return ""
+    lats, lons = [p[0] for p in points], [p[1] for p in points]
+    squeeze = math.cos(math.radians((max(lats) + min(lats)) / 2))
+    width, height = (max(lons) - min(lons)) * squeeze or 1e-3, (max(lats) - min(lats)) or 1e-3
+    unit = min((W - 2 * PAD) / width, (H - 1.5 * PAD) / height)
+    x0, y0 = (W - width * unit) / 2, H - PAD / 2 - (H - 1.5 * PAD - height * unit) / 2
+    body = _legend(list(tracks))
+    for i, lines in enumerate(tracks.values()):
+        colour = COLOURS[i % len(COLOURS)]
+        for line in lines:
+            coords = " ".join(
+                f"{x0 + (lon - min(lons)) * squeeze * unit:.1f},{y0 - (lat - min(lats)) * unit:.1f}"
+                for lat, lon in line
+            )
+            body.append(
+                f'<polyline points="{coords}" fill="none" stroke="{colour}" stroke-width="1"/>'
+            )
+    body.append(
+        f'<text x="{W - 12}" y="{H - 6}" class="tick" text-anchor="end">lon {min(lons):.2f}…'
+        f"{max(lons):.2f}, lat {min(lats):.2f}…{max(lats):.2f}; north up, equal distances</text>"
+    )
+    return (
+        f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {W} {H}" role="img" class="chart">'
+        f"<title>{escape(title)}</title>{''.join(body)}</svg>"
+    )
 
 
 def bar_chart(title: str, values: Mapping[str, float], y_label: str) -> str:

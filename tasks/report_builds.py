@@ -12,13 +12,16 @@ from tasks import warehouse
 from tasks.versions import current_version
 
 
-def write_report(html: str, build_dir: Path) -> Path:
-    """`<build>/<timestamp>/index.html`, renamed into place, and `<build>/latest` pointing at it."""
+def write_report(html: str, build_dir: Path, extra: dict[str, bytes] | None = None) -> Path:
+    """`<build>/<timestamp>/index.html` (and `extra` files beside it), renamed into place, and
+    `<build>/latest` pointing at it."""
     stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S%fZ")
     final = Path(build_dir) / stamp
     staging = Path(build_dir) / f".{stamp}.tmp"
     staging.mkdir(parents=True)
     (staging / "index.html").write_text(html)
+    for name, content in (extra or {}).items():
+        (staging / name).write_bytes(content)
     os.replace(staging, final)
     link = Path(build_dir) / "latest"
     tmp_link = Path(build_dir) / f".latest-{os.getpid()}"

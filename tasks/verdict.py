@@ -4,6 +4,8 @@ from typing import Any
 
 import duckdb
 
+from tasks import warehouse
+
 BASELINE_NAMES = {
     "stationary": "stationary (the last observed position)",
     "cv": "constant-velocity dead reckoning",
@@ -55,11 +57,79 @@ def _warning(r: dict[str, Any]) -> str | None:
     return None
 
 
+BASELINE_COMPARISON_SQL = """
+select * from fct_comparisons
+where "case" = 'case1' and metric = 'ade' and comparison = 'baseline' and architecture = $a
+    and size = $s and target = $t and horizon = $h and treatment = $o
+"""
+ORDER_LABELS = {0: "no physics", 1: "first order", 2: "second order"}
+
+
+def signed(metres: float) -> str:
+    """`+12`, `−3`, `0`: whole metres with a typographic sign."""
+    text = f"{metres:+,.0f}"
+    return "0" if text in ("+0", "-0") else text.replace("-", "−")
+
+
+def interval(c: dict[str, Any]) -> str:
+    """`−3 m [−9, +2]`: a comparison's mean difference and 95 % interval in metres."""
+    return f"{signed(c['mean_diff_m'])} m [{signed(c['ci_low_m'])}, {signed(c['ci_high_m'])}]"
+
+
+def _against_baseline(con: duckdb.DuckDBPyConnection, r: dict[str, Any]) -> dict | None:
+    params = {"a": r["architecture"], "s": r["size"], "t": r["target"], "h": r["horizon"]}
+    found = con.sql(BASELINE_COMPARISON_SQL, params=params | {"o": ORDER_LABELS[r["order"]]})
+    rows = found.to_arrow_table().to_pylist()
+    return rows[0] if rows else None
+
+
 def verdicts(con: duckdb.DuckDBPyConnection) -> list[dict[str, Any]]:
-    """Per horizon: the verdict sentence, a warning (or None), and the best model's row."""
+    """Per horizon: the verdict sentence, a warning (or None), the best model's row and its
+    paired comparison with the best baseline."""
     rows = con.sql(VERDICT_SQL).to_arrow_table().to_pylist()
     return [
         {"sentence": _sentence(r), "warning": _warning(r), "row": r}
+        | {"baseline": _against_baseline(con, r)}
         for r in rows
         if r["skill_pct"] is not None
     ]
+
+
+def physics_verdicts(con: duckdb.DuckDBPyConnection) -> list[dict[str, Any]]:
+    """Per architecture (its size and target chosen on validation): each physics comparison."""
+    by_architecture: dict[str, dict[str, Any]] = {}
+    for c in warehouse.run_query(con, "report_physics_comparisons", {}).to_pylist():
+        entry = by_architecture.setdefault(
+            c["architecture"], {"architecture": c["architecture"], "comparisons": []}
+        )
+        entry |= {"size": c["size"], "target": c["target"], "vessels": c["vessels"]}
+        entry["comparisons"].append(c)
+    return list(by_architecture.values())
+
+
+WARNINGS_SQL = {
+    "splits": "select split, min(vessels) as vessels from fct_split_summary group by split "
+    "having min(vessels) < $low order by vessels",
+    "seeds": "select max(seeds) from fct_results where kind = 'model'",
+    "gates": "select distinct gate from quality_results where not success order by gate",
+}
+
+
+def warnings(con: duckdb.DuckDBPyConnection, low_power_vessels: int) -> list[str]:
+    """What the reader must know before trusting a number: thin splits, one seed, failed gates."""
+    found = []
+    for split, vessels in con.execute(
+        WARNINGS_SQL["splits"], {"low": low_power_vessels}
+    ).fetchall():
+        found.append(
+            f"The {split} split has {vessels} vessel(s), fewer than {low_power_vessels}: "
+            "intervals over vessels are low power (marked †) and a verdict from them is weak."
+        )
+    if (con.execute(WARNINGS_SQL["seeds"]).fetchall() or [[None]])[0][0] == 1:
+        found.append(
+            "One seed only: no interval over seeds is possible; the intervals shown are over "
+            "vessels and leave out the spread of training from another seed."
+        )
+    for (gate,) in con.execute(WARNINGS_SQL["gates"]).fetchall():
+        found.append(f"The data-quality gate {gate!r} failed: see Data quality below.")
+    return found

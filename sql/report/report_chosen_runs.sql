@@ -10,9 +10,10 @@ chosen as (
     select
         runs.run_id, runs.kind, runs.architecture, runs."order", runs.lam, runs.seed,
         case
-            when runs.kind = 'baseline' then runs.architecture
+            when runs.kind = 'baseline' then 'baseline: ' || runs.architecture
             when runs."order" = 0 then 'no physics'
-            else 'order ' || runs."order"
+            when runs."order" = 1 then 'first order, λ ' || runs.lam
+            else 'second order, λ ' || runs.lam
         end as label,
     from selected
     join runs using (kind, architecture, size, target, "order", horizon, lam)

@@ -1,7 +1,14 @@
--- grain: one row per physics run setting (architecture, size, target, order, horizon, λ):
--- validation ADE (the selection criterion) and test ADE, averaged over seeds. params: none
+-- grain: one row per physics run setting of each architecture's chosen size and target
+-- (order, λ): validation ADE (the selection criterion) and test ADE, averaged over seeds.
+-- params: none
 with
-runs as (select * from int_evaluated_runs where kind = 'model' and "order" > 0),
+chosen as (select * from report_architectures),
+runs as (
+    select * from int_evaluated_runs
+    where kind = 'model' and "order" > 0
+        and (architecture, size, target, horizon)
+        in (select (architecture, size, target, horizon) from chosen)
+),
 metrics as (select * from metrics where "case" = 'case1'),
 swept as (
     select

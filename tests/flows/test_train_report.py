@@ -1,5 +1,8 @@
 """The smoke grid end to end under Prefect's harness: runs on 2 workers, metrics, report."""
 
+import html as html_lib
+import json
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -140,7 +143,15 @@ TABLES = [
     "baselines",
     "reduction",
 ]
-PLOTS = ["box", "epochs", "lambda", "steps", "tracks"]
+PLOTS = ["forest", "box", "steps", "lambda", "map", "epochs", "tracks"]
+PROBE = """<script>
+const rect = (s) => { const e = document.querySelector(s); return e ? e.getBoundingClientRect() : null; };
+document.body.dataset.probe = JSON.stringify({
+  verdict: rect("#verdict .verdict").bottom, table: rect("table").top, height: window.innerHeight,
+  forest: document.querySelectorAll("#plot-forest svg rect").length,
+  map: document.querySelectorAll("#plot-map svg polyline").length,
+});
+</script>"""
 
 
 def test_report_is_self_contained_and_complete(report):
@@ -150,10 +161,40 @@ def test_report_is_self_contained_and_complete(report):
         assert f'id="table-{table}"' in html
     for plot in PLOTS:
         assert f'id="plot-{plot}"' in html
-    assert html.count("<svg") >= 5
+    assert html.count("<svg") >= 7
+    assert len(html.encode()) < 2_000_000
     assert (
         "http://" not in html.replace("http://www.w3.org/2000/svg", "") and "https://" not in html
     )
+
+
+def test_the_report_leads_with_the_verdict_and_writes_its_tables_as_csv(trained, report):
+    data, _ = trained
+    html = report.read_text()
+    assert html.index('id="verdict"') < html.index("<table")
+    assert html.index('id="physics-verdicts"') < html.index("<table")
+    assert (
+        "One seed only" in html and "fewer than 10" in html
+    )  # the smoke grid: 1 seed, few vessels
+    assert html.index('id="results"') < html.index('id="quality"')
+    results = pl.read_csv(report.parent / "results.csv")
+    comparisons = pl.read_csv(report.parent / "comparisons.csv")
+    assert results.height == query(data, "select count(*) from fct_results")[0][0]
+    assert comparisons.height == query(data, "select count(*) from fct_comparisons")[0][0]
+    assert set(comparisons["verdict"]) <= {"better", "worse", "no clear difference"}
+
+
+def test_every_selected_model_is_compared_with_no_physics_and_the_best_baseline(trained):
+    data, _ = trained
+    configs = 2 * 2 * 3  # architectures × targets × physics orders, λ chosen on validation
+    per_case_metric = configs + 2 * 2 * 3  # + first/second vs none and second vs first
+    count, low_power, holm_ok = query(
+        data,
+        "select count(*), bool_and(low_power), bool_and(p_holm >= p_value) from fct_comparisons",
+    )[0]
+    assert count == per_case_metric * 2 * 2 and low_power and holm_ok
+    seeds = query(data, "select distinct seeds from fct_comparisons")
+    assert seeds == [(1,)]
 
 
 def chromium() -> str | None:
@@ -183,8 +224,13 @@ def test_report_in_headless_chromium_without_network(report):
         "--enable-logging=stderr",
         f"--user-data-dir={report.parent / '.chromium'}",
     ]
+    probe = report.parent / "probe.html"  # the report plus a script that measures its layout
+    probe.write_text(report.read_text().replace("</body>", PROBE + "</body>"))
     dom = subprocess.run(
-        [*flags, "--dump-dom", report.as_uri()], capture_output=True, text=True, timeout=120
+        [*flags, "--window-size=1400,900", "--dump-dom", probe.as_uri()],
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert dom.returncode == 0
     for table in TABLES:
@@ -192,9 +238,15 @@ def test_report_in_headless_chromium_without_network(report):
     for plot in PLOTS:
         assert f'id="plot-{plot}"' in dom.stdout
     assert "CONSOLE" not in dom.stderr  # no console messages, errors included
+    found = re.search(r'data-probe="([^"]*)"', dom.stdout)
+    assert found, "the layout probe did not run"
+    layout = json.loads(html_lib.unescape(found.group(1)))
+    assert layout["verdict"] <= layout["height"] <= 900  # the verdict is on the first screen
+    assert layout["verdict"] < layout["table"]  # and above the first table
+    assert layout["forest"] >= 3 and layout["map"] >= 10  # intervals drawn, tracks drawn
     shot = report.parent / "screenshot.png"
     subprocess.run(
-        [*flags, "--window-size=1200,3000", f"--screenshot={shot}", report.as_uri()],
+        [*flags, "--window-size=1400,900", f"--screenshot={shot}", report.as_uri()],
         capture_output=True,
         timeout=120,
     )

@@ -1,0 +1,34 @@
+-- grain: one row per selected run (the λ chosen on validation, every seed, models and
+-- baselines) × test window: its ADE and FDE in metres, its vessel and whether it is a Case 2
+-- window, keyed for pairing runs. params: none
+-- materialized: query
+with
+selected as (select * from selected_runs),
+runs as (select * from int_evaluated_runs),
+errors as (select * from prediction_errors),
+windows as (select window_id, segment_id from fct_windows),
+segments as (select segment_id, mmsi from fct_segments),
+chosen as (
+    select runs.run_id, runs.kind, runs.architecture, runs.size, runs.target, runs."order",
+        runs.horizon, runs.lam, runs.seed,
+    from selected
+    join runs using (kind, architecture, size, target, "order", horizon, lam)
+),
+per_window as (
+    select
+        run_id,
+        window_id,
+        any_value(case2_position) is not null as in_case2,
+        avg(error_m) as ade_m,
+        arg_max(error_m, step) as fde_m,
+    from errors semi join chosen using (run_id)
+    group by all
+),
+keyed as (
+    select chosen.* exclude (run_id), segments.mmsi, per_window.*
+    from per_window
+    join chosen using (run_id)
+    join windows using (window_id)
+    join segments using (segment_id)
+)
+select * from keyed order by run_id, window_id

@@ -1,0 +1,23 @@
+-- grain: one row per run of each architecture's chosen size and target (every physics order,
+-- the λ selected on validation, every seed) and of every baseline at that horizon, labelled
+-- for the per-architecture charts. params: none
+-- materialized: ephemeral
+with
+chosen as (select * from report_architectures),
+selected as (select * from selected_runs),
+runs as (select * from int_evaluated_runs),
+picked as (
+    select
+        runs.run_id, runs.kind, runs.architecture, runs."order", runs.lam, runs.seed,
+        case runs."order" when 0 then 'no physics' when 1 then 'first order'
+            else 'second order' end as order_label,
+    from selected
+    join runs using (kind, architecture, size, target, "order", horizon, lam)
+    where runs.horizon in (select horizon from chosen)
+        and (
+            runs.kind = 'baseline'
+            or (runs.architecture, runs.size, runs.target)
+            in (select (architecture, size, target) from chosen)
+        )
+)
+select * from picked

@@ -1,0 +1,102 @@
+"""The comparisons a report makes, planned from selected runs and scored on constructed errors."""
+
+import numpy as np
+import polars as pl
+import pytest
+
+from tasks.comparison_mart import comparison_plan, comparison_rows
+
+SELECTED = [
+    {"kind": "model", "architecture": "lstm", "size": "basic", "target": "offset", "order": o,
+     "horizon": 10, "lam": lam}
+    for o, lam in ((0, 0.0), (1, 0.1), (2, 0.01))
+] + [
+    {"kind": "baseline", "architecture": b, "size": "", "target": "", "order": 0, "horizon": 10,
+     "lam": 0.0}
+    for b in ("cv", "stationary")
+]  # fmt: skip
+SHIFT_M = {0: 0.0, 1: -10.0, 2: 0.0}  # first order is 10 m better everywhere, second the same
+
+
+def window_errors(vessels: int = 12, seeds: int = 3) -> pl.DataFrame:
+    """Errors of every selected run: models per seed, baselines once (seed 0)."""
+    rng = np.random.default_rng(0)
+    windows = [
+        (200_000_000 + v, v * 100 + w, w % 7 == 0, float(rng.gamma(2.0, 400.0)))
+        for v in range(vessels)
+        for w in range(int(rng.integers(8, 30)))
+    ]
+    rows = []
+    for run in SELECTED:
+        for seed in range(seeds) if run["kind"] == "model" else [0]:
+            for mmsi, window_id, in_case2, base in windows:
+                error = base + 250.0 * seed + SHIFT_M[run["order"]]
+                if run["kind"] == "baseline":
+                    error = base + (100.0 if run["architecture"] == "cv" else 900.0)
+                key = {k: run[k] for k in ("kind", "architecture", "size", "target", "order")}
+                rows.append(
+                    key
+                    | {"horizon": 10, "lam": run["lam"], "seed": seed, "mmsi": mmsi}
+                    | {"window_id": window_id, "in_case2": in_case2}
+                    | {"ade_m": error, "fde_m": 2 * error}
+                )
+    return pl.DataFrame(rows).with_columns(pl.col("order", "horizon", "seed").cast(pl.Int32))
+
+
+@pytest.fixture(scope="module")
+def comparisons() -> pl.DataFrame:
+    plan = comparison_plan(SELECTED, {10: "cv"})
+    return comparison_rows(window_errors(), plan)
+
+
+def one(frame: pl.DataFrame, treatment: str, control: str, case="case1", metric="ade") -> dict:
+    rows = frame.filter(
+        (pl.col("treatment") == treatment)
+        & (pl.col("control") == control)
+        & (pl.col("case") == case)
+        & (pl.col("metric") == metric)
+    )
+    assert rows.height == 1
+    return rows.row(0, named=True)
+
+
+def test_the_plan_pairs_every_order_and_each_model_with_the_best_baseline():
+    plan = comparison_plan(SELECTED, {10: "cv"})
+    pairs = sorted((p["treatment"]["order"], p["control"]["architecture"], p["control"]["order"])
+                   for p in plan)  # fmt: skip
+    assert pairs == [(0, "cv", 0), (1, "cv", 0), (1, "lstm", 0), (2, "cv", 0), (2, "lstm", 0),
+                     (2, "lstm", 1)]  # fmt: skip
+
+
+def test_every_comparison_has_both_cases_and_metrics_and_one_holm_family(comparisons):
+    assert comparisons.height == 6 * 2 * 2
+    assert (comparisons["p_holm"] >= comparisons["p_value"]).all()
+    smallest = comparisons["p_value"].min()
+    assert comparisons["p_holm"].min() == pytest.approx(smallest * comparisons.height)
+
+
+def test_known_differences_get_their_verdicts(comparisons):
+    first = one(comparisons, "first order", "no physics")
+    assert first["mean_diff_m"] == pytest.approx(-10.0) and first["verdict"] == "better"
+    assert first["seeds"] == 3 and first["vessels"] == 12 and first["treatment_lam"] == 0.1
+    second = one(comparisons, "second order", "no physics")
+    assert (second["mean_diff_m"], second["ci_low_m"], second["ci_high_m"]) == (0.0, 0.0, 0.0)
+    assert second["verdict"] == "no clear difference"
+    assert one(comparisons, "second order", "first order")["verdict"] == "worse"
+    fde = one(comparisons, "first order", "no physics", metric="fde")
+    assert fde["mean_diff_m"] == pytest.approx(-20.0)
+
+
+def test_a_baseline_meets_every_seed_of_the_model(comparisons):
+    row = one(comparisons, "no physics", "cv")
+    assert row["seeds"] == 3
+    assert row["mean_diff_m"] == pytest.approx(250.0 - 100.0)  # mean seed level minus cv's 100 m
+
+
+def test_case_two_uses_only_its_windows_and_flags_low_power():
+    errors = window_errors(vessels=6)
+    rows = comparison_rows(errors, comparison_plan(SELECTED, {10: "cv"}))
+    case2 = one(rows, "first order", "no physics", case="case2")
+    expected = errors.filter(pl.col("in_case2"))["window_id"].n_unique()
+    assert case2["windows"] == expected < one(rows, "first order", "no physics")["windows"]
+    assert rows["low_power"].all()
