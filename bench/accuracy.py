@@ -86,6 +86,7 @@ from fct_results as f join spread using (kind, architecture, target, "order", la
 order by f."case", f.kind desc, f.ade_m
 """
 SPLITS_SQL = "select split, vessels, segments, windows from fct_split_summary"
+TRAINED_SQL = "select coalesce(sum(seconds), 0) from runs semi join evaluated_runs using (run_id)"
 COMPARISONS_SQL = """
 select * from fct_comparisons where metric = 'ade'
 order by "case", comparison desc, architecture, target, control desc, treatment
@@ -161,7 +162,9 @@ def _section(part: str, outcome: dict) -> list[str]:
         f"## Part `{part}`: {TITLES.get(part, part)}",
         "",
         f"Best baseline (chosen on validation): {rows[0]['best_baseline'] if rows else '—'}. "
-        f"Wall time {outcome['wall_s'] / 60:.1f} min on 2 cores ({outcome['runs']} runs). "
+        f"{outcome['runs']} runs; their training took {outcome['trained_s'] / 60:.0f} min in all "
+        f"(summed over runs, 2 worker processes on 2 cores); this invocation took "
+        f"{outcome['wall_s'] / 60:.1f} min (runs already trained are reused). "
         f"Report: `{outcome['report']}`.",
         "",
         "| kind | model | target | physics | λ | case | windows | seeds | ADE | seed range | FDE "
@@ -223,6 +226,7 @@ def run_part(region: str, part: str, args: argparse.Namespace, data: Path, tmp: 
     try:
         rows = con.sql(RESULTS_SQL).to_arrow_table().to_pylist()
         comparisons = con.sql(COMPARISONS_SQL).to_arrow_table().to_pylist()
+        trained_s = con.execute(TRAINED_SQL).fetchall()[0][0]
         splits = con.sql(SPLITS_SQL).to_arrow_table().to_pylist()
     finally:
         con.close()
@@ -231,6 +235,7 @@ def run_part(region: str, part: str, args: argparse.Namespace, data: Path, tmp: 
         "comparisons": comparisons,
         "splits": splits,
         "wall_s": wall,
+        "trained_s": trained_s,
         "runs": outcome["runs"],
         "report": outcome["report"],
         "config": config.read_text(),
