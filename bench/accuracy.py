@@ -172,10 +172,12 @@ def _section(part: str, outcome: dict) -> list[str]:
         "|---|---|---|---|---:|---|---:|---:|---:|---:|---:|---:|",
         *(_row(r) for r in rows),
         "",
-        "`fct_comparisons` (ADE): treatment − control per window, the mean over test vessels of "
-        "each vessel's mean, seeds paired; 95 % bootstrap interval over vessels; Wilcoxon "
-        "signed-rank p over vessels, Holm-adjusted over every comparison of this part's report "
-        "(ADE and FDE, both cases).",
+        "`fct_comparisons` (ADE): treatment − control on the windows both scored, seed k "
+        "against seed k (a baseline against every seed); each vessel's mean difference, "
+        "averaged over seeds, weighted by its windows (Δ is the difference of the two ADEs); "
+        "95 % bootstrap interval resampling vessels, not adjusted for multiplicity; Wilcoxon "
+        "signed-rank p over vessels (each counts once), Holm-adjusted over every comparison of "
+        "this part's report (ADE and FDE, both cases); the verdict at p (Holm) < 0.05.",
         "",
         "| case | model | target | treatment | control | Δ ADE (m) | 95 % interval | p | p (Holm) "
         "| vessels | improved | seeds | verdict |",

@@ -49,7 +49,8 @@ def print_headline(data_dir: Path) -> None:
     import duckdb
 
     from tasks import warehouse
-    from tasks.verdict import verdicts
+    from tasks.comparisons import LOW_POWER_VESSELS
+    from tasks.verdict import physics_sentence, physics_verdicts, verdicts, warnings
 
     con = warehouse.connect(data_dir, read_only=True)
     try:
@@ -61,6 +62,10 @@ def print_headline(data_dir: Path) -> None:
             typer.echo(verdict["sentence"])
             if verdict["warning"]:
                 typer.secho(f"warning: {verdict['warning']}", fg="yellow")
+        for entry in physics_verdicts(con):
+            typer.echo(physics_sentence(entry))
+        for warning in warnings(con, LOW_POWER_VESSELS):
+            typer.secho(f"warning: {warning}", fg="yellow")
     except duckdb.Error:
         typer.echo("(no results yet)")
     finally:

@@ -12,12 +12,13 @@ import pyarrow.csv as pacsv
 from prefect import task
 
 from tasks import warehouse
+from tasks.comparison_mart import build_comparisons
 from tasks.comparisons import LOW_POWER_VESSELS
 from tasks.config import ReportConfig, load_config
 from tasks.report_builds import record_build, write_report
 from tasks.report_charts import gather_charts
 from tasks.report_tables import gather_data, gather_tables, rows
-from tasks.verdict import interval, physics_verdicts, verdicts, warnings
+from tasks.verdict import interval, physics_sentence, physics_verdicts, verdicts, warnings
 from tasks.versions import current_version
 
 REPO = Path(__file__).resolve().parents[1]
@@ -68,6 +69,8 @@ def render_report(
 ) -> str:
     """The report's HTML, self-contained (inline CSS and SVG)."""
     version = current_version(con)
+    if not warehouse.has_relation(con, "fct_comparisons"):  # evaluated by an older version
+        build_comparisons(con)
     for stem in REPORT_TABLES:
         warehouse.build_table(con, stem, {"track_windows": settings.track_windows})
     env = jinja2.Environment(
@@ -118,6 +121,8 @@ def report_task(data_dir: str, config_path: str | None, build_dir: str) -> str:
         html = render_report(con, config_text, settings, started)
         headline = rows(con, HEADLINE_SQL, {"rows": settings.headline_rows})
         sentences = [v["sentence"] for v in verdicts(con)]
+        sentences += [physics_sentence(e) for e in physics_verdicts(con)]
+        sentences += [f"⚠ {w}" for w in warnings(con, LOW_POWER_VESSELS)]
         path = write_report(html, Path(build_dir), csv_files(con))
         record_build(con, path)
     finally:

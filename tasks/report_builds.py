@@ -39,10 +39,36 @@ create table if not exists report_builds (
 """
 
 
+REPO = Path(__file__).resolve().parents[1]
+REPORT_CODE = (
+    "reports/templates",
+    "sql/marts",
+    "sql/report",
+    "tasks/comparisons.py",
+    "tasks/comparison_mart.py",
+    "tasks/plots.py",
+    "tasks/report.py",
+    "tasks/report_charts.py",
+    "tasks/report_tables.py",
+    "tasks/verdict.py",
+)
+
+
+def report_code_digest() -> str:
+    """Hash of the code that turns evaluated runs into a report: a change there means a new one."""
+    digest = hashlib.sha256()
+    for entry in REPORT_CODE:
+        path = REPO / entry
+        for file in sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]:
+            digest.update(file.relative_to(REPO).as_posix().encode() + file.read_bytes())
+    return digest.hexdigest()
+
+
 def _evaluated(con: duckdb.DuckDBPyConnection) -> str:
-    """A digest of the evaluated run ids (each names one trained model): what a report shows."""
+    """A digest of the evaluated run ids (each names one trained model) and of the report code:
+    what a report shows, and how."""
     rows = con.execute("select run_id from evaluated_runs order by 1").fetchall()
-    return hashlib.sha256(repr(rows).encode()).hexdigest()[:16]
+    return hashlib.sha256((repr(rows) + report_code_digest()).encode()).hexdigest()[:16]
 
 
 def up_to_date_report(con: duckdb.DuckDBPyConnection) -> str | None:

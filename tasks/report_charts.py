@@ -7,8 +7,9 @@ import duckdb
 import numpy as np
 
 from tasks import plots, warehouse
+from tasks.comparison_mart import ORDER_LABELS
 from tasks.geodesy import to_local_m
-from tasks.report_tables import ORDER_LABELS, rows
+from tasks.report_tables import rows
 from tasks.target_stats import TARGET_STATS_FILE, load_target_stats
 from tasks.verdict import physics_verdicts
 

@@ -4,8 +4,9 @@ from typing import Any
 
 import duckdb
 
+from tasks.comparison_mart import ORDER_LABELS
+
 ORDER_NAMES = {0: "No PINN", 1: "First order", 2: "Second order"}
-ORDER_LABELS = {0: "no physics", 1: "first order", 2: "second order"}
 RESULTS_SQL = (
     'select * from fct_results order by kind desc, architecture, size, target, horizon, "order", '
     '"case"'

@@ -5,6 +5,7 @@ from typing import Any
 import duckdb
 
 from tasks import warehouse
+from tasks.comparison_mart import ORDER_LABELS
 
 BASELINE_NAMES = {
     "stationary": "stationary (the last observed position)",
@@ -62,7 +63,6 @@ select * from fct_comparisons
 where "case" = 'case1' and metric = 'ade' and comparison = 'baseline' and architecture = $a
     and size = $s and target = $t and horizon = $h and treatment = $o
 """
-ORDER_LABELS = {0: "no physics", 1: "first order", 2: "second order"}
 
 
 def signed(metres: float) -> str:
@@ -77,6 +77,8 @@ def interval(c: dict[str, Any]) -> str:
 
 
 def _against_baseline(con: duckdb.DuckDBPyConnection, r: dict[str, Any]) -> dict | None:
+    if not warehouse.has_relation(con, "fct_comparisons"):  # evaluated before comparisons existed
+        return None
     params = {"a": r["architecture"], "s": r["size"], "t": r["target"], "h": r["horizon"]}
     found = con.sql(BASELINE_COMPARISON_SQL, params=params | {"o": ORDER_LABELS[r["order"]]})
     rows = found.to_arrow_table().to_pylist()
@@ -98,6 +100,8 @@ def verdicts(con: duckdb.DuckDBPyConnection) -> list[dict[str, Any]]:
 def physics_verdicts(con: duckdb.DuckDBPyConnection) -> list[dict[str, Any]]:
     """Per architecture (its size and target chosen on validation): each physics comparison."""
     by_architecture: dict[str, dict[str, Any]] = {}
+    if not warehouse.has_relation(con, "fct_comparisons"):
+        return []
     for c in warehouse.run_query(con, "report_physics_comparisons", {}).to_pylist():
         entry = by_architecture.setdefault(
             c["architecture"], {"architecture": c["architecture"], "comparisons": []}
@@ -105,6 +109,18 @@ def physics_verdicts(con: duckdb.DuckDBPyConnection) -> list[dict[str, Any]]:
         entry |= {"size": c["size"], "target": c["target"], "vessels": c["vessels"]}
         entry["comparisons"].append(c)
     return list(by_architecture.values())
+
+
+def physics_sentence(entry: dict[str, Any]) -> str:
+    """One architecture's physics verdicts as a line of text."""
+    parts = [
+        f"{c['treatment']} vs {c['control']}: {c['verdict']}, {interval(c)}"
+        + (" (low power)" if c["low_power"] else "")
+        for c in entry["comparisons"]
+    ]
+    return f"physics, {entry['architecture']} {entry['size']} {entry['target']}: " + "; ".join(
+        parts
+    )
 
 
 WARNINGS_SQL = {
