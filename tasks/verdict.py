@@ -6,6 +6,7 @@ import duckdb
 
 from tasks import warehouse
 from tasks.comparison_mart import ORDER_LABELS
+from tasks.comparisons import ALPHA
 
 BASELINE_NAMES = {
     "stationary": "stationary (the last observed position)",
@@ -131,6 +132,22 @@ WARNINGS_SQL = {
 }
 
 
+def unreachable_verdicts(con: duckdb.DuckDBPyConnection) -> list[str]:
+    """A warning when the test split is too small for any verdict to pass the Holm correction."""
+    if not warehouse.has_relation(con, "fct_comparisons"):
+        return []
+    vessels, comparisons = con.execute(
+        "select max(vessels), count(*) from fct_comparisons"
+    ).fetchall()[0]
+    if not vessels or comparisons * 2.0 / 2**vessels < ALPHA:
+        return []
+    return [
+        f"With {vessels} test vessels the smallest two-sided signed-rank p is "
+        f"{2.0 / 2**vessels:.2g}; after the Holm correction over {comparisons} comparisons no "
+        "verdict can be better or worse: every verdict here is “no clear difference”."
+    ]
+
+
 def warnings(con: duckdb.DuckDBPyConnection, low_power_vessels: int) -> list[str]:
     """What the reader must know before trusting a number: thin splits, one seed, failed gates."""
     found = []
@@ -141,6 +158,7 @@ def warnings(con: duckdb.DuckDBPyConnection, low_power_vessels: int) -> list[str
             f"The {split} split has {vessels} vessel(s), fewer than {low_power_vessels}: "
             "intervals over vessels are low power (marked †) and a verdict from them is weak."
         )
+    found += unreachable_verdicts(con)
     if (con.execute(WARNINGS_SQL["seeds"]).fetchall() or [[None]])[0][0] == 1:
         found.append(
             "One seed only: no interval over seeds is possible; the intervals shown are over "

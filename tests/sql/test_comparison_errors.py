@@ -72,3 +72,15 @@ def test_fct_comparisons_holds_the_paired_differences(errors):
     assert first_vs_none[0][5:] == (2, 3, 1)
     case2 = [r for r in rows if r[:3] == ("no physics", "cv", "case2")]
     assert case2[0][4] == pytest.approx(-2 * STEP_M) and case2[0][6] == 2
+
+
+def test_a_split_too_small_for_any_verdict_says_so(errors):
+    from tasks.verdict import unreachable_verdicts
+
+    build_comparisons(errors)
+    (warning,) = unreachable_verdicts(errors)  # 2 vessels: the smallest p is 0.5
+    assert "With 2 test vessels the smallest two-sided signed-rank p is 0.5" in warning
+    assert "12 comparisons" in warning
+    assert set(r[0] for r in errors.execute("select verdict from fct_comparisons").fetchall()) == {
+        "no clear difference"
+    }
