@@ -56,7 +56,10 @@ def ingest(
     ],
     source: Annotated[
         str | None,
-        typer.Option(help="Source name: noaa, dma, tracktable, parquet or a [sources] entry"),
+        typer.Option(
+            help="Source name: noaa, dma, tracktable, parquet or a name declared under "
+            "\\[sources.NAME] in the config"
+        ),
     ] = None,
     replace: Annotated[bool, typer.Option(help="Swap out rows of a re-issued file")] = False,
     config: ConfigOpt = None,

@@ -3,6 +3,7 @@
 import hashlib
 import json
 import os
+import re
 from dataclasses import dataclass
 from datetime import datetime
 from pathlib import Path
@@ -58,9 +59,23 @@ def sha256_of(path: Path, chunk: int = 1 << 22) -> str:
     return digest.hexdigest()
 
 
+ARCHIVE_NAME = re.compile(r"^[0-9a-f]{20}\.parquet(\.tmp)?$")  # only what `write_months` writes
+ABSOLUTE_TO_RELATIVE = """
+update ingest_manifest
+set files = list_transform(files, lambda f: regexp_extract(f, '(archive/month=[^/]+/[^/]+)$', 1))
+where len(list_filter(files, lambda f: f like '/%')) > 0
+"""
+
+
+def relative_name(path: Path, data_dir: Path) -> str:
+    """An archive file's name relative to its data dir, as the manifest and view store it."""
+    return Path(path).resolve().relative_to(Path(data_dir).resolve()).as_posix()
+
+
 def ensure_manifest(con: duckdb.DuckDBPyConnection) -> None:
-    """Create the manifest table on first use."""
+    """Create the manifest table on first use; store older absolute paths relative."""
     con.execute(MANIFEST_DDL)
+    con.execute(ABSOLUTE_TO_RELATIVE)
 
 
 def find_by_sha(con: duckdb.DuckDBPyConnection, sha: str) -> str | None:
@@ -136,12 +151,17 @@ def commit(
 
 
 def remove_orphans(con: duckdb.DuckDBPyConnection, data_dir: Path) -> list[Path]:
-    """Delete archive files no manifest entry owns (left by a crash or a replaced input)."""
+    """Delete archive files no manifest entry owns (left by a crash or a replaced input).
+
+    Only names that `write_months` writes are candidates: a file someone else put there is kept.
+    """
     owned = set(committed_files(con))
     orphans = [
         path
         for path in archive_dir(data_dir).glob("month=*/*")
-        if path.is_file() and str(path) not in owned
+        if path.is_file()
+        and ARCHIVE_NAME.match(path.name)
+        and relative_name(path, data_dir) not in owned
     ]
     for path in orphans:
         path.unlink()

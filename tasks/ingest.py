@@ -152,7 +152,7 @@ def _stage(
         rows_written=parsed.frame.height,
         unparseable=parsed.unparseable,
         months=[month for month, _, _ in staged],
-        files=[str(final) for _, _, final in staged],
+        files=[archive.relative_name(final, data_dir) for _, _, final in staged],
         ingested_at=datetime.now(UTC).replace(tzinfo=None),
         seconds=time.perf_counter() - started,
     )

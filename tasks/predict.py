@@ -16,10 +16,11 @@ from tasks.ingest import ingest_file
 from tasks.interpolate import interpolate_tracks
 from tasks.kinematics import FEATURES, add_features
 from tasks.run_data import encoding_for
+from tasks.runs import runs_dir
 from tasks.specs import PreparedWindows, RunSpec
 from tasks.train import new_model
 from tasks.trip_points import read_tracks
-from tasks.versions import current_version
+from tasks.versions import current_version, prepared_dir
 
 BEST_SQL = """
 select runs.* from runs
@@ -84,10 +85,8 @@ def predict_file(
 ) -> pl.DataFrame:
     """One row per vessel and step: predicted lat/lon, or the reason the vessel was skipped."""
     chosen = resolve_run(con, run)
-    version = {"v": chosen["data_version"]}
-    folder = con.execute(
-        "select folder from data_versions where data_version = $v", version
-    ).fetchall()[0][0]
+    data_dir = warehouse.data_dir_of(con)  # stored folders may name where the data dir was
+    folder = str(prepared_dir(data_dir, chosen["data_version"]))
     steps, horizon = config.windows.input_steps, chosen["horizon"]
     windows = PreparedWindows(folder, steps, config.interpolate.step_s)
     fields = ("architecture", "size", "order", "lam", "horizon", "seed", "earth", "kinematics")
@@ -95,7 +94,8 @@ def predict_file(
     spec = RunSpec(*(chosen[f] for f in fields), *(chosen[f] for f in extra))
     encoding = encoding_for(windows, spec)
     model = new_model(spec, encoding)
-    model.load_state_dict(torch.load(Path(chosen["folder"]) / "model.pt", weights_only=True))
+    weights = runs_dir(data_dir) / chosen["run_id"] / "model.pt"
+    model.load_state_dict(torch.load(weights, weights_only=True))
     model.eval()
     ready, skipped = latest_steps(input_path, config, steps)
     rows = []

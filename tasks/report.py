@@ -19,7 +19,7 @@ from tasks.report_builds import record_build, write_report
 from tasks.report_charts import gather_charts
 from tasks.report_tables import gather_data, gather_tables, rows
 from tasks.verdict import interval, physics_sentence, physics_verdicts, verdicts, warnings
-from tasks.versions import current_version
+from tasks.versions import current_version, prepared_dir
 
 REPO = Path(__file__).resolve().parents[1]
 TEMPLATES = REPO / "reports" / "templates"
@@ -58,10 +58,7 @@ def _git_commit() -> str:
 
 
 def _prepared_folder(con: duckdb.DuckDBPyConnection, version: str | None) -> Path | None:
-    rows = con.execute(
-        "select folder from data_versions where data_version = $v", {"v": version}
-    ).fetchall()
-    return Path(rows[0][0]) if rows else None
+    return prepared_dir(warehouse.data_dir_of(con), version) if version else None
 
 
 def render_report(

@@ -144,10 +144,8 @@ def spec_key(run: PlannedRun) -> tuple:
 def refresh_predictions(con: duckdb.DuckDBPyConnection) -> None:
     """Point the `predictions` view at every completed run's predictions file."""
     create_run_tables(con)
-    rows = con.execute(
-        "select folder from runs where status = 'completed' order by run_id"
-    ).fetchall()
-    files = [str(Path(folder) / "predictions.parquet") for (folder,) in rows]
+    rows = con.execute("select run_id from runs where status = 'completed' order by run_id")
+    files = [f"runs/{run_id}/predictions.parquet" for (run_id,) in rows.fetchall()]
     if not files:
         con.execute("drop view if exists predictions")
         return

@@ -10,17 +10,22 @@ from tasks.grid import expand_grid
 from tasks.runs import finished_on_disk
 from tasks.versions import current_version, data_version
 
+GRAINS = {"int_tracks": "vessels", "fct_trips": "trips", "fct_segments": "segments"}
+MONTHS_SQL = """
+with
+files as (select unnest(months) as month, count(*) as files from ingest_manifest group by 1),
+positions as (select month, count(*) as positions from stg_positions group by 1)
+select month, files, coalesce(positions, 0) from files left join positions using (month)
+order by month
+"""
+
 
 def _months(con: duckdb.DuckDBPyConnection) -> list[str]:
-    if not warehouse.has_relation(con, "ingest_manifest"):
+    if not warehouse.has_relation(con, "stg_positions"):
         return ["  (nothing ingested yet)"]
-    rows = con.execute(
-        "select month, count(*) as files, sum(rows_written) as rows from "
-        "(select unnest(months) as month, rows_written from ingest_manifest) group by 1 order by 1"
-    ).fetchall()
     return [
-        f"  {month}: {files} file(s), {rows:,} rows (all months of those files)"
-        for month, files, rows in rows
+        f"  {month}: {files} file(s), {rows:,} positions"
+        for month, files, rows in con.execute(MONTHS_SQL).fetchall()
     ]
 
 
@@ -49,7 +54,10 @@ def describe_status(
         *_months(con),
         "rows per stage:",
     ]
-    lines += [f"  {name:<20} {rows:>12,}" for name, rows in sql_stages.table_counts(con).items()]
+    lines += [
+        f"  {name:<20} {rows:>12,} {GRAINS.get(name, 'rows')}"
+        for name, rows in sql_stages.table_counts(con).items()
+    ]
     current = current_version(con)
     wanted = data_version(con, config) if warehouse.has_relation(con, "ingest_manifest") else None
     state = "none prepared" if current is None else current

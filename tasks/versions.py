@@ -103,6 +103,7 @@ def publish(
     points, segments, windows = (
         str(final / f) for f in (TRIP_POINTS_FILE, SEGMENTS_FILE, WINDOWS_FILE)
     )
+    points = str(Path(points).relative_to(Path(data_dir).resolve()))  # resolved on connect
     with warehouse.transaction(con):
         con.execute(VERSIONS_DDL)
         con.execute(

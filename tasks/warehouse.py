@@ -35,7 +35,15 @@ def connect(
         options["threads"] = settings.threads
     con = duckdb.connect(str(path), read_only=read_only, config=options)
     con.execute("set enable_progress_bar = false")
+    # views store paths relative to the data dir, so a copied or moved data dir works as it is
+    con.execute("set file_search_path = $p", {"p": str(path.parent.resolve())})
     return con
+
+
+def data_dir_of(con: duckdb.DuckDBPyConnection) -> Path:
+    """The data dir whose warehouse this connection opened."""
+    query = "select path from duckdb_databases() where database_name = current_database()"
+    return Path(scalar(con, query)).resolve().parent
 
 
 def sql_files() -> dict[str, Path]:

@@ -66,3 +66,10 @@ def test_truncated_zip_exits_non_zero_and_keeps_the_archive(dma_zip, tmp_path):
     result = invoke("ingest", truncated, "--data-dir", data, "--config", DEMO)
     assert result.exit_code == 1 and "aisdk-2022-11-02.zip" in result.output
     assert sorted(p.name for p in data.rglob("*.parquet")) == before
+
+
+def test_ingest_help_names_declared_sources():
+    result = runner.invoke(app, ["ingest", "--help"])
+    text = " ".join(result.output.replace("│", " ").split())  # unwrap rich's help box
+    assert result.exit_code == 0
+    assert "or a name declared under [sources.NAME] in the config" in text

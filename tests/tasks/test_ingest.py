@@ -47,7 +47,8 @@ def test_dma_zip_lands_whole_in_its_month(dma_zip, tmp_path):
     parts = list((tmp_path / "archive" / "month=2022-11").glob("*.parquet"))
     assert len(parts) == 1
     assert pq_codec(parts[0]) == "ZSTD"
-    con = duckdb.connect(str(tmp_path / "warehouse.duckdb"), read_only=True)
+    con = duckdb.connect(str(tmp_path / "warehouse.duckdb"), read_only=True)  # as by hand:
+    con.execute("set file_search_path = $p", {"p": str(tmp_path)})  # views name data-dir paths
     sources = con.execute(
         "select source, count(*), count(distinct source_file) from stg_positions group by 1"
     ).fetchall()
@@ -159,12 +160,34 @@ def test_canonical_parquet_round_trip(dma_zip, tmp_path):
 def test_crash_leftovers_are_swept_and_never_visible(dma_zip, tmp_path):
     data = tmp_path / "data"
     ingest(dma_zip, data)
-    orphan = data / "archive" / "month=2022-11" / "deadbeef.parquet"
+    orphan = data / "archive" / "month=2022-11" / "0123456789abcdef0123.parquet.tmp"
+    foreign = data / "archive" / "month=2022-11" / "notes.parquet"  # not a name we write
     shutil.copy(next((data / "archive").rglob("*.parquet")), orphan)
+    shutil.copy(orphan, foreign)
     assert snapshot(data)[2] == [(102_667,)]  # the view lists committed files only
     con = warehouse.connect(data)
     assert archive.remove_orphans(con, data) == [orphan]
     con.close()
+    assert foreign.exists()
+
+
+def test_a_copied_data_dir_keeps_its_files_and_works_without_the_original(
+    dma_zip, noaa_hour, tmp_path
+):
+    original, copy = tmp_path / "original", tmp_path / "copy"
+    ingest(dma_zip, original)
+    shutil.copytree(original, copy, symlinks=True)
+    ingest(noaa_hour, copy)  # its orphan sweep must not take the copied files for orphans
+    shutil.move(original, tmp_path / "moved")
+    moved = tmp_path / "moved"
+    for data, rows in ((moved, 102_667), (copy, 102_667 + 8_689)):
+        con = warehouse.connect(data, read_only=True)
+        try:
+            assert con.execute("select count(*) from stg_positions").fetchall() == [(rows,)]
+            paths = con.execute("select unnest(files) from ingest_manifest").fetchall()
+        finally:
+            con.close()
+        assert all(not p.startswith("/") and (data / p).exists() for (p,) in paths)
 
 
 def test_quotes_and_semicolons_in_paths_and_values_are_data(noaa_hour, tmp_path):
@@ -206,3 +229,31 @@ def test_many_files_of_one_month_all_land_in_its_partition(noaa_hour, tmp_path):
     assert [ingest(h, data).status for h in halves] == ["ingested", "ingested"]
     assert len(list((data / "archive" / "month=2020-06").glob("*.parquet"))) == 2
     assert snapshot(data)[2] == [(8_689,)]
+
+
+def test_status_counts_positions_per_month_for_a_file_spanning_three_months(dma_zip, tmp_path):
+    from tasks.config import load_config
+    from tasks.status import describe_status
+
+    ingest(dma_zip, tmp_path / "one")
+    frame = pl.read_parquet(next((tmp_path / "one" / "archive").rglob("*.parquet")))
+    shift = (
+        pl.when(pl.int_range(pl.len()) < 50_000)
+        .then(pl.duration(days=0))
+        .when(pl.int_range(pl.len()) < 80_000)
+        .then(pl.duration(days=31))
+        .otherwise(pl.duration(days=62))
+    )
+    spanning = tmp_path / "three_months.parquet"
+    frame.drop("month", strict=False).with_columns(pl.col("ts") + shift).write_parquet(spanning)
+    data = tmp_path / "data"
+    result = ingest(spanning, data)
+    con = warehouse.connect(data, read_only=True)
+    try:
+        text = describe_status(con, data, load_config(None), tmp_path / "build")
+    finally:
+        con.close()
+    months = [line for line in text.splitlines() if "file(s)" in line]
+    counts = [int(line.split(", ")[1].split()[0].replace(",", "")) for line in months]
+    assert len(months) == 3 and len(set(counts)) == 3
+    assert sum(counts) == result.rows_written == frame.height
