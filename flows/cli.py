@@ -9,9 +9,48 @@ import typer
 
 from flows import console
 
-app = typer.Typer(
+
+class _App(typer.Typer):
+    """The command line; an unexpected exception is one line, its traceback in a log file."""
+
+    def __call__(self, *args: object, **kwargs: object) -> object:
+        try:
+            return super().__call__(*args, **kwargs)
+        except Exception as exc:  # anything the commands did not expect
+            log = _crash_log()
+            typer.secho(
+                f"error: unexpected {type(exc).__name__}: {exc} (traceback: {log})",
+                fg="red",
+                err=True,
+            )
+            raise SystemExit(1) from None
+
+
+def _crash_log() -> Path:
+    """Write the current traceback under `<data-dir>/logs/` (else the temp dir); its path."""
+    import tempfile
+    import traceback
+    from datetime import UTC, datetime
+
+    argv = sys.argv
+    data_dir = (
+        Path(argv[argv.index("--data-dir") + 1]) if "--data-dir" in argv[:-1] else Path("data")
+    )
+    name = f"crash-{datetime.now(UTC).strftime('%Y%m%dT%H%M%S%fZ')}.log"
+    for folder in (data_dir / "logs", Path(tempfile.gettempdir())):
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            (folder / name).write_text(" ".join(argv) + "\n\n" + traceback.format_exc())
+            return folder / name
+        except OSError:
+            continue
+    return Path(name)
+
+
+app = _App(
     add_completion=False,
     no_args_is_help=True,
+    pretty_exceptions_enable=False,
     help="Physics-informed vessel trajectory prediction from AIS archives.",
 )
 ConfigOpt = Annotated[
@@ -26,16 +65,24 @@ QuietOpt = Annotated[bool, typer.Option("--quiet", help="No progress lines")]
 
 
 def _setup(verbose: bool, quiet: bool) -> None:
-    # Before Prefect is imported: its log level is read once, at import.
-    if verbose:
-        os.environ["PREFECT_LOGGING_LEVEL"] = "INFO"
+    # Before Prefect is imported: its log level is read once, at import. Without --verbose an
+    # expected failure is our one `error:` line, not Prefect's log of the failed task run.
+    os.environ["PREFECT_LOGGING_LEVEL"] = "INFO" if verbose else "CRITICAL"
+    if "prefect" in sys.modules:  # already imported (a caller in-process): set its loggers too
+        import logging
+
+        level = logging.INFO if verbose else logging.CRITICAL
+        for name in [n for n in logging.root.manager.loggerDict if n.startswith("prefect")]:
+            logging.getLogger(name).setLevel(level)
     from tasks import progress
 
     progress.enable(sys.stderr.isatty() and not quiet)
 
 
 def _fail(exc: Exception) -> None:
-    typer.secho(f"error: {exc}", fg="red", err=True)
+    text = " / ".join(line.strip() for line in str(exc).splitlines() if line.strip())
+    text = "".join(c if c.isprintable() else "?" for c in text)
+    typer.secho(f"error: {text}", fg="red", err=True)
     raise typer.Exit(code=1)
 
 
@@ -78,6 +125,8 @@ def ingest(
     for r in results:
         detail = f" ({r.detail})" if r.detail else f" [{r.source}] → {', '.join(r.months)}"
         typer.echo(f"{r.status:>9}  {r.input_path}: {r.rows_written:,} rows{detail}")
+        if r.warning:
+            typer.secho(f"warning: {r.warning}", fg="yellow", err=True)
 
 
 @app.command()
@@ -213,9 +262,23 @@ def serve(
 
 @app.command()
 def predict(
-    run: Annotated[str, typer.Option("--run", help="A run_id, or best (lowest validation ADE)")],
+    run: Annotated[
+        str,
+        typer.Option(
+            "--run", help="A run_id (a model or a baseline), or best (lowest validation ADE)"
+        ),
+    ],
     input: Annotated[Path, typer.Option("--input", help="A new dump (any ingestible format)")],
     out: Annotated[Path, typer.Option("--out", help="Where to write the predictions (.parquet)")],
+    source: Annotated[
+        str | None, typer.Option(help="The input's source, as for ingest (default: detected)")
+    ] = None,
+    max_age_min: Annotated[
+        float,
+        typer.Option(
+            help="Skip vessels whose last fix is older than this before the input's newest"
+        ),
+    ] = 30.0,
     config: ConfigOpt = None,
     data_dir: DataDirOpt = Path("data"),
 ) -> None:
@@ -230,7 +293,7 @@ def predict(
         settings = load_config(config)
         con = warehouse.connect(data_dir, read_only=True)
         try:
-            frame = predict_file(con, run, input, settings)
+            frame = predict_file(con, run, input, settings, source, max_age_min)
         finally:
             con.close()
     except _expected_errors() as exc:

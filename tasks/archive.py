@@ -4,7 +4,7 @@ import hashlib
 import json
 import os
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
 
@@ -24,9 +24,13 @@ create table if not exists ingest_manifest (
     months varchar[] not null,
     files varchar[] not null,
     ingested_at timestamp not null,
-    seconds double not null
+    seconds double not null,
+    unmapped_ship_types json not null default '{}'
 )
 """
+MANIFEST_MIGRATION = (
+    "alter table ingest_manifest add column if not exists unmapped_ship_types json default '{}'"
+)
 
 
 @dataclass(frozen=True)
@@ -43,6 +47,7 @@ class ManifestEntry:
     files: list[str]
     ingested_at: datetime
     seconds: float
+    unmapped_ship_types: dict[str, int] = field(default_factory=dict)  # text → rows, not in the map
 
 
 def archive_dir(data_dir: Path) -> Path:
@@ -75,6 +80,7 @@ def relative_name(path: Path, data_dir: Path) -> str:
 def ensure_manifest(con: duckdb.DuckDBPyConnection) -> None:
     """Create the manifest table on first use; store older absolute paths relative."""
     con.execute(MANIFEST_DDL)
+    con.execute(MANIFEST_MIGRATION)
     con.execute(ABSOLUTE_TO_RELATIVE)
 
 
@@ -97,6 +103,7 @@ def find_by_path(con: duckdb.DuckDBPyConnection, input_path: str) -> ManifestEnt
     names = [d[0] for d in con.description]
     record = dict(zip(names, rows[0], strict=True))
     record["unparseable"] = json.loads(record["unparseable"])
+    record["unmapped_ship_types"] = json.loads(record.get("unmapped_ship_types") or "{}")
     return ManifestEntry(**record)
 
 
@@ -143,7 +150,10 @@ def commit(
     with warehouse.transaction(con):
         if replaced is not None:
             con.execute("delete from ingest_manifest where sha256 = $s", {"s": replaced.sha256})
-        record = entry.__dict__ | {"unparseable": json.dumps(entry.unparseable)}
+        record = entry.__dict__ | {
+            "unparseable": json.dumps(entry.unparseable),
+            "unmapped_ship_types": json.dumps(entry.unmapped_ship_types),
+        }
         names = ", ".join(record)
         values = ", ".join(f"${k}" for k in record)
         con.execute(f"insert into ingest_manifest ({names}) values ({values})", record)

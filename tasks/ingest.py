@@ -4,7 +4,7 @@ import shutil
 import tempfile
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -13,7 +13,14 @@ from prefect import task
 from tasks import archive, progress, warehouse
 from tasks.config import IngestConfig, SourceMapping
 from tasks.fixes import derive_kinematics
-from tasks.readers import ParsedPositions, ReadError, parse_positions, read_csv_header, read_raw
+from tasks.readers import (
+    ParsedPositions,
+    ReadError,
+    check_container,
+    parse_positions,
+    read_csv_header,
+    read_raw,
+)
 from tasks.sources import SourceError, SourceSpec, resolve_spec
 
 
@@ -32,12 +39,36 @@ class IngestResult:
     rows_written: int
     months: tuple[str, ...]
     detail: str = ""
+    warning: str = ""
+
+
+def declared_source(path: Path, user: Mapping[str, SourceMapping]) -> str | None:
+    """The one declared CSV mapping whose columns all appear in the file's header, if any."""
+    matches = []
+    for name, mapping in user.items():
+        if mapping.format != "csv":
+            continue
+        header = {h.strip().lower() for h in read_csv_header(path, mapping.delimiter)}
+        if {column.lower() for column in mapping.columns.values()} <= header:
+            matches.append(name)
+    if len(matches) > 1:
+        raise SourceError(
+            f"{path}: its header fits the declared sources {' and '.join(matches)}; "
+            "pass --source to choose"
+        )
+    return matches[0] if matches else None
 
 
 def _spec_for(path: Path, source: str | None, user: Mapping[str, SourceMapping]) -> SourceSpec:
     named = source or None
-    if named is None and path.suffix.lower() not in (".traj", ".parquet"):
-        return resolve_spec(path, read_csv_header(path), None, user)
+    suffix = path.suffix.lower()
+    if named is None and suffix not in (".traj", ".parquet"):
+        named = declared_source(path, user)
+        if named is None:
+            return resolve_spec(path, read_csv_header(path), None, user)
+    if suffix == ".parquet" and named in user and user[named].format == "csv":  # its archive
+        spec = resolve_spec(path, None, None, user)
+        return replace(spec, name=named, mmsi_is_real=user[named].mmsi_is_real)
     spec = resolve_spec(path, None, named, user)
     if spec.format == "csv":
         return resolve_spec(path, read_csv_header(path, spec.delimiter), named, user)
@@ -75,7 +106,7 @@ def _parse(path: Path, spec: SourceSpec, config: IngestConfig, workdir: Path) ->
     check_parsed(path, spec, parsed, config.max_unparseable_fraction)
     if spec.positions_only:
         frame = derive_kinematics(parsed.frame, config.derive_max_gap_s)
-        parsed = ParsedPositions(frame, parsed.rows_read, parsed.unparseable, parsed.first_bad)
+        parsed = replace(parsed, frame=frame)
     return parsed
 
 
@@ -88,9 +119,17 @@ def ingest_file(
     replace: bool = False,
 ) -> IngestResult:
     """Ingest one file idempotently by content; all of it lands, or nothing does."""
-    started, path, data_dir = time.perf_counter(), Path(path).resolve(), Path(data_dir).resolve()
-    if not path.is_file():
-        raise IngestError(f"{path}: no such file")
+    started = time.perf_counter()
+    given = Path(path).absolute()
+    try:
+        if not given.is_file():
+            raise IngestError(f"{given}: no such file")
+        path, data_dir = given.resolve(strict=True), Path(data_dir).resolve()
+        check_container(path)
+    except (OSError, RuntimeError) as exc:  # a symlink loop, a name too long, no permission
+        raise IngestError(f"{str(given)[:300]}: cannot open: {exc}") from exc
+    except ReadError as exc:
+        raise IngestError(str(exc)) from exc
     size_mb = path.stat().st_size / 1e6
     progress.report(f"  {path.name}: hashing {size_mb:,.1f} MB")
     sha = archive.sha256_of(path)
@@ -123,8 +162,30 @@ def ingest_file(
         con.close()
     status = "replaced" if previous is not None else "ingested"
     progress.report(f"  {path.name}: {entry.rows_written:,} rows → {', '.join(entry.months)}")
+    warning = unmapped_warning(path, spec.name, entry.unmapped_ship_types)
+    if warning:
+        progress.report(f"  warning: {warning}")
     return IngestResult(
-        str(path), status, spec.name, entry.rows_read, entry.rows_written, tuple(entry.months)
+        str(path),
+        status,
+        spec.name,
+        entry.rows_read,
+        entry.rows_written,
+        tuple(entry.months),
+        warning=warning,
+    )
+
+
+def unmapped_warning(path: Path, source: str, unmapped: Mapping[str, int]) -> str:
+    """What to say when ship-type texts were not in the source's `ship_type_map`."""
+    if not unmapped:
+        return ""
+    named = ", ".join(f"{text!r} ({rows:,})" for text, rows in list(unmapped.items())[:8])
+    more = f" and {len(unmapped) - 8} more" if len(unmapped) > 8 else ""
+    return (
+        f"{path.name}: {sum(unmapped.values()):,} rows have ship-type texts not in "
+        f"[sources.{source}] ship_type_map, stored as no ship type (a ship-type filter drops "
+        f"them): {named}{more}"
     )
 
 
@@ -155,6 +216,7 @@ def _stage(
         files=[archive.relative_name(final, data_dir) for _, _, final in staged],
         ingested_at=datetime.now(UTC).replace(tzinfo=None),
         seconds=time.perf_counter() - started,
+        unmapped_ship_types=parsed.unmapped_ship_types,
     )
     return entry, staged
 

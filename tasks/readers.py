@@ -2,7 +2,8 @@
 
 import shutil
 import zipfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from datetime import UTC, datetime, timedelta
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +11,8 @@ import polars as pl
 import pyarrow.parquet as pq
 
 from tasks.sources import SourceSpec
+
+EARLIEST_TS = datetime(1990, 1, 1)  # earlier or later than tomorrow: not a real AIS time
 
 KNOT_MPS = 1852.0 / 3600.0
 REQUIRED = ("mmsi", "ts", "lat", "lon")
@@ -41,6 +44,52 @@ class ParsedPositions:
     rows_read: int
     unparseable: dict[str, int]
     first_bad: dict[str, tuple[int, str | None]]
+    unmapped_ship_types: dict[str, int] = field(default_factory=dict)  # text → rows
+
+
+MAX_EXPANSION = 100  # AIS CSV text zips 8–20×; far more is a bomb or not a dump
+MAGIC = {b"PK\x03\x04": "zip", b"PK\x05\x06": "zip", b"\x1f\x8b": "gzip", b"PAR1": "parquet"}
+
+
+def content_kind(path: Path) -> str:
+    """What the first bytes say a file is: zip, gzip, parquet, text or binary (NUL bytes)."""
+    with path.open("rb") as fh:
+        head = fh.read(4096)
+    kind = next((kind for magic, kind in MAGIC.items() if head.startswith(magic)), "text")
+    return "binary" if kind == "text" and b"\x00" in head else kind
+
+
+def check_container(path: Path) -> str:
+    """The file's kind by content; refuses, naming the file, what cannot be read as it is."""
+    kind = content_kind(path)
+    suffix = path.suffix.lower()
+    if kind == "binary":
+        raise ReadError(f"{path}: binary content (NUL bytes), not UTF-8 CSV or tracktable text")
+    if kind == "gzip":
+        raise ReadError(f"{path}: gzip-compressed, which ingest does not read; gunzip it first")
+    if kind == "zip":
+        if suffix in (".traj", ".parquet"):
+            raise ReadError(f"{path}: a zip archive named {suffix}; rename it .zip")
+        try:
+            with zipfile.ZipFile(path) as archive:
+                infos = archive.infolist()
+        except (zipfile.BadZipFile, EOFError, OSError) as exc:
+            raise ReadError(f"{path}: a truncated or corrupt zip archive ({exc})") from exc
+        if any(info.flag_bits & 0x1 for info in infos):
+            raise ReadError(f"{path}: an encrypted zip archive; decrypt it first")
+        packed, unpacked = sum(i.compress_size for i in infos), sum(i.file_size for i in infos)
+        if unpacked > MAX_EXPANSION * max(packed, 1) and unpacked > 1 << 20:
+            raise ReadError(
+                f"{path}: expands {unpacked / max(packed, 1):,.0f}× ({unpacked / 1e6:,.0f} MB), "
+                f"more than an AIS dump's text does (≤ {MAX_EXPANSION}×); not ingested"
+            )
+    elif suffix == ".zip":
+        raise ReadError(f"{path}: named .zip but not a zip archive (truncated or corrupt)")
+    if kind == "parquet" and suffix != ".parquet":
+        raise ReadError(
+            f"{path}: a Parquet file named {suffix or 'without a suffix'}; rename it .parquet"
+        )
+    return kind
 
 
 def read_csv_header(path: Path, delimiter: str = ",") -> list[str]:
@@ -48,12 +97,13 @@ def read_csv_header(path: Path, delimiter: str = ",") -> list[str]:
     try:
         if zipfile.is_zipfile(path):
             with zipfile.ZipFile(path) as archive, archive.open(_csv_member(path, archive)) as fh:
-                line = fh.readline().decode("utf-8-sig")
+                raw = fh.readline(1 << 16)
         else:
-            with path.open(encoding="utf-8-sig") as fh:
-                line = fh.readline()
-    except (zipfile.BadZipFile, OSError, UnicodeDecodeError, EOFError) as exc:
+            with path.open("rb") as fh:
+                raw = fh.readline(1 << 16)
+    except (zipfile.BadZipFile, OSError, EOFError, RuntimeError) as exc:
         raise ReadError(f"{path}: cannot read the header: {exc}") from exc
+    line = raw.decode("utf-8-sig", errors="replace")
     return [field.strip().strip('"') for field in line.rstrip("\r\n").split(delimiter)]
 
 
@@ -114,7 +164,9 @@ def read_raw(path: Path, spec: SourceSpec, workdir: Path) -> pl.DataFrame:
     columns = _header_map(path, read_csv_header(csv_path, spec.delimiter), spec)
     try:
         return (
-            pl.scan_csv(csv_path, separator=spec.delimiter, infer_schema=False)
+            pl.scan_csv(
+                csv_path, separator=spec.delimiter, infer_schema=False, encoding="utf8-lossy"
+            )
             .select([pl.col(v).alias(k) for k, v in columns.items()])
             .with_row_index("row")
             .collect()
@@ -126,7 +178,16 @@ def read_raw(path: Path, spec: SourceSpec, workdir: Path) -> pl.DataFrame:
 def _read_traj(path: Path) -> pl.DataFrame:
     """Tracktable text: one trajectory per line, 11 header fields then (mmsi, time, lon, lat)."""
     chunks: list[list[str]] = []
-    with path.open() as fh:
+    try:
+        return _parse_traj(path, chunks)
+    except UnicodeDecodeError as exc:
+        raise ReadError(
+            f"{path}: not tracktable text (binary content at byte {exc.start})"
+        ) from exc
+
+
+def _parse_traj(path: Path, chunks: list[list[str]]) -> pl.DataFrame:
+    with path.open(encoding="utf-8") as fh:
         for number, line in enumerate(fh, start=1):
             fields = line.rstrip("\r\n").split(",")
             if not line.strip():
@@ -189,6 +250,20 @@ def _ship_type(frame: pl.DataFrame, spec: SourceSpec) -> pl.Expr:
     return _number(frame, "ship_type", pl.Float64).cast(pl.Int32, strict=False)
 
 
+def unmapped_ship_types(raw: pl.DataFrame, spec: SourceSpec) -> dict[str, int]:
+    """Ship-type texts that the source's `ship_type_map` does not know, with their row counts."""
+    if spec.ship_type_text is None or "ship_type" not in raw.columns:
+        return {}
+    texts = raw.select(pl.col("ship_type").cast(pl.String).str.strip_chars().alias("text"))
+    unknown = texts.filter(
+        pl.col("text").is_not_null()
+        & (pl.col("text") != "")
+        & ~pl.col("text").is_in(list(spec.ship_type_text))
+    )
+    counts = unknown.group_by("text").len().sort("len", "text", descending=[True, False])
+    return dict(counts.iter_rows())
+
+
 def _sog_knots(frame: pl.DataFrame, spec: SourceSpec) -> pl.Expr:
     sog = _number(frame, "sog", pl.Float64)
     if spec.sog_unit == "mps":
@@ -206,12 +281,17 @@ def parse_positions(raw: pl.DataFrame, spec: SourceSpec, source_file: str) -> Pa
         _number(raw, "lat", pl.Float64).alias("lat_v"),
         _number(raw, "lon", pl.Float64).alias("lon_v"),
     )
-    checks = [
-        (f"bad_{k}", pl.col(f"{k}_v").is_null() | pl.col(f"{k}_v").is_nan()) for k in ("lat", "lon")
+    checks = [(f"bad_{k}", ~pl.col(f"{k}_v").is_finite().fill_null(False)) for k in ("lat", "lon")]
+    checks += [  # present but not finite; a missing SOG or COG is allowed
+        (f"bad_{k}", ~_number(raw, k, pl.Float64).is_finite().fill_null(True))
+        for k in ("sog", "cog")
+        if k in raw.columns
     ]
+    tomorrow = datetime.now(UTC).replace(tzinfo=None) + timedelta(days=1)
+    plausible = pl.col("ts_v").is_between(EARLIEST_TS, tomorrow)
     checks = [
         ("bad_mmsi", pl.col("mmsi_v").is_null()),
-        ("bad_ts", pl.col("ts_v").is_null()),
+        ("bad_ts", pl.col("ts_v").is_null() | ~plausible),
         *checks,
     ]
     reason = pl.when(checks[0][1]).then(pl.lit(checks[0][0]))
@@ -238,4 +318,7 @@ def parse_positions(raw: pl.DataFrame, spec: SourceSpec, source_file: str) -> Pa
         pl.lit(spec.name).alias("source"),
         pl.lit(source_file).alias("source_file"),
     )
-    return ParsedPositions(frame.cast(CANONICAL_SCHEMA), raw.height, unparseable, first_bad)
+    unmapped = unmapped_ship_types(raw, spec)
+    return ParsedPositions(
+        frame.cast(CANONICAL_SCHEMA), raw.height, unparseable, first_bad, unmapped
+    )

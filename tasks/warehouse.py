@@ -26,6 +26,8 @@ def connect(
 ) -> duckdb.DuckDBPyConnection:
     """Open the warehouse in `data_dir` (created on first write) within its memory limit."""
     path = Path(data_dir) / WAREHOUSE_FILE
+    if Path(data_dir).exists() and not Path(data_dir).is_dir():
+        raise StageError(f"{data_dir}: the data dir is a file, not a folder")
     if read_only and not path.exists():
         raise StageError(f"{path}: no warehouse yet; run `vessel-pinn ingest` first")
     path.parent.mkdir(parents=True, exist_ok=True)

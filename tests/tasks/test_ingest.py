@@ -257,3 +257,78 @@ def test_status_counts_positions_per_month_for_a_file_spanning_three_months(dma_
     counts = [int(line.split(", ")[1].split()[0].replace(",", "")) for line in months]
     assert len(months) == 3 and len(set(counts)) == 3
     assert sum(counts) == result.rows_written == frame.height
+
+
+def test_a_header_fitting_two_declared_sources_is_refused_naming_both(tmp_path):
+    from tasks.config import SourceMapping
+    from tasks.ingest import declared_source
+    from tasks.sources import SourceError
+
+    dump = tmp_path / "mine.csv"
+    dump.write_text("boat,time,y,x,name\n1,2020-12-08 10:00:00,40.6,-74.0,Ø\n")
+    columns = {"mmsi": "boat", "ts": "time", "lat": "y", "lon": "x"}
+    one = SourceMapping(columns=columns)
+    other = SourceMapping(columns=columns | {"lat": "Y"})  # header matching ignores case
+    assert declared_source(dump, {"fjord": one}) == "fjord"
+    assert declared_source(dump, {"fjord": SourceMapping(columns=columns | {"lat": "lat"})}) is None
+    with pytest.raises(SourceError, match="fits the declared sources fjord and sound"):
+        declared_source(dump, {"fjord": one, "sound": other})
+
+
+def test_ship_type_texts_missing_from_the_map_are_counted_named_and_stored(tmp_path):
+    import json
+
+    from tasks.config import SourceMapping
+
+    rows = ["boat,time,y,x,kind"]
+    kinds = ["Cargo"] * 5 + ["Fishing"] * 3 + ["Pleasure"] * 2 + [""]
+    rows += [f"{i},2020-12-08 10:{i:02d}:00,40.6,-74.0,{k}" for i, k in enumerate(kinds)]
+    dump = tmp_path / "kinds.csv"
+    dump.write_text("\n".join(rows) + "\n")
+    columns = {"mmsi": "boat", "ts": "time", "lat": "y", "lon": "x", "ship_type": "kind"}
+    mapping = SourceMapping(columns=columns, ship_type_map={"Cargo": 70}, mmsi_is_real=False)
+    result = ingest_file(dump, tmp_path / "data", CONFIG, {"fjord": mapping})
+    assert result.source == "fjord" and result.rows_written == len(kinds)
+    assert "5 rows have ship-type texts not in [sources.fjord] ship_type_map" in result.warning
+    assert "'Fishing' (3), 'Pleasure' (2)" in result.warning
+    con = warehouse.connect(tmp_path / "data", read_only=True)
+    try:
+        stored = con.execute("select unmapped_ship_types from ingest_manifest").fetchone()[0]
+    finally:
+        con.close()
+    assert json.loads(stored) == {"Fishing": 3, "Pleasure": 2}
+
+
+@pytest.mark.parametrize(
+    ("column", "value", "reason"),
+    [
+        ("lat", "inf", "bad_lat"),
+        ("lon", "-inf", "bad_lon"),
+        ("time", "0001-01-01 00:00:00", "bad_ts"),
+        ("time", "9999-12-31 23:59:59", "bad_ts"),
+        ("speed", "inf", "bad_sog"),
+    ],
+)
+def test_implausible_values_are_unparseable(tmp_path, column, value, reason):
+    from tasks.config import SourceMapping
+
+    header = ["boat", "time", "y", "x", "speed"]
+    good = [
+        ["1", f"2020-12-08 {10 + i // 60}:{i % 60:02d}:00", "40.6", "-74.0", "5.0"]
+        for i in range(300)
+    ]
+    bad = dict(zip(header, good[0], strict=True)) | {
+        {"lat": "y", "lon": "x"}.get(column, column): value
+    }
+    dump = tmp_path / "values.csv"
+    dump.write_text("\n".join(",".join(r) for r in [header, *good, list(bad.values())]) + "\n")
+    columns = {"mmsi": "boat", "ts": "time", "lat": "y", "lon": "x", "sog": "speed"}
+    mapping = SourceMapping(columns=columns, mmsi_is_real=False)
+    result = ingest_file(dump, tmp_path / "data", CONFIG, {"fjord": mapping})
+    assert result.rows_written == 300
+    con = warehouse.connect(tmp_path / "data", read_only=True)
+    try:
+        unparseable = con.execute("select unparseable from ingest_manifest").fetchone()[0]
+    finally:
+        con.close()
+    assert reason in unparseable
