@@ -349,14 +349,15 @@ def sql(
 
     if format not in ("table", "csv", "json"):
         _fail(ValueError(f"--format must be table, csv or json, not {format!r}"))
+    if not query.strip():
+        _fail(ValueError("an empty query; e.g. vessel-pinn sql 'select count(*) from runs'"))
     try:
         con = warehouse.connect(data_dir, read_only=True)
         relation = con.sql(query)
+        if relation is not None:
+            console.print_relation(relation, format)
     except (warehouse.StageError, duckdb.Error) as exc:
         _fail(exc)
-    if relation is None:
-        return
-    console.print_relation(relation, format)
 
 
 def _str(path: Path | None) -> str | None:

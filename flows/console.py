@@ -3,9 +3,12 @@
 import json
 import sys
 from pathlib import Path
-from typing import Literal
+from typing import TYPE_CHECKING
 
 import typer
+
+if TYPE_CHECKING:
+    import duckdb
 
 
 def print_counts(data_dir: Path) -> None:
@@ -72,16 +75,52 @@ def print_headline(data_dir: Path) -> None:
         con.close()
 
 
-def print_relation(relation: object, format: Literal["table", "csv", "json"] | str) -> None:
-    """A query result as a table, CSV or JSON on stdout."""
-    table = relation.to_arrow_table()
+NESTED = ("[]", "STRUCT", "MAP", "UNION", "[")  # DuckDB type names of nested values
+BATCH_ROWS = 65_536
+
+
+def _nested(relation: "duckdb.DuckDBPyRelation", markers: tuple[str, ...]) -> list[str]:
+    kinds = zip(relation.columns, relation.types, strict=True)
+    return [name for name, kind in kinds if any(m in str(kind) for m in markers)]
+
+
+def _flat(
+    relation: "duckdb.DuckDBPyRelation", markers: tuple[str, ...] = NESTED
+) -> "duckdb.DuckDBPyRelation":
+    """The relation with every nested column (list, struct, map) as JSON text."""
+    nested = _nested(relation, markers)
+    if not nested:
+        return relation
+    quoted = {name: '"' + name.replace('"', '""') + '"' for name in relation.columns}
+    columns = [
+        f"to_json({quoted[n]})::varchar as {quoted[n]}" if n in nested else quoted[n]
+        for n in relation.columns
+    ]
+    return relation.select(", ".join(columns))
+
+
+def print_relation(relation: "duckdb.DuckDBPyRelation", format: str) -> None:
+    """A query result as a table, CSV or JSON on stdout, streamed in batches of rows."""
     if format == "table":
         relation.show(max_rows=10_000, max_width=10_000)
-    elif format == "csv":
+        return
+    maps = _nested(relation, ("MAP",))  # JSON: maps as objects, other nested values as they are
+    flat = _flat(relation) if format == "csv" else _flat(relation, ("MAP",))
+    batches = flat.fetch_record_batch(BATCH_ROWS)
+    sys.stdout.flush()
+    if format == "csv":
         import pyarrow.csv as pacsv
 
-        sys.stdout.flush()
-        pacsv.write_csv(table, sys.stdout.buffer)
-        sys.stdout.buffer.flush()
+        with pacsv.CSVWriter(sys.stdout.buffer, batches.schema) as writer:
+            for batch in batches:
+                writer.write_batch(batch)
     else:
-        typer.echo(json.dumps(table.to_pylist(), default=str, indent=1))
+        first = True
+        sys.stdout.write("[")
+        for batch in batches:
+            for row in batch.to_pylist():
+                row |= {name: json.loads(row[name]) for name in maps if row[name] is not None}
+                sys.stdout.write(("\n" if first else ",\n") + json.dumps(row, default=str))
+                first = False
+        sys.stdout.write("\n]\n")
+    sys.stdout.flush()

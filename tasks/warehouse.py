@@ -1,6 +1,8 @@
 """The DuckDB warehouse: connections, and running the `sql/` files as tables, views or queries."""
 
+import os
 import re
+import time
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
@@ -35,11 +37,36 @@ def connect(
     options = {"memory_limit": settings.memory_limit, "temp_directory": str(path.parent / "tmp")}
     if settings.threads:
         options["threads"] = settings.threads
-    con = duckdb.connect(str(path), read_only=read_only, config=options)
+    con = _connect_waiting(path, read_only, options)
     con.execute("set enable_progress_bar = false")
     # views store paths relative to the data dir, so a copied or moved data dir works as it is
     con.execute("set file_search_path = $p", {"p": str(path.parent.resolve())})
     return con
+
+
+def _connect_waiting(path: Path, read_only: bool, options: dict) -> duckdb.DuckDBPyConnection:
+    """Open the file, waiting up to `VESSEL_PINN_LOCK_WAIT_S` (30) s for another process's lock."""
+    from tasks import progress
+
+    wait_s = float(os.environ.get("VESSEL_PINN_LOCK_WAIT_S", "30"))
+    deadline, said = time.monotonic() + wait_s, False
+    while True:
+        try:
+            return duckdb.connect(str(path), read_only=read_only, config=options)
+        except duckdb.IOException as exc:
+            if "lock" not in str(exc).lower():
+                raise
+            if time.monotonic() >= deadline:
+                raise StageError(
+                    f"another vessel-pinn process is writing {path.parent} (waited {wait_s:g} s "
+                    "for its lock); run this again when it has finished"
+                ) from exc
+            if not said:
+                progress.report(
+                    f"waiting up to {wait_s:g} s for another process writing {path.parent}"
+                )
+                said = True
+            time.sleep(0.5)
 
 
 def data_dir_of(con: duckdb.DuckDBPyConnection) -> Path:

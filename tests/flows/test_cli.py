@@ -73,3 +73,22 @@ def test_ingest_help_names_declared_sources():
     text = " ".join(result.output.replace("│", " ").split())  # unwrap rich's help box
     assert result.exit_code == 0
     assert "or a name declared under [sources.NAME] in the config" in text
+
+
+def test_sql_writes_nested_values_in_every_format_and_refuses_bad_queries(noaa_hour, tmp_path):
+    import json
+
+    invoke("ingest", noaa_hour, "--data-dir", tmp_path, "--config", DEMO)
+    query = "select months, {'a': 1, 'b': 'x'} as s, map {'k': 2} as m from ingest_manifest"
+    csv = invoke("sql", query, "--format", "csv", "--data-dir", tmp_path)
+    assert csv.exit_code == 0, csv.output
+    assert csv.output.splitlines()[1] == '"[""2020-06""]","{""a"":1,""b"":""x""}","{""k"":2}"'
+    as_json = invoke("sql", query, "--format", "json", "--data-dir", tmp_path)
+    assert json.loads(as_json.output) == [
+        {"months": ["2020-06"], "s": {"a": 1, "b": "x"}, "m": {"k": 2}}
+    ]
+    empty = invoke("sql", "  ", "--data-dir", tmp_path)
+    assert empty.exit_code == 1 and "an empty query" in empty.output
+    failing = invoke("sql", "select 'x'::int", "--data-dir", tmp_path)
+    assert failing.exit_code == 1 and failing.output.count("error:") == 1
+    assert "Traceback" not in failing.output

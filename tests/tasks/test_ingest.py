@@ -332,3 +332,32 @@ def test_implausible_values_are_unparseable(tmp_path, column, value, reason):
     finally:
         con.close()
     assert reason in unparseable
+
+
+def test_a_second_writer_is_told_another_process_is_writing(noaa_hour, tmp_path, monkeypatch):
+    import subprocess
+    import sys
+
+    data = tmp_path / "data"
+    ingest(noaa_hour, data)
+    before = snapshot(data)
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import duckdb, sys, time; con = duckdb.connect(sys.argv[1]); print('ready', "
+            "flush=True); time.sleep(60)",
+            str(data / warehouse.WAREHOUSE_FILE),
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert holder.stdout.readline().strip() == "ready"
+        monkeypatch.setenv("VESSEL_PINN_LOCK_WAIT_S", "1")
+        with pytest.raises(warehouse.StageError, match="another vessel-pinn process is writing"):
+            ingest(noaa_hour, data)
+    finally:
+        holder.kill()
+        holder.wait()
+    assert snapshot(data) == before
