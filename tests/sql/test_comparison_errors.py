@@ -6,8 +6,7 @@ import pytest
 
 from tasks import warehouse
 from tasks.comparison_mart import build_comparisons
-from tasks.runs import create_run_tables
-from tests.sql.test_results_marts import add_run
+from tests.sql.test_results_marts import add_run, create_result_tables
 
 R = 6371000.0
 STEP_M = R * math.radians(0.001)  # a 0.001° error in latitude, in metres
@@ -15,13 +14,7 @@ STEP_M = R * math.radians(0.001)  # a 0.001° error in latitude, in metres
 
 @pytest.fixture
 def errors(con):
-    create_run_tables(con)
-    con.execute(
-        'create table metrics (run_id varchar, "case" varchar, windows bigint, ade_m double, '
-        "ade_std_m double, fde_m double, fde_std_m double, mae_lat double, mae_lon double, "
-        "mse_lat double, mse_lon double)"
-    )
-    con.execute("create table evaluated_runs (run_id varchar primary key)")
+    create_result_tables(con)
     add_run(con, "b-cv", "baseline", "cv", "none", 0, 0.0, val_ade_m=500, ade_m=400)
     add_run(con, "m0", "model", "lstm", "residual", 0, 0.0, val_ade_m=450, ade_m=300)
     add_run(con, "m1a", "model", "lstm", "residual", 1, 0.01, val_ade_m=440, ade_m=300)

@@ -41,8 +41,8 @@ def add_run(con, run_id, kind, architecture, target, order, lam, val_ade_m, ade_
     con.execute("insert into evaluated_runs values ($r)", {"r": run_id})
 
 
-@pytest.fixture
-def results(con):
+def create_result_tables(con) -> None:
+    """`runs`, `run_epochs`, an empty `metrics` and `evaluated_runs`, as evaluation leaves them."""
     create_run_tables(con)
     con.execute(
         'create table metrics (run_id varchar, "case" varchar, windows bigint, ade_m double, '
@@ -50,6 +50,11 @@ def results(con):
         "mse_lat double, mse_lon double)"
     )
     con.execute("create table evaluated_runs (run_id varchar primary key)")
+
+
+@pytest.fixture
+def results(con):
+    create_result_tables(con)
     # cv is best on validation; ctra scores better on test but must not be chosen
     add_run(con, "b-cv", "baseline", "cv", "none", 0, 0.0, val_ade_m=500, ade_m=400)
     add_run(con, "b-ctra", "baseline", "ctra", "none", 0, 0.0, val_ade_m=600, ade_m=300)
