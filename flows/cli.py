@@ -116,10 +116,13 @@ def ingest(
 ) -> None:
     """Ingest raw dump files into the canonical Parquet archive (idempotent by content)."""
     _setup(verbose, quiet)
+    from flows.api import shared_api
     from flows.ingest import ingest_flow
 
+    paths = [str(f) for f in files]
     try:
-        results = ingest_flow([str(f) for f in files], _str(config), str(data_dir), source, replace)
+        with shared_api():
+            results = ingest_flow(paths, _str(config), str(data_dir), source, replace)
     except _expected_errors() as exc:
         _fail(exc)
     for r in results:
@@ -143,10 +146,12 @@ def prepare(
     _setup(verbose, quiet)
     if until not in ("clean", "trips", "windows"):
         _fail(ValueError(f"--until must be clean, trips or windows, not {until!r}"))
+    from flows.api import shared_api
     from flows.prepare import prepare_flow
 
     try:
-        outcome = prepare_flow(_str(config), str(data_dir), until)
+        with shared_api():
+            outcome = prepare_flow(_str(config), str(data_dir), until)
     except _expected_errors() as exc:
         _fail(exc)
     console.print_prepared(outcome)

@@ -4,12 +4,12 @@ import hashlib
 import json
 import os
 import re
+import shutil
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
 
 import duckdb
-import polars as pl
 
 from tasks import warehouse
 
@@ -25,11 +25,13 @@ create table if not exists ingest_manifest (
     files varchar[] not null,
     ingested_at timestamp not null,
     seconds double not null,
-    unmapped_ship_types json not null default '{}'
+    unmapped_ship_types json not null default '{}',
+    lossy_rows bigint not null default 0
 )
 """
-MANIFEST_MIGRATION = (
-    "alter table ingest_manifest add column if not exists unmapped_ship_types json default '{}'"
+MANIFEST_MIGRATIONS = (
+    "alter table ingest_manifest add column if not exists unmapped_ship_types json default '{}'",
+    "alter table ingest_manifest add column if not exists lossy_rows bigint default 0",
 )
 
 
@@ -48,6 +50,18 @@ class ManifestEntry:
     ingested_at: datetime
     seconds: float
     unmapped_ship_types: dict[str, int] = field(default_factory=dict)  # text → rows, not in the map
+    lossy_rows: int = 0  # rows whose free text had bytes that are not UTF-8 (replaced)
+
+
+SCRATCH_PREFIX = "ingest-"  # `<data-dir>/tmp/ingest-*`: one ingest's scratch folder
+SORT_SETTINGS = {"memory_limit": "1GB", "threads": 2, "preserve_insertion_order": True}
+MONTHS_QUERY = (
+    "select distinct strftime(ts, '%Y-%m') as month from read_parquet($parsed) order by month"
+)
+MONTH_QUERY = (  # ties in (mmsi, ts) keep the input's order, as a stable sort would
+    "select * exclude (file_row_number) from read_parquet($parsed, file_row_number = true) "
+    "where strftime(ts, '%Y-%m') = $month order by mmsi, ts, file_row_number"
+)
 
 
 def archive_dir(data_dir: Path) -> Path:
@@ -80,7 +94,8 @@ def relative_name(path: Path, data_dir: Path) -> str:
 def ensure_manifest(con: duckdb.DuckDBPyConnection) -> None:
     """Create the manifest table on first use; store older absolute paths relative."""
     con.execute(MANIFEST_DDL)
-    con.execute(MANIFEST_MIGRATION)
+    for migration in MANIFEST_MIGRATIONS:
+        con.execute(migration)
     con.execute(ABSOLUTE_TO_RELATIVE)
 
 
@@ -107,19 +122,30 @@ def find_by_path(con: duckdb.DuckDBPyConnection, input_path: str) -> ManifestEnt
     return ManifestEntry(**record)
 
 
-def write_months(frame: pl.DataFrame, data_dir: Path, sha: str) -> list[tuple[str, Path, Path]]:
-    """Write one zstd Parquet per month as `*.parquet.tmp`; returns (month, tmp, final)."""
+def write_months(
+    parsed: Path, data_dir: Path, sha: str, scratch: Path
+) -> list[tuple[str, Path, Path]]:
+    """Write one zstd Parquet per month as `*.parquet.tmp`; returns (month, tmp, final).
+
+    DuckDB sorts each month out of core (spilling to `scratch`), so memory stays bounded.
+    """
     written = []
-    months = frame.select(pl.col("ts").dt.strftime("%Y-%m").alias("month"))["month"]
-    for month in sorted(months.unique().to_list()):
-        folder = archive_dir(data_dir) / f"month={month}"
-        folder.mkdir(parents=True, exist_ok=True)
-        final = folder / f"{sha[:20]}.parquet"
-        tmp = final.with_name(final.name + ".tmp")
-        frame.filter(months == month).sort("mmsi", "ts").write_parquet(
-            tmp, compression="zstd", statistics=True
-        )
-        written.append((month, tmp, final))
+    con = duckdb.connect(config=SORT_SETTINGS | {"temp_directory": str(scratch)})
+    try:
+        months = con.execute(MONTHS_QUERY, {"parsed": str(parsed)}).fetchall()
+        for (month,) in months:
+            folder = archive_dir(data_dir) / f"month={month}"
+            folder.mkdir(parents=True, exist_ok=True)
+            final = folder / f"{sha[:20]}.parquet"
+            written.append((month, final.with_name(final.name + ".tmp"), final))
+            rows = con.sql(MONTH_QUERY, params={"parsed": str(parsed), "month": month})
+            rows.write_parquet(str(written[-1][1]), compression="zstd")
+    except BaseException:  # a full disk, an interrupt: no half-written month stays
+        for _, tmp, _ in written:
+            tmp.unlink(missing_ok=True)
+        raise
+    finally:
+        con.close()
     return written
 
 
@@ -147,17 +173,26 @@ def commit(
     """Move staged files in, then record them and swap the view in one transaction."""
     for _, tmp, final in staged:
         os.replace(tmp, final)
-    with warehouse.transaction(con):
-        if replaced is not None:
-            con.execute("delete from ingest_manifest where sha256 = $s", {"s": replaced.sha256})
-        record = entry.__dict__ | {
-            "unparseable": json.dumps(entry.unparseable),
-            "unmapped_ship_types": json.dumps(entry.unmapped_ship_types),
-        }
-        names = ", ".join(record)
-        values = ", ".join(f"${k}" for k in record)
-        con.execute(f"insert into ingest_manifest ({names}) values ({values})", record)
-        refresh_staging_view(con)
+    try:
+        with warehouse.transaction(con):
+            if replaced is not None:
+                con.execute("delete from ingest_manifest where sha256 = $s", {"s": replaced.sha256})
+            _insert(con, entry)
+            refresh_staging_view(con)
+    except BaseException:  # rolled back: the moved-in files are nobody's, so they go
+        for _, _, final in staged:
+            final.unlink(missing_ok=True)
+        raise
+
+
+def _insert(con: duckdb.DuckDBPyConnection, entry: ManifestEntry) -> None:
+    record = entry.__dict__ | {
+        "unparseable": json.dumps(entry.unparseable),
+        "unmapped_ship_types": json.dumps(entry.unmapped_ship_types),
+    }
+    names = ", ".join(record)
+    values = ", ".join(f"${k}" for k in record)
+    con.execute(f"insert into ingest_manifest ({names}) values ({values})", record)
 
 
 def remove_orphans(con: duckdb.DuckDBPyConnection, data_dir: Path) -> list[Path]:
@@ -175,4 +210,7 @@ def remove_orphans(con: duckdb.DuckDBPyConnection, data_dir: Path) -> list[Path]
     ]
     for path in orphans:
         path.unlink()
+    scratch = Path(data_dir) / "tmp"
+    for folder in scratch.glob(f"{SCRATCH_PREFIX}*") if scratch.is_dir() else []:
+        shutil.rmtree(folder, ignore_errors=True)  # an ingest killed mid-way; we hold the lock
     return orphans

@@ -1,5 +1,6 @@
 """Ingest: one raw AIS file in, canonical month-partitioned Parquet and a manifest row out."""
 
+import errno
 import shutil
 import tempfile
 import time
@@ -8,20 +9,29 @@ from dataclasses import dataclass, replace
 from datetime import UTC, datetime
 from pathlib import Path
 
+import duckdb
+import polars as pl
+import pyarrow.parquet as pq
 from prefect import task
 
 from tasks import archive, progress, warehouse
 from tasks.config import IngestConfig, SourceMapping
 from tasks.fixes import derive_kinematics
 from tasks.readers import (
-    ParsedPositions,
+    ParseSummary,
     ReadError,
     check_container,
     parse_positions,
+    raw_batches,
     read_csv_header,
-    read_raw,
 )
 from tasks.sources import SourceError, SourceSpec, resolve_spec
+
+PARSED = "parsed.parquet"  # an input's canonical rows, unsorted, before the month split
+SCRATCH = {"compression": "none", "use_dictionary": ["source", "source_file"]}
+SCRATCH["write_statistics"] = False  # written once, read once, deleted: fast beats small
+NO_SPACE = (errno.ENOSPC, errno.EFBIG, errno.EDQUOT)
+NO_SPACE_TEXT = ("No space left on device", "File too large", "Disk quota exceeded")
 
 
 class IngestError(RuntimeError):
@@ -81,33 +91,49 @@ def _where(spec: SourceSpec, row: int) -> str:
     return f"{'point' if spec.format == 'traj' else 'row'} {row + 1}"
 
 
-def check_parsed(path: Path, spec: SourceSpec, parsed: ParsedPositions, limit: float) -> None:
+def check_parsed(path: Path, spec: SourceSpec, parsed: ParseSummary, limit: float) -> None:
     """Refuse a file with no usable rows or more unparseable rows than `limit` allows."""
     bad = sum(parsed.unparseable.values())
-    if parsed.frame.height and bad <= limit * max(parsed.rows_read, 1):
+    if parsed.rows_written and bad <= limit * max(parsed.rows_read, 1):
         return
     reason = max(parsed.unparseable, key=parsed.unparseable.get, default=None)
     if reason is None:
         raise IngestError(f"{path}: no rows to ingest")
     row, value = parsed.first_bad[reason]
+    head = f"{path}: {bad:,} of {parsed.rows_read:,} rows cannot be parsed"
+    if reason == "empty_line":
+        raise IngestError(
+            f"{head}; {parsed.unparseable[reason]:,} lines are empty, the first at "
+            f"{_where(spec, row)}: not a dump of AIS rows"
+        )
     column = spec.columns[reason.removeprefix("bad_")][0]
     raise IngestError(
-        f"{path}: {bad:,} of {parsed.rows_read:,} rows cannot be parsed; column {column!r} "
-        f"first fails at {_where(spec, row)} (value {value!r}); expected "
-        f"{spec.timestamp_format or 'ISO 8601' if reason == 'bad_ts' else 'a number'}"
+        f"{head}; column {column!r} first fails at {_where(spec, row)} (value {value!r}); "
+        f"expected {spec.timestamp_format or 'ISO 8601' if reason == 'bad_ts' else 'a number'}"
     )
 
 
-def _parse(path: Path, spec: SourceSpec, config: IngestConfig, workdir: Path) -> ParsedPositions:
+def _parse(path: Path, spec: SourceSpec, config: IngestConfig, workdir: Path) -> ParseSummary:
+    """Parse batch by batch into `workdir/parsed.parquet`; refuse what is mostly unparseable."""
+    summary, writer = ParseSummary(), None
     try:
-        parsed = parse_positions(read_raw(path, spec, workdir), spec, path.name)
+        for batch in raw_batches(path, spec):
+            parsed = parse_positions(batch.frame, spec, path.name)
+            summary = summary.add(parsed, batch)
+            if parsed.frame.height:
+                table = parsed.frame.to_arrow()
+                writer = writer or pq.ParquetWriter(workdir / PARSED, table.schema, **SCRATCH)
+                writer.write_table(table)
     except (ReadError, SourceError) as exc:
         raise IngestError(str(exc)) from exc
-    check_parsed(path, spec, parsed, config.max_unparseable_fraction)
-    if spec.positions_only:
-        frame = derive_kinematics(parsed.frame, config.derive_max_gap_s)
-        parsed = replace(parsed, frame=frame)
-    return parsed
+    finally:
+        if writer is not None:
+            writer.close()
+    check_parsed(path, spec, summary, config.max_unparseable_fraction)
+    if spec.positions_only:  # derived kinematics need each vessel's whole track
+        frame = derive_kinematics(pl.read_parquet(workdir / PARSED), config.derive_max_gap_s)
+        frame.write_parquet(workdir / PARSED)
+    return summary
 
 
 def ingest_file(
@@ -151,12 +177,7 @@ def ingest_file(
         except (ReadError, SourceError) as exc:
             raise IngestError(str(exc)) from exc
         progress.report(f"  {path.name}: reading as {spec.name}")
-        entry, staged = _stage(path, sha, spec, config, data_dir, started)
-        try:
-            archive.commit(con, entry, staged, previous)
-        finally:
-            for _, tmp, _ in staged:
-                tmp.unlink(missing_ok=True)
+        entry = _store(con, path, sha, spec, config, data_dir, started, previous)
         archive.remove_orphans(con, data_dir)
     finally:
         con.close()
@@ -189,16 +210,49 @@ def unmapped_warning(path: Path, source: str, unmapped: Mapping[str, int]) -> st
     )
 
 
+def _no_space(exc: BaseException) -> bool:
+    """Whether `exc` says the disk (or a file-size limit) is full, whoever raised it."""
+    return getattr(exc, "errno", None) in NO_SPACE or any(t in str(exc) for t in NO_SPACE_TEXT)
+
+
+def _store(
+    con: duckdb.DuckDBPyConnection,
+    path: Path,
+    sha: str,
+    spec: SourceSpec,
+    config: IngestConfig,
+    data_dir: Path,
+    started: float,
+    previous: archive.ManifestEntry | None,
+) -> archive.ManifestEntry:
+    """Stage and commit one input; a full disk is an IngestError and leaves nothing behind."""
+    staged: list[tuple[str, Path, Path]] = []
+    try:
+        entry, staged = _stage(path, sha, spec, config, data_dir, started)
+        archive.commit(con, entry, staged, previous)
+    except Exception as exc:
+        if _no_space(exc):
+            raise IngestError(
+                f"{data_dir}: no space left while ingesting {path.name} ({exc}); nothing of it "
+                "was stored: free some space and ingest it again"
+            ) from exc
+        raise
+    finally:
+        for _, tmp, _ in staged:
+            tmp.unlink(missing_ok=True)
+    return entry
+
+
 def _stage(
     path: Path, sha: str, spec: SourceSpec, config: IngestConfig, data_dir: Path, started: float
 ) -> tuple[archive.ManifestEntry, list[tuple[str, Path, Path]]]:
     scratch = data_dir / "tmp"
     scratch.mkdir(parents=True, exist_ok=True)
-    workdir = Path(tempfile.mkdtemp(dir=scratch))
+    workdir = Path(tempfile.mkdtemp(prefix=archive.SCRATCH_PREFIX, dir=scratch))
     staged: list[tuple[str, Path, Path]] = []
     try:
         parsed = _parse(path, spec, config, workdir)
-        staged = archive.write_months(parsed.frame, data_dir, sha)
+        staged = archive.write_months(workdir / PARSED, data_dir, sha, workdir)
     except BaseException:
         for _, tmp, _ in staged:
             tmp.unlink(missing_ok=True)
@@ -210,13 +264,14 @@ def _stage(
         sha256=sha,
         source=spec.name,
         rows_read=parsed.rows_read,
-        rows_written=parsed.frame.height,
+        rows_written=parsed.rows_written,
         unparseable=parsed.unparseable,
         months=[month for month, _, _ in staged],
         files=[archive.relative_name(final, data_dir) for _, _, final in staged],
         ingested_at=datetime.now(UTC).replace(tzinfo=None),
         seconds=time.perf_counter() - started,
         unmapped_ship_types=parsed.unmapped_ship_types,
+        lossy_rows=parsed.lossy_rows,
     )
     return entry, staged
 

@@ -1,7 +1,7 @@
 """Read one raw AIS file of any supported format into canonical, typed position rows."""
 
-import shutil
 import zipfile
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from datetime import UTC, datetime, timedelta
 from pathlib import Path
@@ -10,6 +10,7 @@ import numpy as np
 import polars as pl
 import pyarrow.parquet as pq
 
+from tasks.csv_chunks import ChunkError, RawBatch, csv_batches
 from tasks.sources import SourceSpec
 
 EARLIEST_TS = datetime(1990, 1, 1)  # earlier or later than tomorrow: not a real AIS time
@@ -30,6 +31,7 @@ CANONICAL_SCHEMA = {
     "source_file": pl.String,
 }
 TRAJ_HEADER_FIELDS = 11
+PARQUET_BATCH_ROWS = 1 << 19
 
 
 class ReadError(ValueError):
@@ -45,6 +47,39 @@ class ParsedPositions:
     unparseable: dict[str, int]
     first_bad: dict[str, tuple[int, str | None]]
     unmapped_ship_types: dict[str, int] = field(default_factory=dict)  # text → rows
+
+
+@dataclass(frozen=True)
+class ParseSummary:
+    """What parsing a whole input found, batch after batch (its rows went to a file)."""
+
+    rows_read: int = 0
+    rows_written: int = 0
+    unparseable: dict[str, int] = field(default_factory=dict)
+    first_bad: dict[str, tuple[int, str | None]] = field(default_factory=dict)
+    unmapped_ship_types: dict[str, int] = field(default_factory=dict)
+    lossy_rows: int = 0
+
+    def add(self, parsed: ParsedPositions, batch: RawBatch) -> "ParseSummary":
+        """This summary with one more parsed batch counted in."""
+        unparseable, first_bad = dict(self.unparseable), dict(self.first_bad)
+        bad, firsts = dict(parsed.unparseable), dict(parsed.first_bad)
+        if batch.empty_lines:
+            bad["empty_line"], firsts["empty_line"] = batch.empty_lines, (batch.first_empty, "")
+        for reason, count in bad.items():
+            unparseable[reason] = unparseable.get(reason, 0) + count
+            first_bad.setdefault(reason, firsts[reason])
+        unmapped = dict(self.unmapped_ship_types)
+        for text, count in parsed.unmapped_ship_types.items():
+            unmapped[text] = unmapped.get(text, 0) + count
+        return ParseSummary(
+            self.rows_read + parsed.rows_read + batch.empty_lines,
+            self.rows_written + parsed.frame.height,
+            unparseable,
+            first_bad,
+            dict(sorted(unmapped.items(), key=lambda kv: (-kv[1], kv[0]))),
+            self.lossy_rows + batch.lossy_rows,
+        )
 
 
 MAX_EXPANSION = 100  # AIS CSV text zips 8–20×; far more is a bomb or not a dump
@@ -114,25 +149,6 @@ def _csv_member(path: Path, archive: zipfile.ZipFile) -> str:
     return members[0]
 
 
-def extract_csv(path: Path, workdir: Path) -> Path:
-    """Return a plain CSV path for `path`, extracting (and CRC-checking) it if it is a zip."""
-    if not zipfile.is_zipfile(path):
-        if path.suffix.lower() == ".zip":
-            raise ReadError(f"{path}: not a readable zip file (truncated or corrupt)")
-        return path
-    target = workdir / "extracted.csv"
-    try:
-        with (
-            zipfile.ZipFile(path) as archive,
-            archive.open(_csv_member(path, archive)) as src,
-            target.open("wb") as dst,
-        ):
-            shutil.copyfileobj(src, dst, length=1 << 22)
-    except (zipfile.BadZipFile, OSError, EOFError) as exc:
-        raise ReadError(f"{path}: zip is truncated or corrupt: {exc}") from exc
-    return target
-
-
 def _header_map(path: Path, header: list[str], spec: SourceSpec) -> dict[str, str]:
     lowered = {h.lower(): h for h in header}
     found: dict[str, str] = {}
@@ -148,31 +164,42 @@ def _header_map(path: Path, header: list[str], spec: SourceSpec) -> dict[str, st
     return found
 
 
-def read_raw(path: Path, spec: SourceSpec, workdir: Path) -> pl.DataFrame:
+def raw_batches(path: Path, spec: SourceSpec) -> Iterator[RawBatch]:
     """Raw columns of one input renamed to canonical input names, with a 0-based `row`."""
     if spec.format == "traj":
-        return _read_traj(path)
-    if spec.format == "parquet":
+        yield RawBatch(_read_traj(path))
+    elif spec.format == "parquet":
+        yield from _parquet_batches(path, spec)
+    else:
+        columns = _header_map(path, read_csv_header(path, spec.delimiter), spec)
+        member = None
+        if zipfile.is_zipfile(path):
+            with zipfile.ZipFile(path) as archive:
+                member = _csv_member(path, archive)
         try:
-            table = pq.read_table(path)
-        except Exception as exc:  # pyarrow raises several unrelated types for corrupt files
-            raise ReadError(f"{path}: not a readable Parquet file: {exc}") from exc
-        columns = _header_map(path, table.column_names, spec)
-        frame = pl.from_arrow(table.select(list(columns.values())))
-        return frame.rename({v: k for k, v in columns.items()}).with_row_index("row")
-    csv_path = extract_csv(path, workdir)
-    columns = _header_map(path, read_csv_header(csv_path, spec.delimiter), spec)
+            yield from csv_batches(path, member, columns, spec.delimiter)
+        except ChunkError as exc:
+            raise ReadError(str(exc)) from exc
+
+
+def read_raw(path: Path, spec: SourceSpec) -> pl.DataFrame:
+    """All raw rows of one input at once (for small inputs; ingest reads `raw_batches`)."""
+    return pl.concat([batch.frame for batch in raw_batches(path, spec)])
+
+
+def _parquet_batches(path: Path, spec: SourceSpec) -> Iterator[RawBatch]:
+    offset = 0
     try:
-        return (
-            pl.scan_csv(
-                csv_path, separator=spec.delimiter, infer_schema=False, encoding="utf8-lossy"
-            )
-            .select([pl.col(v).alias(k) for k, v in columns.items()])
-            .with_row_index("row")
-            .collect()
-        )
-    except pl.exceptions.PolarsError as exc:
-        raise ReadError(f"{path}: malformed CSV: {exc}") from exc
+        parquet = pq.ParquetFile(path)
+        columns = _header_map(path, parquet.schema_arrow.names, spec)
+        for batch in parquet.iter_batches(PARQUET_BATCH_ROWS, columns=list(columns.values())):
+            frame = pl.from_arrow(batch).rename({v: k for k, v in columns.items()})
+            yield RawBatch(frame.with_row_index("row", offset=offset).cast({"row": pl.Int64}))
+            offset += batch.num_rows
+    except ReadError:
+        raise
+    except Exception as exc:  # pyarrow raises several unrelated types for corrupt files
+        raise ReadError(f"{path}: not a readable Parquet file: {exc}") from exc
 
 
 def _read_traj(path: Path) -> pl.DataFrame:
@@ -303,7 +330,7 @@ def parse_positions(raw: pl.DataFrame, spec: SourceSpec, source_file: str) -> Pa
     for row in bad.group_by("reason").agg(pl.len(), pl.col("row").min()).iter_rows(named=True):
         unparseable[row["reason"]] = row["len"]
         raw_column = row["reason"].removeprefix("bad_")
-        value = raw.row(row["row"], named=True).get(raw_column)
+        value = raw.filter(pl.col("row") == row["row"]).row(0, named=True).get(raw_column)
         first_bad[row["reason"]] = (row["row"], None if value is None else str(value))
     frame = typed.filter(pl.col("reason").is_null()).select(
         pl.col("mmsi_v").alias("mmsi"),

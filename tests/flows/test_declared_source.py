@@ -63,7 +63,7 @@ def fjord_csv(frame: pl.DataFrame, path):
 def fjord(tmp_path_factory):
     root = tmp_path_factory.mktemp("fjord")
     week = bundled_sample_path()
-    positions = parse_positions(read_raw(week, TRACKTABLE, root), TRACKTABLE, week.name).frame
+    positions = parse_positions(read_raw(week, TRACKTABLE), TRACKTABLE, week.name).frame
     cut = pl.datetime(2020, 12, 7)
     history = fjord_csv(positions.filter(pl.col("ts") < cut), root / "fjord_history.csv")
     later = fjord_csv(positions.filter(pl.col("ts") >= cut), root / "fjord_last_day.csv")

@@ -3,7 +3,6 @@
 import gzip
 import io
 import os
-import resource
 import subprocess
 import sys
 import zipfile
@@ -172,20 +171,40 @@ def test_a_data_dir_that_is_a_file_is_one_line(tmp_path):
     ]
 
 
-def test_the_newline_bomb_is_refused_under_two_gigabytes(data):
-    data_dir, inputs = data
+def ingest_in_child(path: Path, data_dir: Path) -> tuple[str, int, str]:
+    """Exit code, peak RSS (KiB) and stderr of `vessel-pinn ingest PATH` in a fresh process."""
     code = (
         "import resource, sys; from flows.cli import app; "
-        f"sys.argv = ['vessel-pinn', 'ingest', {str(inputs / 'bomb.zip')!r}, '--data-dir', "
+        f"sys.argv = ['vessel-pinn', 'ingest', {str(path)!r}, '--data-dir', "
         f"{str(data_dir)!r}, '--quiet']\n"
         "try:\n    app()\nexcept SystemExit as exit:\n    code = exit.code\n"
         "print(code, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     exit_code, max_rss_kb = done.stdout.split()
-    assert exit_code == "1" and "expands" in done.stderr
-    assert int(max_rss_kb) < 2 * 1024 * 1024  # ru_maxrss is in KiB on Linux
-    assert resource.RUSAGE_SELF is not None
+    return exit_code, int(max_rss_kb), done.stderr
+
+
+def test_the_newline_bomb_is_refused_under_two_gigabytes(data):
+    data_dir, inputs = data
+    exit_code, max_rss_kb, stderr = ingest_in_child(inputs / "bomb.zip", data_dir)
+    assert exit_code == "1" and "expands" in stderr
+    assert max_rss_kb < 2 * 1024 * 1024  # ru_maxrss is in KiB on Linux
+
+
+def test_a_plain_csv_flood_of_empty_lines_is_streamed_and_refused(data, tmp_path):
+    data_dir, _ = data
+    flood = tmp_path / "flood.csv"
+    with flood.open("wb") as fh:
+        fh.write(f"{HEADER}\n{ROW}\n".encode())
+        for _ in range(25):
+            fh.write(b"\n" * 10_000_000)  # 250 MB of empty lines after one real row
+    before = fingerprint(data_dir)
+    exit_code, max_rss_kb, stderr = ingest_in_child(flood, data_dir)
+    assert exit_code == "1", stderr
+    assert "250,000,000 lines are empty, the first at line 3" in stderr
+    assert max_rss_kb < 2 * 1024 * 1024
+    assert fingerprint(data_dir) == before
 
 
 def test_a_latin1_vessel_name_is_read_leniently(data, tmp_path):
@@ -200,3 +219,8 @@ def test_a_latin1_vessel_name_is_read_leniently(data, tmp_path):
     result = ingest_file(dump, tmp_path / "data", IngestConfig(), {})
     assert result.rows_written == 1
     assert pl.read_parquet(next((tmp_path / "data" / "archive").rglob("*.parquet"))).height == 1
+    con = warehouse.connect(tmp_path / "data", read_only=True)
+    try:
+        assert con.execute("select lossy_rows from ingest_manifest").fetchall() == [(1,)]
+    finally:
+        con.close()

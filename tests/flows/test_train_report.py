@@ -308,9 +308,7 @@ def test_predict_with_the_best_run_on_a_new_day(trained, tmp_path):
     from tasks.readers import parse_positions, read_raw
     from tasks.sources import TRACKTABLE
 
-    vessels = parse_positions(read_raw(day, TRACKTABLE, tmp_path), TRACKTABLE, day.name).frame[
-        "mmsi"
-    ]
+    vessels = parse_positions(read_raw(day, TRACKTABLE), TRACKTABLE, day.name).frame["mmsi"]
     assert set(frame["mmsi"]) == set(vessels)  # every vessel is predicted or listed as skipped
     best = query(
         data,

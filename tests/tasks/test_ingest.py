@@ -1,6 +1,8 @@
 """Ingest on real dumps: counts, provenance, idempotence, refusals that leave the archive alone."""
 
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import duckdb
@@ -165,10 +167,16 @@ def test_crash_leftovers_are_swept_and_never_visible(dma_zip, tmp_path):
     shutil.copy(next((data / "archive").rglob("*.parquet")), orphan)
     shutil.copy(orphan, foreign)
     assert snapshot(data)[2] == [(102_667,)]  # the view lists committed files only
+    left_scratch = data / "tmp" / f"{archive.SCRATCH_PREFIX}x1y2" / "parsed.parquet"
+    left_scratch.parent.mkdir(parents=True)
+    left_scratch.write_bytes(b"left by an ingest killed mid-way")
+    duckdb_spill = data / "tmp" / "duckdb_temp_storage-0.tmp"  # not ours: kept
+    duckdb_spill.write_bytes(b"")
     con = warehouse.connect(data)
     assert archive.remove_orphans(con, data) == [orphan]
     con.close()
-    assert foreign.exists()
+    assert foreign.exists() and duckdb_spill.exists()
+    assert not left_scratch.parent.exists()
 
 
 def test_a_copied_data_dir_keeps_its_files_and_works_without_the_original(
@@ -361,3 +369,30 @@ def test_a_second_writer_is_told_another_process_is_writing(noaa_hour, tmp_path,
         holder.kill()
         holder.wait()
     assert snapshot(data) == before
+
+
+FULL_DISK_CHILD = """
+import resource, signal, sys
+from pathlib import Path
+from tasks.config import IngestConfig
+from tasks.ingest import IngestError, ingest_file
+signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past the limit fails with EFBIG
+resource.setrlimit(resource.RLIMIT_FSIZE, (150_000, 150_000))
+try:
+    ingest_file(Path(sys.argv[2]), Path(sys.argv[1]), IngestConfig(), {})
+except IngestError as exc:
+    print(exc)
+"""
+
+
+def test_a_full_disk_is_one_error_naming_the_data_dir_and_stores_nothing(
+    noaa_hour, ny_week, tmp_path
+):
+    ingest(noaa_hour, tmp_path)
+    before = snapshot(tmp_path)
+    child = [sys.executable, "-c", FULL_DISK_CHILD, str(tmp_path), str(ny_week)]
+    done = subprocess.run(child, capture_output=True, text=True, timeout=300)
+    assert done.stdout.startswith(f"{tmp_path}: no space left while ingesting {ny_week.name}")
+    assert snapshot(tmp_path) == before
+    assert not [p for p in tmp_path.glob("archive/**/*") if p.name.endswith(".tmp")]
+    assert ingest(ny_week, tmp_path).status == "ingested"  # space back: it goes in whole

@@ -22,7 +22,7 @@ NOAA_2020 = (
 
 
 def read(path: Path, spec, tmp_path: Path):
-    return parse_positions(read_raw(path, spec, tmp_path), spec, str(path))
+    return parse_positions(read_raw(path, spec), spec, str(path))
 
 
 @pytest.mark.parametrize("text", [NOAA_2023, NOAA_2020])
@@ -100,3 +100,19 @@ def test_unknown_header_asks_for_a_source(tmp_path):
     path.write_text("a,b,c\n1,2,3\n")
     with pytest.raises(SourceError, match="--source"):
         resolve_spec(path, read_csv_header(path), None, {})
+
+
+def test_small_chunks_read_the_same_rows_and_lines_as_one(noaa_hour, tmp_path, monkeypatch):
+    from tasks import csv_chunks
+
+    whole = read_raw(noaa_hour, NOAA)
+    lines = noaa_hour.read_bytes().split(b"\n")
+    lines[5000] = lines[5000].replace(b"2020-06-30T", b"30/06/2020 ")  # data line 5000
+    lines.insert(7000, b"")
+    broken = tmp_path / "broken.csv"
+    broken.write_bytes(b"\n".join(lines))
+    monkeypatch.setattr(csv_chunks, "CHUNK_BYTES", 4096)  # ~40 rows a chunk
+    assert read_raw(noaa_hour, NOAA).equals(whole)
+    parsed = parse_positions(read_raw(broken, NOAA), NOAA, broken.name)
+    assert parsed.first_bad["bad_ts"][0] == 4999  # 0-based data line: file line 5001
+    assert parsed.frame.height == whole.height - 1
