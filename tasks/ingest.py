@@ -28,6 +28,7 @@ from tasks.readers import (
 from tasks.sources import SourceError, SourceSpec, resolve_spec
 
 PARSED = "parsed.parquet"  # an input's canonical rows, unsorted, before the month split
+DERIVED = "derived.parquet"
 SCRATCH = {"compression": "none", "use_dictionary": ["source", "source_file"]}
 SCRATCH["write_statistics"] = False  # written once, read once, deleted: fast beats small
 NO_SPACE = (errno.ENOSPC, errno.EFBIG, errno.EDQUOT)
@@ -132,7 +133,8 @@ def _parse(path: Path, spec: SourceSpec, config: IngestConfig, workdir: Path) ->
     check_parsed(path, spec, summary, config.max_unparseable_fraction)
     if spec.positions_only:  # derived kinematics need each vessel's whole track
         frame = derive_kinematics(pl.read_parquet(workdir / PARSED), config.derive_max_gap_s)
-        frame.write_parquet(workdir / PARSED)
+        frame.write_parquet(workdir / DERIVED)  # not over PARSED: the frame may map that file
+        (workdir / DERIVED).replace(workdir / PARSED)
     return summary
 
 
