@@ -70,12 +70,15 @@ def stg_positions(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> GateSpec
 
 
 def int_positions_clean(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> GateSpec:
-    """Clean rows: ranges, moving, and unique (mmsi, ts) over the whole table."""
+    """Clean rows: ranges, moving, no jumps, and unique (mmsi, ts) over the whole table."""
     gxe = _gx()
     sog = gxe.ExpectColumnValuesToBeBetween(
         column="sog_kn", min_value=p["min_sog_kn"], max_value=p["max_sog_kn"]
     )
-    expectations = [*_keys(gxe), *_positions(gxe), sog]
+    implied = gxe.ExpectColumnValuesToBeBetween(
+        column="implied_kn", min_value=0, max_value=p["max_sog_kn"]
+    )
+    expectations = [*_keys(gxe), *_positions(gxe), sog, implied]
     return GateSpec(
         "int_positions_clean",
         "int_positions_clean",

@@ -7,7 +7,7 @@ from typing import Any
 import duckdb
 from prefect import task
 
-from tasks import progress, warehouse
+from tasks import jumps, progress, warehouse
 from tasks.config import CleanConfig, SourceMapping, WarehouseConfig
 from tasks.quality import StageCounts, record_counts
 from tasks.ship_types import codes_for
@@ -64,7 +64,7 @@ def _refuse_empty_selection(removed: dict[str, int], passed: int) -> None:
 
 
 def build_clean(con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]) -> StageCounts:
-    """Build `int_positions_clean` and its removal counts in one transaction."""
+    """Build `int_positions_clean` (jumps removed) and its removal counts in one transaction."""
     if not warehouse.has_relation(con, "stg_positions"):
         raise warehouse.StageError("the archive is empty: run `vessel-pinn ingest FILE` first")
     with warehouse.transaction(con):
@@ -73,6 +73,8 @@ def build_clean(con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]) -> St
         removed = {r["removal_reason"]: r["rows"] for r in reasons if r["removal_reason"]}
         passed = sum(r["rows"] for r in reasons if r["removal_reason"] is None)
         removed["duplicate"] = passed - rows_out
+        removed["jump"] = jumps.remove_jumps(con, params)
+        rows_out -= removed["jump"]
         _refuse_empty_selection(removed, passed)
         rows_in = sum(r["rows"] for r in reasons)
         counts = StageCounts("int_positions_clean", rows_in, rows_out, removed)

@@ -31,6 +31,7 @@ SHAPING_CODE = (
     "tasks/relative.py",
     "tasks/target_stats.py",
     "tasks/geodesy.py",
+    "tasks/jumps.py",
 )
 VERSIONS_DDL = """
 create table if not exists data_versions (

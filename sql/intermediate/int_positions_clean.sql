@@ -1,6 +1,8 @@
 -- grain: one row per (mmsi, ts): positions that pass every rule, sentinels nulled, COG wrapped
 -- into [0, 360), duplicates dropped (the first in a total row order is kept), and each point's
--- gap to the previous one and trip number, all from one sort by vessel and time.
+-- gap to the previous one, trip number and implied speed from it (great circle, R = 6 371 000 m
+-- / gap, in knots), all from one sort by vessel and time. tasks/jumps.py then removes the fixes
+-- whose implied speed from the previous kept fix exceeds $max_sog_kn.
 -- params: $trip_gap_s (and those of int_positions_flagged)
 with
 flagged as (select * from int_positions_flagged),
@@ -44,6 +46,21 @@ segmented as (
         sum(case when gap_s is null then 1 else 0 end) over (
             partition by mmsi order by ts rows unbounded preceding
         )::integer as trip_seq,
+        lag(lat) over (partition by mmsi order by ts) as previous_lat,
+        lag(lon) over (partition by mmsi order by ts) as previous_lon,
     from deduplicated
+),
+paced as (
+    select
+        * exclude (previous_lat, previous_lon),
+        case
+            when gap_s is not null
+                then 2 * 6371000 * asin(sqrt(least(1,
+                    pow(sin(radians(lat - previous_lat) / 2), 2)
+                    + cos(radians(previous_lat)) * cos(radians(lat))
+                    * pow(sin(radians(lon - previous_lon) / 2), 2)
+                ))) / gap_s * 3600 / 1852
+        end as implied_kn,
+    from segmented
 )
-select * from segmented
+select * from paced

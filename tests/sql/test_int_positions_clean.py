@@ -61,7 +61,7 @@ def test_mmsi_check_can_be_turned_off_for_anonymised_sources(con):
 def test_each_rule_removes_and_counts(con, values, reason):
     counts = clean(con, [row(**values), row(minutes=1)])
     assert counts.rows_out == 1
-    assert counts.removed == {reason: 1, "duplicate": 0}
+    assert counts.removed == {reason: 1, "duplicate": 0, "jump": 0}
 
 
 def test_sog_half_knot_is_kept(con):
@@ -118,6 +118,7 @@ def test_region_time_and_ship_type_filters(con):
         "out_of_time_range": 1,
         "ship_type": 2,
         "duplicate": 0,
+        "jump": 0,
     }
 
 
@@ -127,7 +128,7 @@ def test_counts_add_up(con):
     counts = clean(con, rows)
     assert counts.rows_in == 32
     assert counts.rows_in == counts.rows_out + sum(counts.removed.values())
-    assert counts.removed == {"slow": 10, "duplicate": 1, "invalid_mmsi": 1}
+    assert counts.removed == {"slow": 10, "duplicate": 1, "invalid_mmsi": 1, "jump": 0}
 
 
 def test_a_region_with_no_data_stops_naming_the_setting(con):
@@ -139,3 +140,27 @@ def test_a_region_with_no_data_stops_naming_the_setting(con):
             [row(), row(minutes=1)],
             region={"lon_min": 10, "lon_max": 11, "lat_min": 50, "lat_max": 51},
         )
+
+
+def test_teleports_are_removed_counted_and_the_trips_after_them_redone(con):
+    track = [row(minutes=m, lon=-74.0 + 0.01 * m) for m in (0, 1, 2)]  # 27 kn east
+    track += [row(minutes=30, lon=-73.0), row(minutes=31, lon=-73.0)]  # 44 km away, twice
+    track += [row(minutes=92, lon=-73.96)]  # 90 min after the last kept fix: a new trip
+    other = [row(mmsi=366000001, minutes=m, lat=41.0 + 0.01 * m) for m in (0, 1)]
+    counts = clean(con, track + other)
+    assert counts.removed["jump"] == 2 and counts.rows_out == 6
+    got = con.execute(
+        "select minute(ts), trip_seq, gap_s, round(implied_kn) from int_positions_clean "
+        "where mmsi = 366999618 order by ts"
+    ).fetchall()
+    assert got == [(0, 1, None, None), (1, 1, 60.0, 27.0), (2, 1, 60.0, 27.0), (32, 2, None, None)]
+    recorded = con.execute(
+        "select rows_removed from quality_counts where stage = 'int_positions_clean' "
+        "and reason = 'jump'"
+    ).fetchall()
+    assert recorded == [(2,)]
+
+
+def test_a_track_without_jumps_keeps_every_fix_and_counts_none(con):
+    counts = clean(con, [row(minutes=m, lon=-74.0 + 0.01 * m) for m in range(5)])
+    assert counts.removed["jump"] == 0 and counts.rows_out == 5
