@@ -83,6 +83,8 @@ def _without_empty(chunk: bytes, lines: int) -> tuple[bytes, np.ndarray | None]:
 
 
 def _lossy_rows(chunk: bytes) -> int:
+    if chunk.isascii():
+        return 0
     try:
         chunk.decode("utf-8")
     except UnicodeDecodeError:

@@ -4,7 +4,7 @@ import errno
 import shutil
 import tempfile
 import time
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, replace
 from datetime import UTC, datetime
 from pathlib import Path
@@ -16,8 +16,11 @@ from prefect import task
 
 from tasks import archive, progress, warehouse
 from tasks.config import IngestConfig, SourceMapping
+from tasks.csv_chunks import RawBatch
 from tasks.fixes import derive_kinematics
+from tasks.prefetch import ahead
 from tasks.readers import (
+    ParsedPositions,
     ParseSummary,
     ReadError,
     check_container,
@@ -114,12 +117,16 @@ def check_parsed(path: Path, spec: SourceSpec, parsed: ParseSummary, limit: floa
     )
 
 
+def _parsed_batches(path: Path, spec: SourceSpec) -> Iterator[tuple[RawBatch, ParsedPositions]]:
+    for batch in raw_batches(path, spec):
+        yield batch, parse_positions(batch.frame, spec, path.name)
+
+
 def _parse(path: Path, spec: SourceSpec, config: IngestConfig, workdir: Path) -> ParseSummary:
     """Parse batch by batch into `workdir/parsed.parquet`; refuse what is mostly unparseable."""
     summary, writer = ParseSummary(), None
     try:
-        for batch in raw_batches(path, spec):
-            parsed = parse_positions(batch.frame, spec, path.name)
+        for batch, parsed in ahead(_parsed_batches(path, spec)):
             summary = summary.add(parsed, batch)
             if parsed.frame.height:
                 table = parsed.frame.to_arrow()
