@@ -23,8 +23,11 @@ def test_the_salish_sea_day_is_ingested_and_prepared_with_its_reported_kinematic
     clean = stages["int_positions_clean"]
     assert (clean.rows_in, clean.removed["slow"]) == (662_577, 498_471)
     assert clean.removed["sentinel_cog"] > 80_000  # COG = 360: not available
+    assert clean.removed["jump"] == 49  # faster than 50 kn from the previous kept fix
     con = warehouse.connect(tmp_path, read_only=True)
     try:
+        fastest = con.sql("select max(implied_kn) from int_positions_clean").fetchall()[0][0]
+        assert 30 < fastest <= 50
         derived = con.sql("select count(*) filter (where kinematics_derived) from fct_trip_points")
         assert derived.fetchall() == [(0,)]  # reported SOG/COG, none derived from positions
         region = con.sql("select min(lat), max(lat), min(lon), max(lon) from fct_trip_points")
