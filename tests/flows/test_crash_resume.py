@@ -8,20 +8,15 @@ import time
 from pathlib import Path
 
 from tasks import warehouse
+from tests.configs import edited_config
 from tests.conftest import CONFIGS
 
 CLI = [sys.executable, "-m", "flows.cli"]
 
 
 def config(tmp_path: Path) -> Path:
-    text = (
-        (CONFIGS / "smoke.toml")
-        .read_text()
-        .replace("epochs = 2", "epochs = 4")
-        .replace("patience = 2", "patience = 5")
-    )
     path = tmp_path / "crash.toml"
-    path.write_text(text)
+    edited_config(CONFIGS / "smoke.toml", path, {"train": {"epochs": 4, "patience": 5}})
     return path
 
 

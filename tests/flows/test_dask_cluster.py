@@ -16,6 +16,7 @@ from flows.prepare import prepare_flow
 from flows.train_grid import train_flow
 from tasks import warehouse
 from tasks.samples import bundled_sample_path
+from tests.configs import edited_config
 from tests.conftest import CONFIGS
 
 DASK = Path(sys.executable).with_name("dask")
@@ -82,13 +83,9 @@ def cluster(tmp_path):
                 proc.kill()
 
 
-def smoke_metrics(tmp_path: Path, name: str, executor: str) -> list[tuple]:
+def smoke_metrics(tmp_path: Path, name: str, executor: dict) -> list[tuple]:
     config = tmp_path / f"{name}.toml"
-    config.write_text(
-        (CONFIGS / "smoke.toml")
-        .read_text()
-        .replace('[executor]\nkind = "process"\nworkers = 2', executor)
-    )
+    edited_config(CONFIGS / "smoke.toml", config, {"executor": executor})
     data = tmp_path / name
     ingest_flow([str(bundled_sample_path())], str(config), str(data))
     prepare_flow(str(config), str(data))
@@ -105,6 +102,6 @@ def smoke_metrics(tmp_path: Path, name: str, executor: str) -> list[tuple]:
 
 def test_grid_on_a_dask_cluster_matches_the_process_pool(cluster, tmp_path):
     assert shutil.which(str(DASK))
-    on_dask = smoke_metrics(tmp_path, "dask", f'[executor]\nkind = "dask"\naddress = "{cluster}"')
-    on_pool = smoke_metrics(tmp_path, "pool", '[executor]\nkind = "process"\nworkers = 2')
+    on_dask = smoke_metrics(tmp_path, "dask", {"kind": "dask", "address": cluster})
+    on_pool = smoke_metrics(tmp_path, "pool", {"kind": "process", "workers": 2})
     assert on_dask == on_pool and len(on_dask) == 2 * (20 + 3)

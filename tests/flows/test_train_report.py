@@ -19,6 +19,7 @@ from tasks.config import load_config
 from tasks.evaluate import build_metrics
 from tasks.grid import expand_grid
 from tasks.samples import bundled_sample_path
+from tests.configs import edited_config
 from tests.conftest import CONFIGS
 
 SMOKE = str(CONFIGS / "smoke.toml")
@@ -113,11 +114,8 @@ def test_plan_lists_runs_without_training(trained):
 
 def test_plan_says_why_runs_are_to_be_trained_again(trained, tmp_path):
     data, _ = trained
-    text = Path(SMOKE).read_text()
-    changed = text.replace("epochs = 2\n", "epochs = 3\n")
-    assert changed != text
     config = tmp_path / "longer.toml"
-    config.write_text(changed)
+    edited_config(Path(SMOKE), config, {"train": {"epochs": 3}})
     plan = train_flow(str(config), str(data), plan_only=True)["plan"]
     assert "20 runs, 0 done, 20 to train" in plan
     rows = [line for line in plan.splitlines() if "to train:" in line]
