@@ -7,6 +7,7 @@ from prefect import flow
 
 from tasks.config import load_config
 from tasks.gates import gate_params, gate_task
+from tasks.prepared import describe_task
 from tasks.quality import StageCounts
 from tasks.split import split_task
 from tasks.sql_stages import build_clean_task, build_trips_task
@@ -51,5 +52,6 @@ def prepare_flow(
     trips_in = dropped.pop("trips_in")
     segments = StageCounts("fct_segments", trips_in, trips_in - sum(dropped.values()), dropped)
     counts = {"vessels": vessels, "windows": windows}
+    describe_task(staging, version, config)
     publish_task(data_dir, staging, version, segments, counts, config.warehouse)
     return {"data_version": version, "status": "prepared", "stages": [*stages, segments], **counts}

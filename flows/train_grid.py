@@ -9,9 +9,10 @@ from prefect.futures import as_completed
 from prefect.task_runners import ProcessPoolTaskRunner
 
 from tasks import progress, warehouse
-from tasks.config import Config, ExecutorConfig, TrainConfig, load_config
+from tasks.config import ExecutorConfig, TrainConfig, load_config
 from tasks.evaluate import evaluate_task
 from tasks.grid import PlannedRun, expand_grid
+from tasks.prepared import load_prepared
 from tasks.runs import finished_on_disk, plan_task, record_run, runs_dir, sweep_partial_runs
 from tasks.specs import PreparedWindows
 from tasks.train import init_worker, train_run_task
@@ -38,7 +39,7 @@ def task_runner(executor: ExecutorConfig) -> Any:
 
 
 @task(task_run_name="current-windows")
-def current_windows_task(data_dir: str, config: Config) -> tuple[str, PreparedWindows]:
+def current_windows_task(data_dir: str) -> tuple[str, PreparedWindows]:
     """The published data version and a reference to its windows."""
     con = warehouse.connect(Path(data_dir), read_only=True)
     try:
@@ -48,7 +49,8 @@ def current_windows_task(data_dir: str, config: Config) -> tuple[str, PreparedWi
     if version is None:
         raise warehouse.StageError("no prepared data: run `vessel-pinn prepare` first")
     folder = str(prepared_dir(Path(data_dir), version))
-    return version, PreparedWindows(folder, config.windows.input_steps, config.interpolate.step_s)
+    facts = load_prepared(folder)  # the data's own window shape, whatever the config says now
+    return version, PreparedWindows(folder, facts.input_steps, facts.step_s)
 
 
 @task(task_run_name="record-{run.run_id}")
@@ -102,7 +104,7 @@ def train_flow(
     """Expand the grid, train what is missing, evaluate; fail after all runs if any failed."""
     data_dir = str(Path(data_dir).resolve())  # stored paths must not depend on the cwd
     config = load_config(config_path)
-    version, windows = current_windows_task(data_dir, config)
+    version, windows = current_windows_task(data_dir)
     runs = expand_grid(config, version)
     sweep_partial_runs(Path(data_dir))
     done = {r.run_id: result for r in runs if (result := finished_on_disk(Path(data_dir), r))}

@@ -18,6 +18,7 @@ from tasks.config import Config
 from tasks.ingest import ingest_file
 from tasks.interpolate import Tracks, interpolate_tracks
 from tasks.kinematics import FEATURES, add_features
+from tasks.prepared import load_prepared
 from tasks.run_data import encoding_for
 from tasks.runs import runs_dir
 from tasks.specs import PreparedWindows, RunSpec
@@ -143,6 +144,17 @@ def _stale(latest: LatestSteps, max_age_s: float) -> dict[int, str]:
     return stale
 
 
+def _as_prepared(con: duckdb.DuckDBPyConnection, chosen: dict[str, Any], config: Config) -> Config:
+    """The config with the cleaning, interpolation and window settings the run's data had.
+
+    The time range is dropped: new positions are outside the period trained on by nature.
+    """
+    folder = prepared_dir(warehouse.data_dir_of(con), chosen["data_version"])
+    shaped = load_prepared(folder).shaped(config) if folder.is_dir() else config
+    clean = shaped.clean.model_copy(update={"time_start": None, "time_end": None})
+    return shaped.model_copy(update={"clean": clean})
+
+
 def predict_file(
     con: duckdb.DuckDBPyConnection,
     run: str,
@@ -153,6 +165,7 @@ def predict_file(
 ) -> pl.DataFrame:
     """One row per vessel and step: predicted lat/lon, or the reason the vessel was skipped."""
     chosen = resolve_run(con, run)
+    config = _as_prepared(con, chosen, config)
     predict = _predictor(con, chosen, config)
     latest = latest_steps(input_path, config, config.windows.input_steps, source)
     stale = _stale(latest, max_age_min * 60)

@@ -116,3 +116,40 @@ def test_windows_gate_catches_a_vessel_in_two_splits(prepared, tmp_path):
     finally:
         con.close()
     assert [c.expectation for c in result.failures()] == ["check_vessels_in_two_splits"]
+
+
+def test_a_published_version_describes_itself_and_training_reads_that(prepared, tmp_path):
+    from flows.train_grid import current_windows_task
+    from tasks.prepared import load_prepared
+    from tests.configs import edited_config
+
+    data, outcome = prepared
+    folder = Path(query(data, "select folder from data_versions where is_current")[0][0])
+    facts = load_prepared(folder)
+    assert facts.data_version == outcome["data_version"] == folder.name
+    assert (facts.input_steps, facts.step_s, facts.horizons) == (15, 120.0, [10])
+    assert facts.settings["clean"]["min_points"] == 300 and facts.settings["windows"][
+        "horizons"
+    ] == [10]
+    assert len(facts.code_digest) == len(facts.config_digest) == 64
+    assert all((folder / name).exists() for name in facts.files.values())
+    # a later config with other windows changes nothing about the published data's shape
+    other = edited_config(Path(DEMO), tmp_path / "other.toml", {"windows": {"input_steps": 20}})
+    assert facts.shaped(other).windows.input_steps == 15
+    assert facts.shaped(other).train == other.train  # only the shaping sections are the data's
+    version, windows = current_windows_task.fn(str(data))
+    assert (version, windows.input_steps, windows.step_s) == (facts.data_version, 15, 120.0)
+
+
+def test_a_version_prepared_before_prepared_json_still_gives_its_window_shape(prepared, tmp_path):
+    from tasks.prepared import PREPARED_FILE, load_prepared
+
+    data, _ = prepared
+    folder = Path(query(data, "select folder from data_versions where is_current")[0][0])
+    old = tmp_path / folder.name
+    shutil.copytree(folder, old)
+    (old / PREPARED_FILE).unlink()
+    facts = load_prepared(old)
+    assert (facts.input_steps, facts.step_s, facts.horizons) == (15, 120.0, [10])
+    config = load_config(DEMO)
+    assert facts.settings is None and facts.shaped(config) is config

@@ -316,6 +316,36 @@ def test_predict_with_the_best_run_on_a_new_day(trained, tmp_path):
     assert frame["data_version"].unique().to_list() == [outcome["data_version"]]
 
 
+def test_predict_shapes_the_input_as_the_runs_data_was_not_as_the_config_says_now(
+    trained, tmp_path
+):
+    from typer.testing import CliRunner
+
+    from flows.cli import app
+    from tasks.samples import sample_dir
+
+    data, _ = trained
+    later = tmp_path / "later.toml"
+    changes = {"interpolate": {"step_s": 60.0}, "windows": {"input_steps": 30}}
+    edited_config(Path(SMOKE), later, changes)
+    day = sample_dir() / "NYHarbor_2020_12_08.traj"
+    frames = []
+    for name, config in (("now", SMOKE), ("later", str(later))):
+        out = tmp_path / f"{name}.parquet"
+        args = ["predict", "--run", "best", "--input", str(day), "--out", str(out)]
+        result = CliRunner().invoke(app, [*args, "--config", config, "--data-dir", str(data)])
+        assert result.exit_code == 0, result.output
+        frames.append(pl.read_parquet(out).sort("mmsi", "step"))
+    assert frames[0].equals(frames[1])
+    steps = (
+        frames[1]
+        .filter(pl.col("status") == "predicted")
+        .group_by("mmsi")
+        .agg(pl.col("ts").diff().dt.total_seconds().drop_nulls().unique().alias("gaps"))
+    )
+    assert steps["gaps"].explode().unique().to_list() == [120]  # the data's 2-minute step
+
+
 def test_a_run_with_nothing_new_points_at_the_report_of_these_runs(trained, report, tmp_path):
     from flows.pipeline import pipeline_flow
 

@@ -35,7 +35,7 @@ def predicted(con):
 
 
 def metric(con, case: str, column: str) -> float:
-    query = f'select {column} from metrics where run_id = \'r\' and "case" = $c'
+    query = f"select {column} from metrics where run_id = 'r' and \"case\" = $c"
     return con.execute(query, {"c": case}).fetchall()[0][0]
 
 
