@@ -104,3 +104,22 @@ def test_unknown_architecture_and_non_positive_lambda_fail_at_load(tmp_path):
         path.write_text(text)
         with pytest.raises(ConfigError, match=key):
             load_config(path)
+
+
+@pytest.mark.parametrize(
+    ("content", "message"),
+    [
+        (b"\x00\x01\xff\xfe", "not UTF-8 text"),
+        (b"# a comment with \xd8 in latin-1\n[train]\nepochs = 2\n", "not UTF-8 text"),
+        (None, "cannot read the config"),  # a directory
+    ],
+)
+def test_unreadable_configs_are_one_config_error_naming_the_file(tmp_path, content, message):
+    path = tmp_path / "bad.toml"
+    if content is None:
+        path.mkdir()
+    else:
+        path.write_bytes(content)
+    with pytest.raises(ConfigError, match=message) as caught:
+        load_config(path)
+    assert str(path) in str(caught.value)
