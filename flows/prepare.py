@@ -12,7 +12,7 @@ from tasks.quality import StageCounts
 from tasks.split import split_task
 from tasks.sql_stages import build_clean_task, build_trips_task
 from tasks.trip_points import trip_points_task
-from tasks.versions import plan_version_task, publish_task, staging_task
+from tasks.versions import plan_version_task, publish_task, shaping_settings, staging_task
 from tasks.windows import windows_task
 
 Until = Literal["clean", "trips", "windows"]
@@ -52,6 +52,6 @@ def prepare_flow(
     trips_in = dropped.pop("trips_in")
     segments = StageCounts("fct_segments", trips_in, trips_in - sum(dropped.values()), dropped)
     counts = {"vessels": vessels, "windows": windows}
-    describe_task(staging, version, config)
+    describe_task(staging, version, shaping_settings(config))
     publish_task(data_dir, staging, version, segments, counts, config.warehouse)
     return {"data_version": version, "status": "prepared", "stages": [*stages, segments], **counts}

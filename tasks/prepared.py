@@ -50,16 +50,17 @@ class PreparedFacts:
         )
 
 
-def describe(folder: Path, version: str, config: Config) -> Path:
-    """Write `prepared.json` into a staged version folder (after its target statistics)."""
+def describe(folder: Path, version: str, settings: dict[str, Any]) -> Path:
+    """Write `prepared.json` into a staged version folder (after its target statistics).
+
+    `settings` are the shaping sections the version was made with (`shaping_settings`).
+    """
     stats = load_target_stats(folder)
-    dumped = config.model_dump(mode="json")
-    settings = {section: dumped[section] for section in SHAPING_SECTIONS}
     facts = PreparedFacts(
         data_version=version,
         input_steps=stats.input_steps,
         step_s=stats.step_s,
-        horizons=sorted(config.windows.horizons),
+        horizons=sorted(settings["windows"]["horizons"]),
         features=stats.features,
         settings=settings,
         code_digest=code_digest(),
@@ -89,6 +90,6 @@ def load_prepared(folder: Path | str) -> PreparedFacts:
 
 
 @task(task_run_name="describe-{version}")
-def describe_task(staging: str, version: str, config: Config) -> str:
+def describe_task(staging: str, version: str, settings: dict[str, Any]) -> str:
     """Prefect task over `describe`."""
-    return str(describe(Path(staging), version, config))
+    return str(describe(Path(staging), version, settings))

@@ -59,11 +59,18 @@ def code_digest() -> str:
     return digest_files(SHAPING_CODE, ".sql")
 
 
+def shaping_settings(config: Config) -> dict[str, Any]:
+    """The config sections that shape the prepared data, as JSON values."""
+    dumped = config.model_dump(mode="json")
+    return {name: dumped[name] for name in SHAPING_SECTIONS}
+
+
 def data_version(con: duckdb.DuckDBPyConnection, config: Config) -> str:
     """16 hex digits naming exactly which inputs, settings and code made the prepared data."""
     shas = [r[0] for r in con.execute("select sha256 from ingest_manifest order by 1").fetchall()]
-    sections = {name: config.model_dump(mode="json")[name] for name in SHAPING_SECTIONS}
-    blob = json.dumps({"inputs": shas, "config": sections, "code": code_digest()}, sort_keys=True)
+    blob = json.dumps(
+        {"inputs": shas, "config": shaping_settings(config), "code": code_digest()}, sort_keys=True
+    )
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
