@@ -14,7 +14,7 @@ ARCHITECTURES = ("lstm", "gru", "cnn", "tcn")
 
 
 def specs():
-    from tasks.specs import RunSpec
+    from tasks.train.specs import RunSpec
 
     return [
         RunSpec(a, "basic", order, 0.1 if order else 0.0, 10, 0)
@@ -30,7 +30,7 @@ def config():
 
 
 def _one(args):
-    from tasks.train import train_one
+    from tasks.train.train import train_one
 
     spec, windows, out = args
     return train_one(spec, windows, config(), out).seconds
@@ -40,8 +40,8 @@ def main() -> None:
     from flows.api import shared_api
     from flows.train_grid import grid_flow, task_runner
     from tasks.config import ExecutorConfig
-    from tasks.grid import PlannedRun
-    from tasks.train import init_worker, train_one
+    from tasks.train.grid import PlannedRun
+    from tasks.train.train import init_worker, train_one
     from tests.prepared import prepare_ny_week
 
     with tempfile.TemporaryDirectory(prefix="vessel-pinn-bench-") as tmp:

@@ -25,7 +25,7 @@ def tile_archive(workdir: Path, rows: int) -> list[str]:
     import duckdb
 
     from tasks.config import IngestConfig
-    from tasks.ingest import ingest_file
+    from tasks.ingest.files import ingest_file
     from tasks.samples import bundled_sample_path
 
     ingest_file(bundled_sample_path(), workdir / "seed", IngestConfig(), {})
@@ -58,8 +58,9 @@ def run_floor(files: list[str], out: Path) -> int:
 
 
 def run_stages(files: list[str], out: Path) -> int:
-    from tasks import sql_stages, warehouse
+    from tasks import warehouse
     from tasks.config import CleanConfig
+    from tasks.prepare import sql_stages
 
     config = CleanConfig(ship_types="all")
     con = warehouse.connect(out)
@@ -148,7 +149,7 @@ def tile_csv(workdir: Path, rows: int) -> Path:
 
 def run_csv_ingest(files: list[str], out: Path) -> int:
     from tasks.config import IngestConfig
-    from tasks.ingest import ingest_file
+    from tasks.ingest.files import ingest_file
 
     return ingest_file(Path(files[0]), out, IngestConfig(), {}).rows_written
 
@@ -166,8 +167,8 @@ VARIANTS = {
 
 def child(variant: str, files: list[str], out: Path) -> None:
     if variant in ("stages", "csv_ingest"):
-        import tasks.ingest  # noqa: F401  (Prefect's import, ~1.5 s, is not ingest work)
-        import tasks.sql_stages  # noqa: F401
+        import tasks.ingest.files  # noqa: F401  (Prefect's import, ~1.5 s, is not ingest work)
+        import tasks.prepare.sql_stages  # noqa: F401
     started = time.perf_counter()
     rows = VARIANTS[variant](files, out)
     seconds = time.perf_counter() - started

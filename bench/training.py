@@ -27,9 +27,9 @@ def epoch_seconds(train_one, spec, windows, config, out: Path) -> float:
 def main() -> None:
     from models import architectures
     from tasks.config import TrainConfig
-    from tasks.datasets import WindowDataset
-    from tasks.specs import RunSpec
-    from tasks.train import train_one
+    from tasks.train.datasets import WindowDataset
+    from tasks.train.specs import RunSpec
+    from tasks.train.train import train_one
     from tests.prepared import prepare_ny_week
 
     parser = argparse.ArgumentParser(description=__doc__)

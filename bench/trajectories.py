@@ -22,7 +22,7 @@ sys.path.insert(0, str(REPO / "bench"))
 
 def bare_loop(tracks, step_s: float) -> int:
     """The floor: PCHIP of lat, lon, SOG, sin/cos COG per trip, nothing else."""
-    from tasks.interpolate import trip_bounds
+    from tasks.prepare.interpolate import trip_bounds
 
     bounds, produced = trip_bounds(tracks.trip_id), 0
     for start, stop in zip(bounds[:-1], bounds[1:], strict=True):
@@ -54,7 +54,7 @@ def main() -> None:
     # Imported here, not at the top: spawned interpolation workers re-import this module.
     from sql_stages import tile_archive
 
-    from tasks import sql_stages, warehouse
+    from tasks import warehouse
     from tasks.config import (
         CleanConfig,
         InterpolateConfig,
@@ -62,10 +62,11 @@ def main() -> None:
         SplitConfig,
         WindowsConfig,
     )
-    from tasks.datasets import WindowDataset
-    from tasks.split import split_vessels
-    from tasks.trip_points import build_trip_points, read_tracks
-    from tasks.windows import build_windows, save_windows, split_arrays
+    from tasks.prepare import sql_stages
+    from tasks.prepare.split import split_vessels
+    from tasks.prepare.trip_points import build_trip_points, read_tracks
+    from tasks.prepare.windows import build_windows, save_windows, split_arrays
+    from tasks.train.datasets import WindowDataset
 
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--rows", type=int, default=10_000_000, help="raw rows to tile to")

@@ -89,8 +89,8 @@ def _fail(exc: Exception) -> None:
 def _expected_errors() -> tuple[type[Exception], ...]:
     from flows.train_grid import GridFailed
     from tasks.config import ConfigError
-    from tasks.ingest import IngestError
-    from tasks.quality import GateFailed
+    from tasks.ingest.files import IngestError
+    from tasks.prepare.quality import GateFailed
     from tasks.warehouse import StageError
 
     return (ConfigError, IngestError, GateFailed, StageError, GridFailed)
@@ -292,7 +292,7 @@ def predict(
 
     from tasks import warehouse
     from tasks.config import load_config
-    from tasks.predict import predict_file
+    from tasks.train.predict import predict_file
 
     try:
         settings = load_config(config)
@@ -320,7 +320,7 @@ def status(
     """What the data dir holds: months, rows per stage, data version, runs, latest report."""
     from tasks import warehouse
     from tasks.config import load_config
-    from tasks.status import describe_status
+    from tasks.report.status import describe_status
 
     try:
         settings = load_config(config)

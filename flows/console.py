@@ -13,7 +13,8 @@ if TYPE_CHECKING:
 
 def print_counts(data_dir: Path) -> None:
     """Row counts of every stage relation in the warehouse."""
-    from tasks import sql_stages, warehouse
+    from tasks import warehouse
+    from tasks.prepare import sql_stages
 
     con = warehouse.connect(data_dir, read_only=True)
     try:
@@ -52,8 +53,8 @@ def print_headline(data_dir: Path) -> None:
     import duckdb
 
     from tasks import warehouse
-    from tasks.comparisons import LOW_POWER_VESSELS
-    from tasks.verdict import physics_sentence, physics_verdicts, verdicts, warnings
+    from tasks.report.verdict import physics_sentence, physics_verdicts, verdicts, warnings
+    from tasks.train.comparisons import LOW_POWER_VESSELS
 
     con = warehouse.connect(data_dir, read_only=True)
     try:

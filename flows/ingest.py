@@ -5,7 +5,7 @@ from pathlib import Path
 from prefect import flow
 
 from tasks.config import load_config
-from tasks.ingest import IngestError, IngestResult, ingest_file_task
+from tasks.ingest.files import IngestError, IngestResult, ingest_file_task
 
 
 @flow(name="ingest", log_prints=False)

@@ -9,7 +9,7 @@ from flows.prepare import prepare_flow
 from flows.report import report_flow
 from flows.train_grid import train_flow
 from tasks.config import load_config
-from tasks.report_builds import up_to_date_report_task
+from tasks.report.builds import up_to_date_report_task
 from tasks.samples import bundled_sample_path
 
 INBOX_SUFFIXES = (".csv", ".zip", ".traj", ".parquet")

@@ -6,14 +6,14 @@ from typing import Any, Literal
 from prefect import flow
 
 from tasks.config import load_config
-from tasks.gates import gate_params, gate_task
-from tasks.prepared import describe_task
-from tasks.quality import StageCounts
-from tasks.split import split_task
-from tasks.sql_stages import build_clean_task, build_trips_task
-from tasks.trip_points import trip_points_task
-from tasks.versions import plan_version_task, publish_task, shaping_settings, staging_task
-from tasks.windows import windows_task
+from tasks.prepare.gates import gate_params, gate_task
+from tasks.prepare.prepared import describe_task
+from tasks.prepare.quality import StageCounts
+from tasks.prepare.split import split_task
+from tasks.prepare.sql_stages import build_clean_task, build_trips_task
+from tasks.prepare.trip_points import trip_points_task
+from tasks.prepare.versions import plan_version_task, publish_task, shaping_settings, staging_task
+from tasks.prepare.windows import windows_task
 
 Until = Literal["clean", "trips", "windows"]
 

@@ -4,7 +4,7 @@ from pathlib import Path
 
 from prefect import flow
 
-from tasks.report import report_task
+from tasks.report.report import report_task
 
 
 @flow(name="report", log_prints=False)

@@ -10,13 +10,13 @@ from prefect.task_runners import ProcessPoolTaskRunner
 
 from tasks import progress, warehouse
 from tasks.config import ExecutorConfig, TrainConfig, load_config
-from tasks.evaluate import evaluate_task
-from tasks.grid import PlannedRun, expand_grid
-from tasks.prepared import load_prepared
-from tasks.runs import finished_on_disk, plan_task, record_run, runs_dir, sweep_partial_runs
-from tasks.specs import PreparedWindows
-from tasks.train import init_worker, train_run_task
-from tasks.versions import current_version, prepared_dir
+from tasks.prepare.prepared import load_prepared
+from tasks.prepare.versions import current_version, prepared_dir
+from tasks.train.evaluate import evaluate_task
+from tasks.train.grid import PlannedRun, expand_grid
+from tasks.train.runs import finished_on_disk, plan_task, record_run, runs_dir, sweep_partial_runs
+from tasks.train.specs import PreparedWindows
+from tasks.train.train import init_worker, train_run_task
 
 
 class GridFailed(RuntimeError):

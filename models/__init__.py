@@ -1,8 +1,20 @@
-"""PyTorch architectures, their registry and the physics losses (DESIGN.md §5–6)."""
+"""PyTorch architectures, their registry and the physics losses (DESIGN.md §5–6).
 
-# Imported in the order the registry lists them: lstm, gru, cnn, convlstm, tcn, transformer.
-from models import recurrent  # noqa: I001, F401
-from models import cnn, convlstm, tcn, transformer  # noqa: F401
-from models.registry import architectures, build_model, count_parameters
+`models.geodesy` needs no torch: importing it (or this package) does not load the architectures;
+the first use of `architectures`, `build_model` or `count_parameters` does.
+"""
+
+from typing import Any
 
 __all__ = ["architectures", "build_model", "count_parameters"]
+
+
+def __getattr__(name: str) -> Any:
+    """Register the architectures, in the order the registry lists them, on first use."""
+    if name not in __all__:
+        raise AttributeError(f"module 'models' has no attribute {name!r}")
+    from models import recurrent  # noqa: I001, F401
+    from models import cnn, convlstm, tcn, transformer  # noqa: F401
+    from models import registry
+
+    return getattr(registry, name)

@@ -4,7 +4,8 @@ import math
 
 import torch
 
-from models.physics import ACCEL, COG, COG_RATE, EARTH_RADIUS_M, LAT, LON, SOG
+from models.geodesy import EARTH_RADIUS_M
+from models.physics import ACCEL, COG, COG_RATE, LAT, LON, SOG
 
 CTRA_SUBSTEPS = 12
 

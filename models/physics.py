@@ -8,7 +8,8 @@ from typing import Protocol
 import torch
 from torch.nn import functional as F
 
-EARTH_RADIUS_M = 6_371_000.0
+from models.geodesy import EARTH_RADIUS_M
+
 DEG = 180.0 / math.pi
 # Column order of the raw last observed state, as the window datasets yield it.
 LAT, LON, SOG, COG, ACCEL, COG_RATE = range(6)
@@ -88,7 +89,7 @@ def expected_displacements(
 
 
 class LatLonScaler(Protocol):
-    """Anything with per-feature `minimum` and `range`, lat and lon first (tasks.scaling's)."""
+    """Anything with per-feature `minimum` and `range`, lat and lon first (the prepared scaler)."""
 
     minimum: Sequence[float]
     range: Sequence[float]
@@ -143,7 +144,7 @@ def physics_loss(pred: torch.Tensor, targets: PhysicsTargets) -> torch.Tensor:
     """L_phy = mean over batch and steps of r_x² + r_y²: the function the training loop calls.
 
     `pred` (B, H, 2) and `targets` are in the same units: scaled lat/lon for the paper's
-    `absolute` target, metres / loss scale for `offset` and `residual` (tasks.targets).
+    `absolute` target, metres / loss scale for `offset` and `residual` (tasks.train.targets).
     """
     # 2 × the mean over batch, steps and coordinates = the mean over batch and steps of r_x² + r_y²
     return 2 * F.mse_loss(displacements(pred), targets.offsets)

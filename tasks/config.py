@@ -12,6 +12,9 @@ from tasks.ship_types import SHIP_TYPE_CODES
 CONFIG_DIR = Path(__file__).resolve().parents[1] / "flows" / "configs"
 CANONICAL_INPUT_COLUMNS = ("mmsi", "ts", "lat", "lon", "sog", "cog", "heading", "ship_type")
 
+# The names of the sources `tasks.ingest.sources` defines (it checks the two agree at import).
+BUILTIN_SOURCE_NAMES = ("noaa", "dma", "tracktable", "parquet")
+
 
 class ConfigError(ValueError):
     """A configuration file that cannot be read or does not validate."""
@@ -167,7 +170,7 @@ class TrainConfig(_Section):
 
 
 class EncodingConfig(_Section):
-    """How the `offset` and `residual` targets present a window to the model (tasks.targets)."""
+    """How the `offset` and `residual` targets present a window to the model."""
 
     frame: Literal["north_east", "course"] = "course"
     step_inputs: bool = True
@@ -277,9 +280,7 @@ class Config(_Section):
     @field_validator("sources")
     @classmethod
     def _no_builtin_names(cls, sources: dict[str, SourceMapping]) -> dict[str, SourceMapping]:
-        from tasks.sources import BUILTIN_SOURCES
-
-        clash = sorted(set(sources) & set(BUILTIN_SOURCES))
+        clash = sorted(set(sources) & set(BUILTIN_SOURCE_NAMES))
         if clash:
             raise ValueError(f"{clash} are built-in source names; choose another name")
         return sources

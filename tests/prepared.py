@@ -4,14 +4,15 @@ from pathlib import Path
 
 import polars as pl
 
-from tasks import sql_stages, warehouse
+from tasks import warehouse
 from tasks.config import Config, load_config
-from tasks.ingest import ingest_file
+from tasks.ingest.files import ingest_file
+from tasks.prepare import sql_stages
+from tasks.prepare.split import split_vessels
+from tasks.prepare.trip_points import build_trip_points, read_tracks, summarise_segments
+from tasks.prepare.windows import build_windows, save_windows, split_arrays
 from tasks.samples import bundled_sample_path
-from tasks.specs import PreparedWindows
-from tasks.split import split_vessels
-from tasks.trip_points import build_trip_points, read_tracks, summarise_segments
-from tasks.windows import build_windows, save_windows, split_arrays
+from tasks.train.specs import PreparedWindows
 from tests.conftest import CONFIGS
 
 

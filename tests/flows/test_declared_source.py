@@ -8,9 +8,9 @@ from flows.cli import app
 from flows.ingest import ingest_flow
 from flows.prepare import prepare_flow
 from flows.train_grid import train_flow
-from tasks.readers import parse_positions, read_raw
+from tasks.ingest.readers import parse_positions, read_raw
+from tasks.ingest.sources import TRACKTABLE
 from tasks.samples import bundled_sample_path
-from tasks.sources import TRACKTABLE
 
 CONFIG = """
 [ingest]

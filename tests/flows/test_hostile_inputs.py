@@ -209,7 +209,7 @@ def test_a_plain_csv_flood_of_empty_lines_is_streamed_and_refused(data, tmp_path
 
 def test_a_latin1_vessel_name_is_read_leniently(data, tmp_path):
     from tasks.config import IngestConfig
-    from tasks.ingest import ingest_file
+    from tasks.ingest.files import ingest_file
 
     name_column = HEADER.split(",").index("VesselName")
     fields = ROW.split(",")

@@ -6,7 +6,7 @@ import pytest
 from flows.ingest import ingest_flow
 from flows.prepare import prepare_flow
 from tasks import warehouse
-from tasks.quality import GateFailed
+from tasks.prepare.quality import GateFailed
 from tests.conftest import CONFIGS
 
 DEMO = str(CONFIGS / "demo.toml")

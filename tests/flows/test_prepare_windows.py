@@ -8,9 +8,10 @@ import pytest
 
 from flows.ingest import ingest_flow
 from flows.prepare import prepare_flow
-from tasks import gates, quality, warehouse
+from tasks import warehouse
 from tasks.config import QualityConfig, load_config
-from tasks.datasets import WindowDataset
+from tasks.prepare import gates, quality
+from tasks.train.datasets import WindowDataset
 from tests.conftest import CONFIGS
 
 DEMO = str(CONFIGS / "demo.toml")
@@ -120,7 +121,7 @@ def test_windows_gate_catches_a_vessel_in_two_splits(prepared, tmp_path):
 
 def test_a_published_version_describes_itself_and_training_reads_that(prepared, tmp_path):
     from flows.train_grid import current_windows_task
-    from tasks.prepared import load_prepared
+    from tasks.prepare.prepared import load_prepared
     from tests.configs import edited_config
 
     data, outcome = prepared
@@ -142,7 +143,8 @@ def test_a_published_version_describes_itself_and_training_reads_that(prepared, 
 
 
 def test_a_version_prepared_before_prepared_json_still_gives_its_window_shape(prepared, tmp_path):
-    from tasks.prepared import PREPARED_FILE, load_prepared
+    from tasks.layout import PREPARED_FILE
+    from tasks.prepare.prepared import load_prepared
 
     data, _ = prepared
     folder = Path(query(data, "select folder from data_versions where is_current")[0][0])

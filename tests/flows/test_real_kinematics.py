@@ -7,7 +7,7 @@ import numpy as np
 from flows.ingest import ingest_flow
 from flows.prepare import prepare_flow
 from tasks import warehouse
-from tasks.target_stats import load_target_stats
+from tasks.prepare.target_stats import load_target_stats
 from tests.conftest import CONFIGS, require_shared
 
 SALISH = str(CONFIGS / "salish.toml")

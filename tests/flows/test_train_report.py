@@ -16,9 +16,9 @@ from flows.report import report_flow
 from flows.train_grid import train_flow
 from tasks import warehouse
 from tasks.config import load_config
-from tasks.evaluate import build_metrics
-from tasks.grid import expand_grid
 from tasks.samples import bundled_sample_path
+from tasks.train.evaluate import build_metrics
+from tasks.train.grid import expand_grid
 from tests.configs import edited_config
 from tests.conftest import CONFIGS
 
@@ -253,7 +253,7 @@ def test_report_in_headless_chromium_without_network(report):
 
 
 def test_status_counts_finished_runs_and_finds_the_report(trained, report):
-    from tasks.status import describe_status
+    from tasks.report.status import describe_status
 
     data, outcome = trained
     con = warehouse.connect(data, read_only=True)
@@ -303,8 +303,8 @@ def test_predict_with_the_best_run_on_a_new_day(trained, tmp_path):
         and predicted["lon"].is_between(-75.0, -73.0).all()
     )
     assert skipped["reason"].null_count() == 0
-    from tasks.readers import parse_positions, read_raw
-    from tasks.sources import TRACKTABLE
+    from tasks.ingest.readers import parse_positions, read_raw
+    from tasks.ingest.sources import TRACKTABLE
 
     vessels = parse_positions(read_raw(day, TRACKTABLE), TRACKTABLE, day.name).frame["mmsi"]
     assert set(frame["mmsi"]) == set(vessels)  # every vessel is predicted or listed as skipped

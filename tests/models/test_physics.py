@@ -185,7 +185,7 @@ def test_gradients_reach_the_predictions():
 
 
 def test_the_loss_is_the_mean_squared_residual_length_and_training_uses_it():
-    from tasks.train import _losses
+    from tasks.train.train import _losses
 
     s, scaler = state(40.6, -74.0, 5.0, 200.0, 0.01, -0.1), Scaler()
     targets = physics_targets(s, 5, 120.0, 1, "great_circle", "propagate", scaler)

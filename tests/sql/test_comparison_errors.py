@@ -5,7 +5,7 @@ import math
 import pytest
 
 from tasks import warehouse
-from tasks.comparison_mart import build_comparisons
+from tasks.train.comparison_mart import build_comparisons
 from tests.sql.test_results_marts import add_run, create_result_tables
 
 R = 6371000.0
@@ -68,7 +68,7 @@ def test_fct_comparisons_holds_the_paired_differences(errors):
 
 
 def test_a_split_too_small_for_any_verdict_says_so(errors):
-    from tasks.verdict import unreachable_verdicts
+    from tasks.report.verdict import unreachable_verdicts
 
     build_comparisons(errors)
     (warning,) = unreachable_verdicts(errors)  # 2 vessels: the smallest p is 0.5

@@ -3,7 +3,7 @@
 import pytest
 
 from tasks import warehouse
-from tasks.runs import create_run_tables
+from tasks.train.runs import create_run_tables
 
 RUN = {
     "size": "basic",
@@ -98,7 +98,7 @@ def test_the_best_baseline_is_chosen_on_validation_and_skill_is_against_it(resul
 def test_the_verdict_names_the_model_chosen_on_validation_and_warns_when_none_beats_the_baseline(
     results,
 ):
-    from tasks.verdict import verdicts
+    from tasks.report.verdict import verdicts
 
     (verdict,) = verdicts(results)
     assert (

@@ -5,7 +5,7 @@ from datetime import datetime, timedelta
 import polars as pl
 import pytest
 
-from tasks.fixes import derive_kinematics
+from tasks.ingest.fixes import derive_kinematics
 
 KNOT_MPS = 1852 / 3600
 

@@ -3,7 +3,7 @@
 import pytest
 
 from tasks.config import Config, load_config
-from tasks.grid import expand_grid, why_train
+from tasks.train.grid import expand_grid, why_train
 from tests.conftest import CONFIGS
 
 

@@ -9,9 +9,10 @@ import duckdb
 import polars as pl
 import pytest
 
-from tasks import archive, warehouse
+from tasks import warehouse
 from tasks.config import IngestConfig
-from tasks.ingest import IngestError, ingest_file
+from tasks.ingest import archive
+from tasks.ingest.files import IngestError, ingest_file
 
 CONFIG = IngestConfig()
 
@@ -199,8 +200,8 @@ def test_a_copied_data_dir_keeps_its_files_and_works_without_the_original(
 
 
 def test_quotes_and_semicolons_in_paths_and_values_are_data(noaa_hour, tmp_path):
-    from tasks import sql_stages
     from tasks.config import CleanConfig, SourceMapping
+    from tasks.prepare import sql_stages
 
     data = tmp_path / "it's; drop table ingest_manifest; --"
     dump = tmp_path / "O'Brien; select 1.csv"
@@ -241,7 +242,7 @@ def test_many_files_of_one_month_all_land_in_its_partition(noaa_hour, tmp_path):
 
 def test_status_counts_positions_per_month_for_a_file_spanning_three_months(dma_zip, tmp_path):
     from tasks.config import load_config
-    from tasks.status import describe_status
+    from tasks.report.status import describe_status
 
     ingest(dma_zip, tmp_path / "one")
     frame = pl.read_parquet(next((tmp_path / "one" / "archive").rglob("*.parquet")))
@@ -269,8 +270,8 @@ def test_status_counts_positions_per_month_for_a_file_spanning_three_months(dma_
 
 def test_a_header_fitting_two_declared_sources_is_refused_naming_both(tmp_path):
     from tasks.config import SourceMapping
-    from tasks.ingest import declared_source
-    from tasks.sources import SourceError
+    from tasks.ingest.files import declared_source
+    from tasks.ingest.sources import SourceError
 
     dump = tmp_path / "mine.csv"
     dump.write_text("boat,time,y,x,name\n1,2020-12-08 10:00:00,40.6,-74.0,Ø\n")
@@ -375,7 +376,7 @@ FULL_DISK_CHILD = """
 import resource, signal, sys
 from pathlib import Path
 from tasks.config import IngestConfig
-from tasks.ingest import IngestError, ingest_file
+from tasks.ingest.files import IngestError, ingest_file
 signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past the limit fails with EFBIG
 resource.setrlimit(resource.RLIMIT_FSIZE, (150_000, 150_000))
 try:

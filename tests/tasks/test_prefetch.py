@@ -4,7 +4,7 @@ import threading
 
 import pytest
 
-from tasks.prefetch import ahead
+from tasks.ingest.prefetch import ahead
 
 
 def test_items_arrive_in_order_and_are_made_off_the_consumers_thread():

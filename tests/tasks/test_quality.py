@@ -2,8 +2,8 @@
 
 import pytest
 
-from tasks import gates, quality, sql_stages
 from tasks.config import CleanConfig, Config, QualityConfig
+from tasks.prepare import gates, quality, sql_stages
 from tests.rows import clean, row
 
 CLEAN = CleanConfig(ship_types="all", min_points=3)

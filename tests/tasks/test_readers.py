@@ -6,8 +6,8 @@ import polars as pl
 import pytest
 
 from tasks.config import SourceMapping
-from tasks.readers import ReadError, parse_positions, read_csv_header, read_raw
-from tasks.sources import DMA, NOAA, SourceError, resolve_spec, spec_from_mapping
+from tasks.ingest.readers import ReadError, parse_positions, read_csv_header, read_raw
+from tasks.ingest.sources import DMA, NOAA, SourceError, resolve_spec, spec_from_mapping
 
 NOAA_2023 = (
     "MMSI,BaseDateTime,LAT,LON,SOG,COG,Heading,VesselName,IMO,CallSign,VesselType,Status,"
@@ -103,7 +103,7 @@ def test_unknown_header_asks_for_a_source(tmp_path):
 
 
 def test_small_chunks_read_the_same_rows_and_lines_as_one(noaa_hour, tmp_path, monkeypatch):
-    from tasks import csv_chunks
+    from tasks.ingest import csv_chunks
 
     whole = read_raw(noaa_hour, NOAA)
     lines = noaa_hour.read_bytes().split(b"\n")

@@ -9,15 +9,15 @@ import torch
 
 from models import architectures
 from models.baselines import constant_velocity
+from models.geodesy import from_local_m, haversine_m
 from models.physics import expected_displacements, physics_loss
 from tasks.config import WindowsConfig
-from tasks.geodesy import from_local_m, haversine_m
-from tasks.scaling import fit_scaler
-from tasks.specs import RunSpec
-from tasks.target_stats import fit_target_stats
-from tasks.targets import TARGETS, Encoding
-from tasks.train import new_model
-from tasks.windows import SplitArrays, build_windows
+from tasks.prepare.scaling import fit_scaler
+from tasks.prepare.target_stats import fit_target_stats
+from tasks.prepare.windows import SplitArrays, build_windows
+from tasks.train.specs import RunSpec
+from tasks.train.targets import TARGETS, Encoding
+from tasks.train.train import new_model
 
 W_IN, STEP_S = 15, 120.0
 
@@ -90,9 +90,9 @@ def test_an_untrained_residual_model_is_constant_velocity(name, frame, rich):
 
 
 def test_an_untrained_residual_model_on_real_windows_is_the_cv_baseline(ny_windows):
-    from tasks.datasets import WindowDataset
-    from tasks.evaluate import baseline_predictions
-    from tasks.run_data import encoding_for
+    from tasks.train.datasets import WindowDataset
+    from tasks.train.evaluate import baseline_predictions
+    from tasks.train.run_data import encoding_for
 
     spec = RunSpec("lstm", "basic", 0, 0.0, 10, 0, target="residual", frame="course")
     code = encoding_for(ny_windows, spec)

@@ -6,8 +6,8 @@ import torch
 
 from models import architectures
 from tasks.config import TrainConfig
-from tasks.specs import RunSpec
-from tasks.train import train_one
+from tasks.train.specs import RunSpec
+from tasks.train.train import train_one
 
 SMALL = TrainConfig(epochs=2, max_train_windows=1500, max_validation_windows=500, patience=5)
 

@@ -7,10 +7,10 @@ import polars as pl
 import pytest
 
 from tasks.config import WindowsConfig
-from tasks.datasets import WindowDataset
-from tasks.kinematics import FEATURES
-from tasks.scaling import load_scaler
-from tasks.windows import build_windows, save_windows, split_arrays, window_index
+from tasks.prepare.kinematics import FEATURES
+from tasks.prepare.scaling import load_scaler
+from tasks.prepare.windows import build_windows, save_windows, split_arrays, window_index
+from tasks.train.datasets import WindowDataset
 
 T0 = datetime(2020, 12, 1)
 

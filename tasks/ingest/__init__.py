@@ -1,0 +1,1 @@
+"""Ingest: raw AIS dumps of any known source into the canonical monthly Parquet archive."""

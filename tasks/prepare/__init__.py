@@ -1,0 +1,1 @@
+"""Prepare: SQL cleaning and trips, interpolation, features, split and windows; gated, versioned."""

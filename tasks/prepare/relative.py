@@ -1,0 +1,109 @@
+"""Windows as seen from their last observed position: metres, course frames and CV offsets."""
+
+import numpy as np
+import torch
+
+from models.baselines import constant_velocity
+from models.geodesy import to_local_m
+
+LAT, LON, SOG, COG, ACCEL, COG_RATE = range(6)
+FRAMES = ("north_east", "course")
+BASE_FEATURES = {
+    "north_east": (
+        "north_m",
+        "east_m",
+        "sog_mps",
+        "cog_sin",
+        "cog_cos",
+        "accel_mps2",
+        "cog_rate_dps",
+    ),
+    "course": (
+        "along_m",
+        "across_m",
+        "sog_mps",
+        "dcog_sin",
+        "dcog_cos",
+        "accel_mps2",
+        "cog_rate_dps",
+    ),
+}
+STEP_FEATURES = {
+    "north_east": ("step_north_m", "step_east_m"),
+    "course": ("step_along_m", "step_across_m"),
+}
+POSITION_FEATURES = {
+    "north_east": ("lat", "lon"),
+    "course": ("lat", "lon", "cog_sin", "cog_cos"),
+}
+
+
+def all_features(frame: str) -> tuple[str, ...]:
+    """Every relative input feature of a frame, in the column order of `relative_inputs`."""
+    return BASE_FEATURES[frame] + STEP_FEATURES[frame] + POSITION_FEATURES[frame]
+
+
+def feature_names(frame: str, step_inputs: bool, position_inputs: bool) -> tuple[str, ...]:
+    """The model's input features for relative targets, in column order."""
+    steps = STEP_FEATURES[frame] if step_inputs else ()
+    return BASE_FEATURES[frame] + steps + (POSITION_FEATURES[frame] if position_inputs else ())
+
+
+def local_m(raw: np.ndarray, origin: np.ndarray) -> np.ndarray:
+    """Positions of `raw` (B, T, ≥2) as metres north/east of `origin` (B, ≥2): (B, T, 2)."""
+    lat0, lon0 = origin[:, None, LAT], origin[:, None, LON]
+    north, east = to_local_m(raw[..., LAT], raw[..., LON], lat0, lon0)
+    return np.stack([north, east], axis=-1)
+
+
+def to_frame(north_east: np.ndarray, cog_deg: np.ndarray, frame: str) -> np.ndarray:
+    """(B, T, 2) north/east metres into `frame`: `course` is along / across (to starboard)."""
+    if frame == "north_east":
+        return north_east
+    psi = np.radians(cog_deg)[:, None]
+    n, e = north_east[..., 0], north_east[..., 1]
+    return np.stack([n * np.cos(psi) + e * np.sin(psi), e * np.cos(psi) - n * np.sin(psi)], -1)
+
+
+def from_frame(vectors: np.ndarray, cog_deg: np.ndarray, frame: str) -> np.ndarray:
+    """The inverse of `to_frame`: (B, T, 2) in `frame` back to north/east metres."""
+    if frame == "north_east":
+        return vectors
+    psi = np.radians(cog_deg)[:, None]
+    a, c = vectors[..., 0], vectors[..., 1]
+    return np.stack([a * np.cos(psi) - c * np.sin(psi), a * np.sin(psi) + c * np.cos(psi)], -1)
+
+
+def cv_offsets_m(origin: np.ndarray, horizon: int, step_s: float) -> np.ndarray:
+    """The constant-velocity extrapolation from the last state, in metres north/east: (B, H, 2)."""
+    track = constant_velocity(torch.from_numpy(np.ascontiguousarray(origin)), horizon, step_s)
+    return local_m(track.numpy(), origin)
+
+
+def relative_inputs(raw_in: np.ndarray, frame: str) -> np.ndarray:
+    """Every relative input feature (B, W_in, 11 or 13) of raw input steps (B, W_in, 6)."""
+    origin = raw_in[:, -1]
+    cog = np.radians(raw_in[..., COG])
+    turned = cog - np.radians(origin[:, None, COG]) if frame == "course" else cog
+    positions = to_frame(local_m(raw_in, origin), origin[:, COG], frame)  # (B, W_in, 2)
+    columns = [
+        positions,
+        raw_in[..., SOG : SOG + 1],
+        np.sin(turned)[..., None],
+        np.cos(turned)[..., None],
+        raw_in[..., ACCEL : COG_RATE + 1],
+        np.diff(positions, axis=1, prepend=positions[:, :1]),  # the first step moved 0
+        raw_in[..., LAT : LON + 1],
+    ]
+    if frame == "course":
+        columns += [np.sin(cog)[..., None], np.cos(cog)[..., None]]
+    return np.concatenate(columns, axis=-1)
+
+
+def target_m(target: str, raw: np.ndarray, input_steps: int, step_s: float) -> np.ndarray:
+    """The `offset` or `residual` target in north/east metres (B, H, 2) of raw windows."""
+    origin = raw[:, input_steps - 1]
+    future = local_m(raw[:, input_steps:], origin)
+    if target == "residual":
+        future = future - cv_offsets_m(origin, raw.shape[1] - input_steps, step_s)
+    return future

@@ -1,0 +1,143 @@
+"""The SQL stages from `stg_positions` to `fct_trips`, each with its removal counts."""
+
+from collections.abc import Mapping
+from datetime import UTC, datetime
+from typing import Any
+
+import duckdb
+from prefect import task
+
+from tasks import progress, warehouse
+from tasks.config import CleanConfig, SourceMapping, WarehouseConfig
+from tasks.prepare import jumps
+from tasks.prepare.quality import StageCounts, record_counts
+from tasks.ship_types import codes_for
+
+# Repeated-digit and sequential fillers that transponders are shipped with; not real ships.
+JUNK_MMSI = [111111111 * d for d in range(2, 8)] + [123456789, 234567890, 345678900]
+EARLIEST, LATEST = datetime(1900, 1, 1), datetime(2200, 1, 1)
+
+
+def _utc_naive(moment: datetime | None, default: datetime) -> datetime:
+    if moment is None:
+        return default
+    return moment.astimezone(UTC).replace(tzinfo=None) if moment.tzinfo else moment
+
+
+def clean_params(config: CleanConfig, sources: Mapping[str, SourceMapping]) -> dict[str, Any]:
+    """Bound parameters of the cleaning stage, from the [clean] section and declared sources."""
+    region = config.region
+    return {
+        "validate_mmsi": config.validate_mmsi,
+        "anonymised_sources": [name for name, s in sources.items() if not s.mmsi_is_real],
+        "junk_mmsi": JUNK_MMSI,
+        "lon_min": region.lon_min if region else -180.0,
+        "lon_max": region.lon_max if region else 180.0,
+        "lat_min": region.lat_min if region else -90.0,
+        "lat_max": region.lat_max if region else 90.0,
+        "time_start": _utc_naive(config.time_start, EARLIEST),
+        "time_end": _utc_naive(config.time_end, LATEST),
+        "all_ship_types": config.ship_types == "all",
+        "ship_type_codes": [] if config.ship_types == "all" else codes_for(config.ship_types),
+        "require_kinematics": config.require_kinematics,
+        "max_sog_kn": config.max_sog_kn,
+        "min_sog_kn": config.min_sog_kn,
+        "trip_gap_s": config.trip_gap_min * 60.0,
+    }
+
+
+def _count(con: duckdb.DuckDBPyConnection, relation: str) -> int:
+    return warehouse.scalar(con, f"select count(*) from {relation}")
+
+
+def _refuse_empty_selection(removed: dict[str, int], passed: int) -> None:
+    """Stop when the region, time range or ship types leave no rows, naming the setting."""
+    if passed:
+        return
+    settings = {
+        "out_of_region": "clean.region",
+        "out_of_time_range": "clean.time_start / clean.time_end",
+        "ship_type": "clean.ship_types",
+    }
+    named = [f"{settings[r]} removed {removed[r]:,} rows" for r in settings if removed.get(r)]
+    if named:  # an empty selection, not bad data: say which setting emptied it
+        raise warehouse.StageError(f"no positions are left after cleaning: {'; '.join(named)}")
+
+
+def build_clean(con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]) -> StageCounts:
+    """Build `int_positions_clean` (jumps removed) and its removal counts in one transaction."""
+    if not warehouse.has_relation(con, "stg_positions"):
+        raise warehouse.StageError("the archive is empty: run `vessel-pinn ingest FILE` first")
+    with warehouse.transaction(con):
+        reasons = warehouse.run_query(con, "int_removal_reasons", params).to_pylist()
+        rows_out = warehouse.build_table(con, "int_positions_clean", params)
+        removed = {r["removal_reason"]: r["rows"] for r in reasons if r["removal_reason"]}
+        passed = sum(r["rows"] for r in reasons if r["removal_reason"] is None)
+        removed["duplicate"] = passed - rows_out
+        removed["jump"] = jumps.remove_jumps(con, params)
+        rows_out -= removed["jump"]
+        _refuse_empty_selection(removed, passed)
+        rows_in = sum(r["rows"] for r in reasons)
+        counts = StageCounts("int_positions_clean", rows_in, rows_out, removed)
+        record_counts(con, counts)
+    return counts
+
+
+def build_trips(con: duckdb.DuckDBPyConnection, config: CleanConfig) -> list[StageCounts]:
+    """Build `int_tracks`, the `int_trips` view and `fct_trips`, with counts, in one transaction."""
+    params = {"min_points": config.min_points}
+    with warehouse.transaction(con):
+        rows_in = _count(con, "int_positions_clean")
+        warehouse.build_table(con, "int_tracks", params)
+        tracked = warehouse.scalar(con, "select coalesce(sum(n_points), 0) from int_tracks")
+        warehouse.build_view(con, "int_trips", params)
+        trips_out = _count(con, "int_trips")
+        warehouse.build_table(con, "fct_trips", params)
+        counts = [
+            StageCounts("int_tracks", rows_in, tracked, {"short_track": rows_in - tracked}),
+            StageCounts("int_trips", tracked, trips_out, {"none": tracked - trips_out}),
+        ]
+        for stage in counts:
+            record_counts(con, stage)
+    return counts
+
+
+def table_counts(con: duckdb.DuckDBPyConnection) -> dict[str, int]:
+    """Row counts of every stage relation that exists, in pipeline order."""
+    names = [
+        "stg_positions",
+        "int_positions_clean",
+        "int_tracks",
+        "int_trips",
+        "fct_trips",
+        "fct_trip_points",
+        "fct_segments",
+        "fct_windows",
+    ]
+    return {name: _count(con, name) for name in names if warehouse.has_relation(con, name)}
+
+
+@task(task_run_name="sql-clean")
+def build_clean_task(
+    data_dir: str, config: CleanConfig, sources: dict, settings: WarehouseConfig
+) -> StageCounts:
+    """Prefect task over `build_clean`."""
+    progress.report("prepare: cleaning and deduplicating positions")
+    con = warehouse.connect(data_dir, settings=settings)
+    try:
+        return build_clean(con, clean_params(config, sources))
+    finally:
+        con.close()
+
+
+@task(task_run_name="sql-trips")
+def build_trips_task(
+    data_dir: str, config: CleanConfig, settings: WarehouseConfig
+) -> list[StageCounts]:
+    """Prefect task over `build_trips`."""
+    progress.report("prepare: tracks and trips")
+    con = warehouse.connect(data_dir, settings=settings)
+    try:
+        return build_trips(con, config)
+    finally:
+        con.close()

@@ -1,0 +1,87 @@
+"""Standardisation of the relative targets, fitted on training windows only and saved with them."""
+
+import json
+import os
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from tasks.layout import TARGET_STATS_FILE
+from tasks.prepare.relative import FRAMES, SOG, all_features, relative_inputs, target_m
+
+STATS_SAMPLE = 100_000  # training windows per horizon the statistics are taken from, at most
+
+
+@dataclass(frozen=True)
+class TargetStats:
+    """Input mean/std per frame, RMS of each target, and the one scale losses are divided by."""
+
+    input_steps: int
+    step_s: float
+    features: dict[str, list[str]]  # frame → every input feature (tasks.relative.all_features)
+    mean: dict[str, list[float]]
+    std: dict[str, list[float]]
+    output_scale_m: dict[str, float]  # "offset-h15" → RMS of that target (m)
+    loss_scale_m: float  # RMS distance moved in one step on the training split (m)
+    windows: int  # training windows the input statistics are taken from
+
+
+def _sample(starts: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    if len(starts) <= STATS_SAMPLE:
+        return starts
+    return np.sort(rng.choice(starts, size=STATS_SAMPLE, replace=False))
+
+
+def _positive(values: np.ndarray) -> list[float]:
+    return [float(v) if v > 0 else 1.0 for v in values]
+
+
+def fit_target_stats(
+    train_raw: np.ndarray, starts: dict[int, np.ndarray], input_steps: int, step_s: float
+) -> TargetStats:
+    """From training windows (`starts`: first rows per horizon) of the training split only."""
+    rng = np.random.default_rng(0)
+    picked = {h: _sample(s, rng) for h, s in sorted(starts.items())}
+    shortest = picked[min(picked)] if picked else np.zeros(0, dtype=np.int64)
+    if len(shortest) == 0:
+        raise ValueError("no training windows to compute the target statistics from")
+    raw_in = train_raw[shortest[:, None] + np.arange(input_steps)]
+    features, mean, std = {}, {}, {}
+    for frame in FRAMES:
+        flat = relative_inputs(raw_in, frame).reshape(-1, len(all_features(frame)))
+        features[frame] = list(all_features(frame))
+        mean[frame], std[frame] = [float(v) for v in flat.mean(axis=0)], _positive(flat.std(0))
+    scales = {}
+    for h, rows in picked.items():
+        raw = train_raw[rows[:, None] + np.arange(input_steps + h)]
+        for target in ("offset", "residual"):
+            rms = np.sqrt(np.mean(target_m(target, raw, input_steps, step_s) ** 2))
+            scales[f"{target}-h{h}"] = _positive(np.array([rms]))[0]
+    step = np.sqrt(np.mean((train_raw[:, SOG] * step_s) ** 2))
+    return TargetStats(
+        input_steps,
+        step_s,
+        features,
+        mean,
+        std,
+        scales,
+        _positive(np.array([step]))[0],
+        len(shortest),
+    )
+
+
+def save_target_stats(stats: TargetStats, folder: Path) -> Path:
+    """Write `target_stats.json` atomically."""
+    target = Path(folder) / TARGET_STATS_FILE
+    tmp = target.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(asdict(stats), indent=1))
+    os.replace(tmp, target)
+    return target
+
+
+def load_target_stats(folder: Path) -> TargetStats:
+    """Read the target statistics saved next to the scaler."""
+    data = json.loads((Path(folder) / TARGET_STATS_FILE).read_text())
+    data["output_scale_m"] = {k: float(v) for k, v in data["output_scale_m"].items()}
+    return TargetStats(**data)

@@ -1,0 +1,1 @@
+"""Report: the HTML comparison report, its tables and charts, the verdicts and `status`."""

@@ -1,0 +1,111 @@
+"""Where reports are written, and which report was built from exactly the current results."""
+
+import hashlib
+import os
+from datetime import UTC, datetime
+from pathlib import Path
+
+import duckdb
+from prefect import task
+
+from tasks import warehouse
+from tasks.layout import REPO_ROOT
+from tasks.prepare.versions import current_version
+
+
+def write_report(html: str, build_dir: Path, extra: dict[str, bytes] | None = None) -> Path:
+    """`<build>/<timestamp>/index.html` (and `extra` files beside it), renamed into place, and
+    `<build>/latest` pointing at it."""
+    stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S%fZ")
+    final = Path(build_dir) / stamp
+    staging = Path(build_dir) / f".{stamp}.tmp"
+    staging.mkdir(parents=True)
+    (staging / "index.html").write_text(html)
+    for name, content in (extra or {}).items():
+        (staging / name).write_bytes(content)
+    os.replace(staging, final)
+    link = Path(build_dir) / "latest"
+    tmp_link = Path(build_dir) / f".latest-{os.getpid()}"
+    tmp_link.unlink(missing_ok=True)
+    tmp_link.symlink_to(stamp)
+    os.replace(tmp_link, link)
+    return final / "index.html"
+
+
+BUILDS_DDL = """
+create table if not exists report_builds (
+    path varchar not null, data_version varchar, evaluated varchar not null,
+    built_at timestamp not null
+)
+"""
+
+
+REPO = REPO_ROOT
+REPORT_CODE = (
+    "reports/templates",
+    "sql/marts",
+    "sql/report",
+    "tasks/train/comparisons.py",
+    "tasks/train/comparison_mart.py",
+    "tasks/report/plots.py",
+    "tasks/report/report.py",
+    "tasks/report/charts.py",
+    "tasks/report/tables.py",
+    "tasks/report/verdict.py",
+)
+
+
+def report_code_digest() -> str:
+    """Hash of the code that turns evaluated runs into a report: a change there means a new one."""
+    digest = hashlib.sha256()
+    for entry in REPORT_CODE:
+        path = REPO / entry
+        for file in sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]:
+            digest.update(file.relative_to(REPO).as_posix().encode() + file.read_bytes())
+    return digest.hexdigest()
+
+
+def _evaluated(con: duckdb.DuckDBPyConnection) -> str:
+    """A digest of the evaluated run ids (each names one trained model) and of the report code:
+    what a report shows, and how."""
+    rows = con.execute("select run_id from evaluated_runs order by 1").fetchall()
+    return hashlib.sha256((repr(rows) + report_code_digest()).encode()).hexdigest()[:16]
+
+
+def up_to_date_report(con: duckdb.DuckDBPyConnection) -> str | None:
+    """The newest report built from exactly the current data version and evaluated runs."""
+    needed = ("report_builds", "evaluated_runs")
+    if not all(warehouse.has_relation(con, name) for name in needed):
+        return None
+    rows = con.execute(
+        "select path from report_builds where data_version = $v and evaluated = $e "
+        "order by built_at desc limit 1",
+        {"v": current_version(con), "e": _evaluated(con)},
+    ).fetchall()
+    return rows[0][0] if rows and Path(rows[0][0]).exists() else None
+
+
+def record_build(con: duckdb.DuckDBPyConnection, path: Path) -> None:
+    """Note that `path` shows the current data version and evaluated runs."""
+    con.execute(BUILDS_DDL)
+    con.execute(
+        "insert into report_builds values ($p, $v, $e, $t)",
+        {
+            "p": str(Path(path).resolve()),
+            "v": current_version(con),
+            "e": _evaluated(con),
+            "t": datetime.now(UTC).replace(tzinfo=None),
+        },
+    )
+
+
+@task(task_run_name="up-to-date-report")
+def up_to_date_report_task(data_dir: str) -> str | None:
+    """Prefect task over `up_to_date_report`."""
+    if not (Path(data_dir) / warehouse.WAREHOUSE_FILE).exists():
+        return None
+    con = warehouse.connect(Path(data_dir), read_only=True)
+    try:
+        return up_to_date_report(con)
+    finally:
+        con.close()

@@ -1,0 +1,141 @@
+"""The report's SVG charts, from the report marts and the prepared test arrays."""
+
+from pathlib import Path
+from typing import Any
+
+import duckdb
+import numpy as np
+
+from models.geodesy import to_local_m
+from tasks import warehouse
+from tasks.layout import TARGET_STATS_FILE, raw_file
+from tasks.prepare.target_stats import load_target_stats
+from tasks.report import plots
+from tasks.report.tables import rows
+from tasks.report.verdict import physics_verdicts
+from tasks.train.comparison_mart import ORDER_LABELS
+
+SPLIT_ORDER = ("train", "validation", "test")
+
+
+def _best_name(con: duckdb.DuckDBPyConnection) -> str:
+    best = warehouse.run_query(con, "report_best", {}).to_pylist()
+    return f"{best[0]['architecture']} {best[0]['size']}, {best[0]['target']}" if best else ""
+
+
+def box(con: duckdb.DuckDBPyConnection) -> str:
+    """Per-window ADE per architecture and physics order, the baselines as their own boxes."""
+    groups: dict[str, dict[str, list[float]]] = {}
+    for r in rows(
+        con, 'select * from report_window_errors order by kind desc, architecture, "order"'
+    ):
+        group = r["architecture"] if r["kind"] == "model" else "baselines"
+        name = r["order_label"] if r["kind"] == "model" else r["architecture"]
+        groups.setdefault(group, {}).setdefault(name, []).append(r["ade_m"])
+    title = "Per-window ADE (Case 1) by architecture and physics order, and the baselines"
+    return plots.box_chart(title, groups, "ADE (m)")
+
+
+def lambda_sweep(con: duckdb.DuckDBPyConnection) -> str:
+    """Validation ADE against λ, one line per architecture and physics order."""
+    series: dict[str, tuple[list, list]] = {}
+    for r in rows(con, "select * from report_lambda_sweep"):
+        xs, ys = series.setdefault(f"{r['architecture']} {ORDER_LABELS[r['order']]}", ([], []))
+        xs.append(r["lam"])
+        ys.append(r["val_ade_m"])
+    title = "Validation ADE against λ (each architecture's chosen size and target)"
+    return plots.line_chart(title, series, "λ (log scale)", "validation ADE (m)", True, False)
+
+
+def steps(con: duckdb.DuckDBPyConnection, name: str) -> str:
+    """Mean error by minutes ahead for the best model's physics orders and the baselines."""
+    series: dict[str, tuple[list, list]] = {}
+    for r in rows(con, "select * from report_step_errors"):
+        xs, ys = series.setdefault(r["label"], ([], []))
+        xs.append(r["step"] * 2)
+        ys.append(r["error_m"])
+    title = f"Error by horizon step (Case 1): {name} by physics order, and the baselines"
+    return plots.line_chart(title, series, "minutes ahead", "mean error (m)")
+
+
+def forest(con: duckdb.DuckDBPyConnection) -> str:
+    """Each architecture's physics comparisons: mean difference in ADE and its interval."""
+    entries = [
+        {
+            "label": f"{e['architecture']}: {c['treatment']} − {c['control']}"
+            + (" †" if c["low_power"] else ""),
+            "mean": c["mean_diff_m"],
+            "low": c["ci_low_m"],
+            "high": c["ci_high_m"],
+            "verdict": c["verdict"],
+        }
+        for e in physics_verdicts(con)
+        for c in e["comparisons"]
+    ]
+    title = "Physics loss: treatment − control ADE per window (95 % interval over vessels)"
+    return plots.forest_chart(
+        title, entries, "ADE difference (m); left of 0: the treatment errs less"
+    )
+
+
+def track_map(con: duckdb.DuckDBPyConnection, max_points: int) -> str:
+    """Every segment's interpolated track, coloured by split."""
+    lines: dict[str, dict[int, list[tuple[float, float]]]] = {s: {} for s in SPLIT_ORDER}
+    points = warehouse.run_query(con, "report_segment_tracks", {"max_points": max_points})
+    for r in points.to_pylist():
+        lines.setdefault(r["split"], {}).setdefault(r["segment_id"], []).append(
+            (r["lat"], r["lon"])
+        )
+    tracks = {split: list(by_segment.values()) for split, by_segment in lines.items() if by_segment}
+    return plots.map_chart("Every segment's track, coloured by split", tracks)
+
+
+def tracks(con: duckdb.DuckDBPyConnection, prepared: Path | None, name: str) -> list[str]:
+    """Observed history, true future and predictions, in metres from the last observed point."""
+    if prepared is None or not (prepared / TARGET_STATS_FILE).exists():
+        return []
+    input_steps = load_target_stats(prepared).input_steps
+    raw = np.load(prepared / raw_file("test"), mmap_mode="r")
+    by_window: dict[int, dict[str, list]] = {}
+    starts: dict[int, int] = {}
+    for r in rows(con, "select * from report_tracks"):
+        starts[r["window_id"]] = r["start_idx"]
+        by_window.setdefault(r["window_id"], {}).setdefault(r["series"], []).append(
+            (r["lat"], r["lon"])
+        )
+    charts = []
+    for window_id, series in by_window.items():
+        history = np.asarray(raw[starts[window_id] : starts[window_id] + input_steps, :2])
+        origin = history[-1]
+        shown = {"observed history": history} | {
+            label: np.vstack([origin, points]) for label, points in series.items()
+        }
+        metres = {}
+        for label, points in shown.items():
+            north, east = to_local_m(points[:, 0], points[:, 1], origin[0], origin[1])
+            metres[label] = list(zip(east.tolist(), north.tolist(), strict=True))
+        charts.append(plots.track_chart(f"Test window {window_id}: {name}", metres))
+    return charts
+
+
+def gather_charts(
+    con: duckdb.DuckDBPyConnection, prepared: Path | None, map_points: int
+) -> dict[str, Any]:
+    """Every chart of the report."""
+    name = _best_name(con)
+    epochs = {
+        ORDER_LABELS[r["order"]]: r["seconds"]
+        for r in rows(con, "select * from report_epoch_seconds")
+    }
+    return {
+        "best_model": name,
+        "box": box(con),
+        "epochs": plots.bar_chart(
+            "Training seconds per epoch by physics order", epochs, "s / epoch"
+        ),
+        "lambda": lambda_sweep(con),
+        "steps": steps(con, name),
+        "forest": forest(con),
+        "map": track_map(con, map_points),
+        "tracks": tracks(con, prepared, name),
+    }

@@ -1,0 +1,151 @@
+"""The comparison report: gather every table and chart from the warehouse into one HTML file."""
+
+import subprocess
+import time
+from datetime import UTC, datetime
+from pathlib import Path
+
+import duckdb
+import jinja2
+import pyarrow as pa
+import pyarrow.csv as pacsv
+from prefect import task
+
+from tasks import warehouse
+from tasks.config import ReportConfig, load_config
+from tasks.layout import REPO_ROOT
+from tasks.prepare.versions import current_version, prepared_dir
+from tasks.report.builds import record_build, write_report
+from tasks.report.charts import gather_charts
+from tasks.report.tables import gather_data, gather_tables, rows
+from tasks.report.verdict import interval, physics_sentence, physics_verdicts, verdicts, warnings
+from tasks.train.comparison_mart import build_comparisons
+from tasks.train.comparisons import LOW_POWER_VESSELS
+
+REPO = REPO_ROOT
+TEMPLATES = REPO / "reports" / "templates"
+ORDER_NAMES = {0: "No PINN", 1: "First order", 2: "Second order"}
+HEADLINE_SQL = """
+select kind, architecture, size, target, "order", horizon, lam, ade_m, fde_m, skill_pct,
+    ade_reduction_pct
+from fct_results where "case" = 'case1' order by ade_m limit $rows
+"""
+REPORT_TABLES = (
+    "report_window_errors",
+    "report_epoch_seconds",
+    "report_lambda_sweep",
+    "report_step_errors",
+    "report_tracks",
+)
+CSV_SQL = {
+    "results.csv": 'select * from fct_results order by "case", kind desc, ade_m',
+    "comparisons.csv": 'select * from fct_comparisons order by "case", metric, comparison, '
+    "architecture, size, target, horizon, treatment, control",
+}
+
+
+def _git_commit() -> str:
+    try:
+        out = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"],
+            cwd=REPO,
+            capture_output=True,
+            text=True,
+            timeout=5,
+        )
+        return out.stdout.strip() or "unknown"
+    except (OSError, subprocess.TimeoutExpired):
+        return "unknown"
+
+
+def _prepared_folder(con: duckdb.DuckDBPyConnection, version: str | None) -> Path | None:
+    return prepared_dir(warehouse.data_dir_of(con), version) if version else None
+
+
+def render_report(
+    con: duckdb.DuckDBPyConnection, config_text: str, settings: ReportConfig, started: float
+) -> str:
+    """The report's HTML, self-contained (inline CSS and SVG)."""
+    version = current_version(con)
+    if not warehouse.has_relation(con, "fct_comparisons"):  # evaluated by an older version
+        build_comparisons(con)
+    for stem in REPORT_TABLES:
+        warehouse.build_table(con, stem, {"track_windows": settings.track_windows})
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(TEMPLATES), autoescape=True, undefined=jinja2.StrictUndefined
+    )
+    context = {
+        "verdicts": verdicts(con),
+        "physics": physics_verdicts(con),
+        "warnings": warnings(con, LOW_POWER_VESSELS),
+        "interval": interval,
+        "tables": gather_tables(con),
+        "data": gather_data(con),
+        "charts": gather_charts(con, _prepared_folder(con, version), settings.map_points),
+        "runs": rows(
+            con,
+            "select status, count(*) as n, sum(seconds) as seconds from runs "
+            "where data_version = $v group by 1",
+            {"v": version},
+        ),
+        "config_text": config_text,
+        "data_version": version,
+        "commit": _git_commit(),
+        "generated": datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),
+        "css": (TEMPLATES / "report.css").read_text(),
+    }
+    context["duration_s"] = time.perf_counter() - started
+    return env.get_template("report.html.j2").render(**context)
+
+
+def csv_files(con: duckdb.DuckDBPyConnection) -> dict[str, bytes]:
+    """The two headline tables as CSV, for pasting numbers elsewhere."""
+    files = {}
+    for name, sql in CSV_SQL.items():
+        sink = pa.BufferOutputStream()
+        pacsv.write_csv(con.sql(sql).to_arrow_table(), sink)
+        files[name] = sink.getvalue().to_pybytes()
+    return files
+
+
+@task(task_run_name="report")
+def report_task(data_dir: str, config_path: str | None, build_dir: str) -> str:
+    """Render, write and record the report; publish a markdown artifact with the verdict."""
+    started = time.perf_counter()
+    settings = load_config(config_path).report
+    con = warehouse.connect(Path(data_dir))
+    try:
+        config_text = Path(config_path).read_text() if config_path else "(defaults)"
+        html = render_report(con, config_text, settings, started)
+        headline = rows(con, HEADLINE_SQL, {"rows": settings.headline_rows})
+        sentences = [v["sentence"] for v in verdicts(con)]
+        sentences += [physics_sentence(e) for e in physics_verdicts(con)]
+        sentences += [f"⚠ {w}" for w in warnings(con, LOW_POWER_VESSELS)]
+        path = write_report(html, Path(build_dir), csv_files(con))
+        record_build(con, path)
+    finally:
+        con.close()
+    _artifact(headline, sentences, path)
+    return str(path)
+
+
+def _artifact(headline: list[dict], sentences: list[str], path: Path) -> None:
+    from prefect.artifacts import create_markdown_artifact
+
+    lines = [
+        "| model | target | order | λ | ADE (m) | FDE (m) | skill | ADE change |",
+        "|---|---|---|---|---:|---:|---:|---:|",
+    ]
+    for r in headline:
+        change = "" if r["ade_reduction_pct"] is None else f"{r['ade_reduction_pct']:+.1f} %"
+        skill = "" if r["skill_pct"] is None else f"{r['skill_pct']:+.1f} %"
+        order = ORDER_NAMES[r["order"]] if r["kind"] == "model" else "baseline"
+        lines.append(
+            f"| {r['architecture']} {r['size']} | {r['target']} | {order} | {r['lam']:g} "
+            f"| {r['ade_m']:,.0f} | {r['fde_m']:,.0f} | {skill} | {change} |"
+        )
+    create_markdown_artifact(
+        key="vessel-pinn-report",
+        markdown=f"Report: `{path}`\n\n" + "\n\n".join(sentences) + "\n\n" + "\n".join(lines),
+        description="Headline results",
+    )

@@ -1,0 +1,74 @@
+"""What a data directory holds: months ingested, rows per stage, data version, runs, report."""
+
+from pathlib import Path
+
+import duckdb
+
+from tasks import warehouse
+from tasks.config import Config
+from tasks.prepare import sql_stages
+from tasks.prepare.versions import current_version, data_version
+from tasks.train.grid import expand_grid
+from tasks.train.runs import finished_on_disk
+
+GRAINS = {"int_tracks": "vessels", "fct_trips": "trips", "fct_segments": "segments"}
+MONTHS_SQL = """
+with
+files as (select unnest(months) as month, count(*) as files from ingest_manifest group by 1),
+positions as (select month, count(*) as positions from stg_positions group by 1)
+select month, files, coalesce(positions, 0) from files left join positions using (month)
+order by month
+"""
+
+
+def _months(con: duckdb.DuckDBPyConnection) -> list[str]:
+    if not warehouse.has_relation(con, "stg_positions"):
+        return ["  (nothing ingested yet)"]
+    return [
+        f"  {month}: {files} file(s), {rows:,} positions"
+        for month, files, rows in con.execute(MONTHS_SQL).fetchall()
+    ]
+
+
+def _runs(
+    con: duckdb.DuckDBPyConnection, data_dir: Path, config: Config, version: str
+) -> list[str]:
+    planned = expand_grid(config, version)
+    failed: set[str] = set()
+    if warehouse.has_relation(con, "runs"):
+        rows = con.execute("select run_id from runs where status = 'failed'").fetchall()
+        failed = {r for (r,) in rows}
+    done = {r.run_id for r in planned if finished_on_disk(data_dir, r)}
+    bad = {r.run_id for r in planned if r.run_id in failed and r.run_id not in done}
+    missing = len(planned) - len(done) - len(bad)
+    counts = f"{len(done)} finished, {len(bad)} failed, {missing} missing"
+    return [f"  configured grid: {len(planned)} runs — {counts}"]
+
+
+def describe_status(
+    con: duckdb.DuckDBPyConnection, data_dir: Path, config: Config, build_dir: Path
+) -> str:
+    """A readable summary of the data directory against a config."""
+    lines = [
+        f"data dir: {Path(data_dir).resolve()}",
+        "months ingested:",
+        *_months(con),
+        "rows per stage:",
+    ]
+    lines += [
+        f"  {name:<20} {rows:>12,} {GRAINS.get(name, 'rows')}"
+        for name, rows in sql_stages.table_counts(con).items()
+    ]
+    current = current_version(con)
+    wanted = data_version(con, config) if warehouse.has_relation(con, "ingest_manifest") else None
+    state = "none prepared" if current is None else current
+    if current and wanted and wanted != current:
+        state += f" (the config and archive now call for {wanted}: run `vessel-pinn prepare`)"
+    lines.append(f"data version: {state}")
+    if current:
+        lines += ["runs:", *_runs(con, Path(data_dir), config, current)]
+    latest = Path(build_dir) / "latest"
+    lines.append(
+        f"latest report: {latest.resolve() / 'index.html' if latest.exists() else 'none yet'}"
+    )
+    return "\n".join(lines)

@@ -1,0 +1,99 @@
+"""The report's tables: the paper's Tables 1–7 with paired intervals, data and quality summaries."""
+
+from typing import Any
+
+import duckdb
+
+from tasks.train.comparison_mart import ORDER_LABELS
+
+ORDER_NAMES = {0: "No PINN", 1: "First order", 2: "Second order"}
+RESULTS_SQL = (
+    'select * from fct_results order by kind desc, architecture, size, target, horizon, "order", '
+    '"case"'
+)
+COMPARISONS_SQL = "select * from fct_comparisons where metric = 'ade'"
+GATES_SQL = """
+select gate, count(*) as checks, count(*) filter (where success) as passed,
+    max(rows_validated) as rows_validated, bool_and(success) as success,
+from quality_results group by gate order by success, gate
+"""
+
+
+def rows(
+    con: duckdb.DuckDBPyConnection, sql: str, params: dict | None = None
+) -> list[dict[str, Any]]:
+    """A query's rows as dicts."""
+    return con.sql(sql, params=params or {}).to_arrow_table().to_pylist()
+
+
+def mark_best(table: list[dict], by_case: bool = False) -> list[dict]:
+    """Mark the row with the lowest ADE at each horizon (and case), models and baselines alike."""
+    lowest: dict[tuple, float] = {}
+    for r in table:
+        key = (r["horizon"], r["case"] if by_case else None)
+        lowest[key] = min(lowest.get(key, float("inf")), r["ade_m"])
+    for r in table:
+        key = (r["horizon"], r["case"] if by_case else None)
+        r["best"] = r["ade_m"] == lowest[key]
+    return table
+
+
+def _attach(results: list[dict], comparisons: list[dict]) -> None:
+    """Give each model row its comparisons, keyed by what it is compared with."""
+    index: dict[tuple, dict] = {}
+    for c in comparisons:
+        key = (c["case"], c["architecture"], c["size"], c["target"], c["horizon"], c["treatment"])
+        index[(*key, c["control"])] = c
+    for r in results:
+        r["vs_none"] = r["vs_first"] = r["vs_baseline"] = None
+        if r["kind"] != "model":
+            continue
+        key = (r["case"], r["architecture"], r["size"], r["target"], r["horizon"])
+        label = ORDER_LABELS[r["order"]]
+        r["vs_none"] = index.get((*key, label, "no physics"))
+        r["vs_first"] = index.get((*key, label, "first order"))
+        r["vs_baseline"] = index.get((*key, label, r["best_baseline"]))
+
+
+def gather_tables(con: duckdb.DuckDBPyConnection) -> dict[str, Any]:
+    """Every results table of the report, as lists of rows, comparisons attached."""
+    results = rows(con, RESULTS_SQL)
+    for r in results:
+        r["order_name"] = ORDER_NAMES[r["order"]] if r["kind"] == "model" else "baseline"
+    _attach(results, rows(con, COMPARISONS_SQL))
+    case1 = [r for r in results if r["case"] == "case1"]
+    models = [r for r in case1 if r["kind"] == "model"]
+    baselines = [r for r in case1 if r["kind"] == "baseline"]
+    by_ade = sorted(case1, key=lambda r: r["ade_m"])
+    return {
+        "headline": mark_best(_copies([r for r in models if r["order"] in (0, 1)] + baselines)),
+        "by_horizon": mark_best(_copies(case1)),
+        "cases": mark_best(_copies(results), by_case=True),
+        "errors": mark_best(_copies(case1)),
+        "orders": mark_best(_copies([r for r in models if r["order"] in (1, 2)])),
+        "has_second_order": any(r["order"] == 2 for r in models),
+        "baselines": mark_best(_copies(by_ade)),
+        "reduction": mark_best(_copies([r for r in models if r["order"] > 0])),
+    }
+
+
+def _copies(table: list[dict]) -> list[dict]:
+    return [dict(r) for r in table]
+
+
+def gather_data(con: duckdb.DuckDBPyConnection) -> dict[str, Any]:
+    """The data summary and data-quality sections: one summary row per gate, then its checks."""
+    gates = rows(con, GATES_SQL)
+    checks = rows(con, "select * from quality_results order by success, gate, expectation")
+    for gate in gates:
+        gate["checks_rows"] = [c for c in checks if c["gate"] == gate["gate"]]
+    return {
+        "manifest": rows(
+            con,
+            "select input_path, source, rows_read, rows_written, months "
+            "from ingest_manifest order by ingested_at",
+        ),
+        "counts": rows(con, "select * from quality_counts order by stage, rows_removed desc"),
+        "splits": rows(con, "select * from fct_split_summary"),
+        "gates": gates,
+    }

@@ -1,0 +1,169 @@
+"""The report's opening verdict: the best model against the best baseline, one sentence each."""
+
+from typing import Any
+
+import duckdb
+
+from tasks import warehouse
+from tasks.train.comparison_mart import ORDER_LABELS
+from tasks.train.comparisons import ALPHA
+
+BASELINE_NAMES = {
+    "stationary": "stationary (the last observed position)",
+    "cv": "constant-velocity dead reckoning",
+    "ctra": "CTRA dead reckoning (constant turn rate and acceleration)",
+}
+ORDER_WORDS = {0: "no physics loss", 1: "first-order physics loss", 2: "second-order physics loss"}
+VERDICT_SQL = """
+with
+results as (select * from fct_results where "case" = 'case1'),
+models as (select * from results where kind = 'model'),
+best as (
+    select * from models
+    qualify row_number() over (partition by horizon order by val_ade_m, ade_m) = 1
+),
+beating as (
+    select horizon, count(*) filter (where skill_pct > 0) as beating, count(*) as models,
+    from models
+    group by horizon
+)
+select best.*, beating.beating, beating.models from best join beating using (horizon)
+order by horizon
+"""
+
+
+def _sentence(r: dict[str, Any]) -> str:
+    physics = ORDER_WORDS[r["order"]] + (f" (λ {r['lam']:g})" if r["order"] else "")
+    baseline = BASELINE_NAMES.get(r["best_baseline"], r["best_baseline"])
+    return (
+        f"{r['horizon'] * 2} minutes ahead, the best model (chosen on validation) is "
+        f"{r['architecture']} {r['size']} with {r['target']} targets and {physics}: ADE "
+        f"{r['ade_m']:,.0f} m, FDE {r['fde_m']:,.0f} m on {r['windows']:,} test windows; the best "
+        f"baseline, {baseline}, scores ADE {r['best_baseline_ade_m']:,.0f} m, FDE "
+        f"{r['best_baseline_fde_m']:,.0f} m: a skill of {r['skill_pct']:+.1f} %."
+    )
+
+
+def _warning(r: dict[str, Any]) -> str | None:
+    baseline = BASELINE_NAMES.get(r["best_baseline"], r["best_baseline"])
+    if r["beating"] == 0:
+        return (
+            f"No model beats the best baseline {r['horizon'] * 2} minutes ahead, {baseline}: "
+            "every comparison below is between models that a rule with no training outperforms."
+        )
+    if r["skill_pct"] <= 0:
+        return (
+            f"The model chosen on validation does not beat {baseline} on the test split; "
+            f"{r['beating']} of {r['models']} models do."
+        )
+    return None
+
+
+BASELINE_COMPARISON_SQL = """
+select * from fct_comparisons
+where "case" = 'case1' and metric = 'ade' and comparison = 'baseline' and architecture = $a
+    and size = $s and target = $t and horizon = $h and treatment = $o
+"""
+
+
+def signed(metres: float) -> str:
+    """`+12`, `−3`, `0`: whole metres with a typographic sign."""
+    text = f"{metres:+,.0f}"
+    return "0" if text in ("+0", "-0") else text.replace("-", "−")
+
+
+def interval(c: dict[str, Any]) -> str:
+    """`−3 m [−9, +2]`: a comparison's mean difference and 95 % interval in metres."""
+    return f"{signed(c['mean_diff_m'])} m [{signed(c['ci_low_m'])}, {signed(c['ci_high_m'])}]"
+
+
+def _against_baseline(con: duckdb.DuckDBPyConnection, r: dict[str, Any]) -> dict | None:
+    if not warehouse.has_relation(con, "fct_comparisons"):  # evaluated before comparisons existed
+        return None
+    params = {"a": r["architecture"], "s": r["size"], "t": r["target"], "h": r["horizon"]}
+    found = con.sql(BASELINE_COMPARISON_SQL, params=params | {"o": ORDER_LABELS[r["order"]]})
+    rows = found.to_arrow_table().to_pylist()
+    return rows[0] if rows else None
+
+
+def verdicts(con: duckdb.DuckDBPyConnection) -> list[dict[str, Any]]:
+    """Per horizon: the verdict sentence, a warning (or None), the best model's row and its
+    paired comparison with the best baseline."""
+    rows = con.sql(VERDICT_SQL).to_arrow_table().to_pylist()
+    return [
+        {"sentence": _sentence(r), "warning": _warning(r), "row": r}
+        | {"baseline": _against_baseline(con, r)}
+        for r in rows
+        if r["skill_pct"] is not None
+    ]
+
+
+def physics_verdicts(con: duckdb.DuckDBPyConnection) -> list[dict[str, Any]]:
+    """Per architecture (its size and target chosen on validation): each physics comparison."""
+    by_architecture: dict[str, dict[str, Any]] = {}
+    if not warehouse.has_relation(con, "fct_comparisons"):
+        return []
+    for c in warehouse.run_query(con, "report_physics_comparisons", {}).to_pylist():
+        entry = by_architecture.setdefault(
+            c["architecture"], {"architecture": c["architecture"], "comparisons": []}
+        )
+        entry |= {"size": c["size"], "target": c["target"], "vessels": c["vessels"]}
+        entry["comparisons"].append(c)
+    return list(by_architecture.values())
+
+
+def physics_sentence(entry: dict[str, Any]) -> str:
+    """One architecture's physics verdicts as a line of text."""
+    parts = [
+        f"{c['treatment']} vs {c['control']}: {c['verdict']}, {interval(c)}"
+        + (" (low power)" if c["low_power"] else "")
+        for c in entry["comparisons"]
+    ]
+    return f"physics, {entry['architecture']} {entry['size']} {entry['target']}: " + "; ".join(
+        parts
+    )
+
+
+WARNINGS_SQL = {
+    "splits": "select split, min(vessels) as vessels from fct_split_summary group by split "
+    "having min(vessels) < $low order by vessels",
+    "seeds": "select max(seeds) from fct_results where kind = 'model'",
+    "gates": "select distinct gate from quality_results where not success order by gate",
+}
+
+
+def unreachable_verdicts(con: duckdb.DuckDBPyConnection) -> list[str]:
+    """A warning when the test split is too small for any verdict to pass the Holm correction."""
+    if not warehouse.has_relation(con, "fct_comparisons"):
+        return []
+    vessels, comparisons = con.execute(
+        "select max(vessels), count(*) from fct_comparisons"
+    ).fetchall()[0]
+    if not vessels or comparisons * 2.0 / 2**vessels < ALPHA:
+        return []
+    return [
+        f"With {vessels} test vessels the smallest two-sided signed-rank p is "
+        f"{2.0 / 2**vessels:.2g}; after the Holm correction over {comparisons} comparisons no "
+        "verdict can be better or worse: every verdict here is “no clear difference”."
+    ]
+
+
+def warnings(con: duckdb.DuckDBPyConnection, low_power_vessels: int) -> list[str]:
+    """What the reader must know before trusting a number: thin splits, one seed, failed gates."""
+    found = []
+    for split, vessels in con.execute(
+        WARNINGS_SQL["splits"], {"low": low_power_vessels}
+    ).fetchall():
+        found.append(
+            f"The {split} split has {vessels} vessel(s), fewer than {low_power_vessels}: "
+            "intervals over vessels are low power (marked †) and a verdict from them is weak."
+        )
+    found += unreachable_verdicts(con)
+    if (con.execute(WARNINGS_SQL["seeds"]).fetchall() or [[None]])[0][0] == 1:
+        found.append(
+            "One seed only: no interval over seeds is possible; the intervals shown are over "
+            "vessels and leave out the spread of training from another seed."
+        )
+    for (gate,) in con.execute(WARNINGS_SQL["gates"]).fetchall():
+        found.append(f"The data-quality gate {gate!r} failed: see Data quality below.")
+    return found

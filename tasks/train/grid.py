@@ -1,0 +1,130 @@
+"""The training grid: frozen run specs with stable ids, and why a run is to be trained."""
+
+import hashlib
+import itertools
+import json
+from dataclasses import asdict, dataclass
+from typing import Any
+
+from tasks.config import Config, EncodingConfig, PhysicsConfig, TrainConfig
+from tasks.prepare.versions import digest_files
+from tasks.train.specs import RunSpec
+
+TRAINING_CODE = (
+    "models",
+    "tasks/train/train.py",
+    "tasks/train/run_data.py",
+    "tasks/train/datasets.py",
+    "tasks/prepare/scaling.py",
+    "tasks/train/targets.py",
+    "tasks/prepare/relative.py",
+    "tasks/prepare/target_stats.py",
+    "models/geodesy.py",
+)
+
+
+@dataclass(frozen=True)
+class PlannedRun:
+    """A run spec, the id that names its folder and rows, and what else made it."""
+
+    run_id: str
+    spec: RunSpec
+    kind: str = "model"  # model | baseline
+    train_settings: str = "{}"  # JSON of the [train] settings that change a result
+    code_version: str = ""
+
+
+def code_version() -> str:
+    """Hash of the model and training code: a change there means new runs."""
+    return digest_files(TRAINING_CODE, ".py")[:12]
+
+
+def train_settings(train: TrainConfig) -> str:
+    """The [train] settings that change a result, as canonical JSON."""
+    return json.dumps(train.result_settings(), sort_keys=True)
+
+
+def run_id(spec: RunSpec, data_version: str, code: str, settings: str = "{}") -> str:
+    """Stable id of a spec trained on a data version by a code version with these settings."""
+    text = f"{spec.digest()}|{data_version}|{code}|{settings}"
+    return (
+        f"{spec.architecture}-{spec.size}-{spec.target}-o{spec.order}-h{spec.horizon}-"
+        + hashlib.sha256(text.encode()).hexdigest()[:10]
+    )
+
+
+def _spec(point: tuple, lam: float, physics: PhysicsConfig, encoding: EncodingConfig) -> RunSpec:
+    arch, size, target, order, horizon, seed = point
+    relative = target != "absolute"  # the [encoding] settings apply to relative targets only
+    return RunSpec(
+        arch,
+        size,
+        order,
+        lam,
+        horizon,
+        seed,
+        physics.earth,
+        physics.kinematics,
+        target,
+        encoding.frame if relative else "north_east",
+        encoding.step_inputs and relative,
+        encoding.position_inputs and relative,
+    )
+
+
+def expand_grid(config: Config, data_version: str) -> list[PlannedRun]:
+    """Every run of the grid; λ is swept for orders 1 and 2 only (order 0 has λ = 0)."""
+    grid, code, settings, runs = config.grid, code_version(), train_settings(config.train), []
+    for point in itertools.product(
+        grid.architectures, grid.sizes, grid.targets, grid.orders, grid.horizons, grid.seeds
+    ):
+        for lam in grid.lambdas if point[3] > 0 else [0.0]:
+            spec = _spec(point, lam, config.physics, config.encoding)
+            ident = run_id(spec, data_version, code, settings)
+            runs.append(PlannedRun(ident, spec, "model", settings, code))
+    return runs
+
+
+def why_train(run: PlannedRun, data_version: str, earlier: dict[str, Any] | None) -> str:
+    """Why a run is to be trained, against the latest completed run of the same spec."""
+    if earlier is None:
+        return "new spec"
+    reasons = []
+    if earlier.get("data_version") != data_version:
+        reasons.append(f"data version {earlier.get('data_version')} → {data_version}")
+    if earlier.get("code_version") != run.code_version:
+        reasons.append("training code changed")
+    spec = asdict(run.spec)
+    reasons += [
+        f"{name} {earlier[name]} → {spec[name]}"
+        for name in ("earth", "kinematics", "frame", "step_inputs", "position_inputs")
+        if name in earlier and earlier[name] != spec[name]
+    ]
+    before = json.loads(earlier.get("train_settings") or "{}")
+    now = json.loads(run.train_settings)
+    reasons += [
+        f"train.{key} {before.get(key, '?')} → {now[key]}"
+        for key in sorted(now)
+        if before.get(key, "?") != now[key]
+    ]
+    return "; ".join(reasons) or "not trained yet"
+
+
+ROW = "{:<54} {:<12} {:<8} {:<9} {:>5} {:>8} {:>3} {:>4}  {}"
+
+
+def describe_plan(
+    runs: list[PlannedRun], done: set[str], reasons: dict[str, str] | None = None
+) -> str:
+    """A table of the planned runs: finished, or to train and why."""
+    reasons = reasons or {}
+    header = ("run_id", "arch", "size", "target", "order", "lambda", "h", "seed", "status")
+    lines = [ROW.format(*header)]
+    for run in runs:
+        s = run.spec
+        status = "done" if run.run_id in done else f"to train: {reasons.get(run.run_id, 'new')}"
+        fields = (s.architecture, s.size, s.target, s.order, f"{s.lam:g}", s.horizon, s.seed)
+        lines.append(ROW.format(run.run_id, *fields, status))
+    todo = sum(r.run_id not in done for r in runs)
+    lines.append(f"{len(runs)} runs, {len(runs) - todo} done, {todo} to train")
+    return "\n".join(lines)

@@ -1,0 +1,167 @@
+"""The warehouse's record of training runs: `runs`, `run_epochs` and the `predictions` view."""
+
+import json
+import shutil
+from dataclasses import asdict
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import duckdb
+import polars as pl
+from prefect import task
+
+from tasks import warehouse
+from tasks.train.grid import PlannedRun, describe_plan, why_train
+
+RUNS_DDL = """
+create table if not exists runs (
+    run_id varchar primary key,
+    kind varchar not null,
+    architecture varchar not null,
+    size varchar not null,
+    "order" integer not null,
+    lam double not null,
+    horizon integer not null,
+    seed integer not null,
+    earth varchar not null,
+    kinematics varchar not null,
+    target varchar not null,
+    frame varchar not null,
+    step_inputs boolean not null,
+    position_inputs boolean not null,
+    data_version varchar not null,
+    status varchar not null,
+    error varchar,
+    seconds double,
+    epochs integer,
+    best_epoch integer,
+    parameters bigint,
+    val_loss double,
+    val_ade_m double,
+    folder varchar,
+    train_settings varchar,
+    code_version varchar,
+    finished_at timestamp not null
+)
+"""
+# Columns added since the first release, for warehouses that hold runs from before them.
+RUNS_MIGRATIONS = (
+    "alter table runs add column if not exists kind varchar default 'model'",
+    "alter table runs add column if not exists target varchar default 'absolute'",
+    "alter table runs add column if not exists frame varchar default 'north_east'",
+    "alter table runs add column if not exists step_inputs boolean default false",
+    "alter table runs add column if not exists position_inputs boolean default false",
+    "alter table runs add column if not exists train_settings varchar",
+    "alter table runs add column if not exists code_version varchar",
+)
+EPOCHS_DDL = """
+create table if not exists run_epochs (
+    run_id varchar not null, epoch integer not null, train_data_loss double,
+    train_physics_loss double, val_loss double, val_ade_m double, lr double, seconds double,
+    primary key (run_id, epoch)
+)
+"""
+
+
+def runs_dir(data_dir: Path) -> Path:
+    """Where run folders live: `<data-dir>/runs/<run_id>/`."""
+    return Path(data_dir) / "runs"
+
+
+def sweep_partial_runs(data_dir: Path) -> int:
+    """Delete half-written run folders left by a crash (one pipeline per data dir at a time)."""
+    partial = list(runs_dir(data_dir).glob(".*")) if runs_dir(data_dir).exists() else []
+    for folder in partial:
+        shutil.rmtree(folder, ignore_errors=True)
+    return len(partial)
+
+
+def finished_on_disk(data_dir: Path, run: PlannedRun) -> dict[str, Any] | None:
+    """The result a run folder holds, if the run completed (folders appear only when complete)."""
+    path = runs_dir(data_dir) / run.run_id / "result.json"
+    return json.loads(path.read_text())["result"] if path.exists() else None
+
+
+def record_run(
+    con: duckdb.DuckDBPyConnection,
+    run: PlannedRun,
+    data_version: str,
+    result: dict | None,
+    error: str | None,
+) -> None:
+    """Insert or replace one run's row and its epochs, in one transaction."""
+    row = asdict(run.spec) | {"run_id": run.run_id, "kind": run.kind, "data_version": data_version}
+    row |= {"train_settings": run.train_settings, "code_version": run.code_version}
+    row |= {"status": "completed" if error is None else "failed", "error": error}
+    fields = ("seconds", "epochs", "best_epoch", "parameters", "val_loss", "val_ade_m", "folder")
+    row |= {k: (result or {}).get(k) for k in fields}
+    row["finished_at"] = datetime.now(UTC).replace(tzinfo=None)
+    with warehouse.transaction(con):
+        create_run_tables(con)
+        con.execute("delete from runs where run_id = $id", {"id": run.run_id})
+        con.execute("delete from run_epochs where run_id = $id", {"id": run.run_id})
+        names = ", ".join(f'"{k}"' for k in row)
+        con.execute(f"insert into runs ({names}) values ({', '.join(f'${k}' for k in row)})", row)
+        history_file = Path(result["folder"]) / "history.parquet" if result else None
+        if history_file is not None and history_file.exists():
+            history = pl.read_parquet(history_file)
+            con.register("new_epochs", history.with_columns(pl.lit(run.run_id).alias("run_id")))
+            con.execute("insert into run_epochs by name select * from new_epochs")
+            con.unregister("new_epochs")
+
+
+def create_run_tables(con: duckdb.DuckDBPyConnection) -> None:
+    """`runs` and `run_epochs`, created or brought up to the current columns."""
+    con.execute(RUNS_DDL)
+    for statement in RUNS_MIGRATIONS:
+        con.execute(statement)
+    con.execute(EPOCHS_DDL)
+
+
+def latest_runs(con: duckdb.DuckDBPyConnection) -> dict[tuple, dict[str, Any]]:
+    """The latest completed model run of each grid point, as a row."""
+    if not warehouse.has_relation(con, "runs"):
+        return {}
+    rows = con.sql(
+        "select * from runs where status = 'completed' and kind = 'model' order by finished_at"
+    )
+    return {_spec_key(r): r for r in rows.to_arrow_table().to_pylist()}
+
+
+def _spec_key(row: dict[str, Any]) -> tuple:
+    """A run's place in the grid; the other spec fields are what `why_train` compares."""
+    return tuple(
+        row[n] for n in ("architecture", "size", "target", "order", "lam", "horizon", "seed")
+    )
+
+
+def spec_key(run: PlannedRun) -> tuple:
+    """The key `latest_runs` uses for a planned run."""
+    return _spec_key(asdict(run.spec))
+
+
+def refresh_predictions(con: duckdb.DuckDBPyConnection) -> None:
+    """Point the `predictions` view at every completed run's predictions file."""
+    create_run_tables(con)
+    rows = con.execute("select run_id from runs where status = 'completed' order by run_id")
+    files = [f"runs/{run_id}/predictions.parquet" for (run_id,) in rows.fetchall()]
+    if not files:
+        con.execute("drop view if exists predictions")
+        return
+    warehouse.build_view(con, "predictions", {"prediction_files": files})
+
+
+@task(task_run_name="plan-{data_version}")
+def plan_task(data_dir: str, runs: list[PlannedRun], data_version: str, done: set[str]) -> str:
+    """The plan table: each run done, or to train and why (against the warehouse's runs)."""
+    path = Path(data_dir) / warehouse.WAREHOUSE_FILE
+    earlier: dict[tuple, dict[str, Any]] = {}
+    if path.exists():
+        con = warehouse.connect(Path(data_dir), read_only=True)
+        try:
+            earlier = latest_runs(con)
+        finally:
+            con.close()
+    reasons = {r.run_id: why_train(r, data_version, earlier.get(spec_key(r))) for r in runs}
+    return describe_plan(runs, done, reasons)

@@ -1,0 +1,49 @@
+"""What a training run is (a point of the grid), what it reads, and what it reports."""
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One point of the grid."""
+
+    architecture: str
+    size: str
+    order: int  # 0: no physics loss, 1: Euler + Taylor midpoint, 2: Heun
+    lam: float
+    horizon: int
+    seed: int
+    earth: str = "small_angle"
+    kinematics: str = "hold"
+    target: str = "absolute"  # absolute | offset | residual (tasks.train.targets)
+    frame: str = "north_east"  # offset/residual: north_east | course ([encoding])
+    step_inputs: bool = False  # offset/residual: each step's displacement as inputs too
+    position_inputs: bool = False  # offset/residual: lat/lon of each step as inputs too
+
+    def digest(self) -> str:
+        """A stable hash of the spec's fields."""
+        return hashlib.sha256(json.dumps(asdict(self), sort_keys=True).encode()).hexdigest()[:12]
+
+
+@dataclass(frozen=True)
+class PreparedWindows:
+    """A reference to a published data version: its folder, window length and grid step."""
+
+    folder: str
+    input_steps: int
+    step_s: float
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    """What a finished run reports; its files are in `folder`."""
+
+    epochs: int
+    best_epoch: int
+    seconds: float
+    val_loss: float
+    val_ade_m: float
+    parameters: int
+    folder: str

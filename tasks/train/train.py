@@ -1,0 +1,246 @@
+"""Training one run: a deterministic, early-stopped fit with an optional physics loss."""
+
+import copy
+import json
+import os
+import shutil
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import polars as pl
+import torch
+from prefect import task
+
+from models import build_model, count_parameters
+from models.geodesy import haversine_m
+from models.physics import PhysicsTargets, physics_loss
+from models.registry import ModelShape, zero_head
+from tasks import progress
+from tasks.config import TrainConfig
+from tasks.train.run_data import RunSplit, batches, encoding_for, load_split
+from tasks.train.specs import PreparedWindows, RunSpec, TrainResult
+from tasks.train.targets import Encoding
+
+
+def _deterministic(seed: int, threads: int) -> None:
+    torch.manual_seed(seed)
+    np.random.seed(seed % 2**32)
+    torch.set_num_threads(threads)
+    torch.use_deterministic_algorithms(True)
+
+
+@dataclass(frozen=True)
+class _Fit:
+    """What every step of one run needs besides the data."""
+
+    spec: RunSpec
+    config: TrainConfig
+    encoding: Encoding
+
+
+def _forward(model: torch.nn.Module, x: torch.Tensor, gain: float) -> torch.Tensor:
+    """Predictions (B, H, 2) in loss units: the standardised outputs times the target's gain."""
+    pred = model(x)  # (B, H, 2)
+    return pred if gain == 1.0 else pred * gain
+
+
+def data_loss(pred: torch.Tensor, y: torch.Tensor, kind: str) -> torch.Tensor:
+    """`mse` (the paper) or `distance`: the mean length of the error vector, which ADE averages."""
+    if kind == "mse":
+        return torch.nn.functional.mse_loss(pred, y)
+    return torch.sqrt((pred - y).pow(2).sum(dim=-1) + 1e-12).mean()  # ε: a finite gradient at 0
+
+
+def _losses(
+    model: torch.nn.Module,
+    x: torch.Tensor,
+    y: torch.Tensor,
+    targets: PhysicsTargets | None,
+    gain: float,
+    loss: str = "mse",
+) -> tuple[torch.Tensor, torch.Tensor | None, torch.Tensor]:
+    """Data loss, physics loss (None without physics) and the predictions, in loss units."""
+    pred = _forward(model, x, gain)
+    physics = None if targets is None else physics_loss(pred, targets)
+    return data_loss(pred, y, loss), physics, pred
+
+
+def _train_epoch(
+    model: torch.nn.Module,
+    optimizer: torch.optim.Optimizer,
+    split: RunSplit,
+    fit: _Fit,
+    generator: torch.Generator,
+) -> tuple[float, float]:
+    model.train()
+    config, gain = fit.config, fit.encoding.gain
+    order = torch.randperm(len(split.rows), generator=generator)
+    data_sum = physics_sum = torch.zeros((), device=config.device)
+    for x, y, _, targets in batches(split, order, config.batch_size, fit.encoding, config.device):
+        fitted, physics, _ = _losses(model, x, y, targets, gain, config.loss)
+        optimizer.zero_grad(set_to_none=True)
+        _objective(fitted, physics, fit.spec.lam).backward()
+        if config.grad_clip_norm > 0:
+            torch.nn.utils.clip_grad_norm_(model.parameters(), config.grad_clip_norm)
+        optimizer.step()
+        data_sum = data_sum + fitted.detach() * len(x)  # summed on-device: no sync per batch
+        if physics is not None:
+            physics_sum = physics_sum + physics.detach() * len(x)
+    return data_sum.item() / len(order), physics_sum.item() / len(order)
+
+
+def _objective(fitted: torch.Tensor, physics: torch.Tensor | None, lam: float) -> torch.Tensor:
+    """L = L_data + λ L_phy (just L_data without physics)."""
+    return fitted if physics is None else fitted + lam * physics
+
+
+@torch.no_grad()
+def _validate(model: torch.nn.Module, split: RunSplit, fit: _Fit) -> tuple[float, float]:
+    """Validation loss (the training objective) and ADE in metres."""
+    model.eval()
+    loss_sum, ade_sum = 0.0, 0.0
+    for x, y, state, targets in batches(
+        split, torch.arange(len(split.rows)), 1024, fit.encoding, fit.config.device
+    ):
+        fitted, physics, pred = _losses(model, x, y, targets, fit.encoding.gain, fit.config.loss)
+        loss_sum += _objective(fitted, physics, fit.spec.lam).item() * len(x)
+        ade_sum += _ade_m(pred.cpu().numpy(), y.cpu().numpy(), state.numpy(), fit.encoding).sum()
+    return loss_sum / len(split.rows), ade_sum / len(split.rows)
+
+
+def _ade_m(
+    pred: np.ndarray, truth: np.ndarray, state: np.ndarray, encoding: Encoding
+) -> np.ndarray:
+    """Per-window mean haversine distance (m) between predictions and targets in loss units."""
+    p, t = encoding.to_latlon(pred, state), encoding.to_latlon(truth, state)
+    return haversine_m(p[..., 0], p[..., 1], t[..., 0], t[..., 1]).mean(axis=1)
+
+
+def _fit(
+    model: torch.nn.Module, train: RunSplit, validation: RunSplit, fit: _Fit
+) -> tuple[list[dict], int]:
+    """Epochs until early stopping; the best weights are loaded back. Returns the history."""
+    spec, config = fit.spec, fit.config
+    optimizer = torch.optim.Adam(model.parameters(), lr=config.learning_rate)
+    plateau = torch.optim.lr_scheduler.ReduceLROnPlateau(
+        optimizer, factor=config.lr_factor, patience=config.lr_patience
+    )
+    generator = torch.Generator().manual_seed(spec.seed)
+    history, best, best_state, waited = [], (float("inf"), 0), None, 0
+    for epoch in range(1, config.epochs + 1):
+        started = time.perf_counter()
+        fitted, physics = _train_epoch(model, optimizer, train, fit, generator)
+        val_loss, val_ade = _validate(model, validation, fit)
+        lr = optimizer.param_groups[0]["lr"]
+        plateau.step(val_loss)
+        history.append(
+            {
+                "epoch": epoch,
+                "train_data_loss": fitted,
+                "train_physics_loss": physics,
+                "val_loss": val_loss,
+                "val_ade_m": val_ade,
+                "lr": lr,
+                "seconds": time.perf_counter() - started,
+            }
+        )
+        progress.report(
+            f"  {spec.architecture} {spec.size} {spec.target} order {spec.order} λ {spec.lam:g}: "
+            f"epoch {epoch}/{config.epochs}, val ADE {val_ade:,.0f} m"
+        )
+        if val_loss < best[0]:
+            best, best_state, waited = (val_loss, epoch), copy.deepcopy(model.state_dict()), 0
+        else:
+            waited += 1
+            if waited >= config.patience:
+                break
+    model.load_state_dict(best_state)
+    return history, best[1]
+
+
+@torch.no_grad()
+def _predict(model: torch.nn.Module, test: RunSplit, fit: _Fit) -> pl.DataFrame:
+    """Predicted and observed lat/lon (degrees) of every test window and step."""
+    model.eval()
+    frames = []
+    for start in range(0, len(test.rows), 1024):
+        rows = test.rows[start : start + 1024]
+        x, y, state = test.data.batch(rows, fit.encoding)
+        pred = _forward(model, x.to(fit.config.device), fit.encoding.gain).cpu().numpy()
+        pred = fit.encoding.to_latlon(pred, state.numpy())  # (B, H, 2) degrees
+        true = fit.encoding.to_latlon(y.numpy(), state.numpy())
+        steps = pred.shape[1]
+        frames.append(
+            pl.DataFrame(
+                {
+                    "window_id": np.repeat(test.data.window_ids(rows), steps),
+                    "step": np.tile(np.arange(1, steps + 1, dtype=np.int32), len(rows)),
+                    "lat": pred[..., 0].ravel(),
+                    "lon": pred[..., 1].ravel(),
+                    "lat_true": true[..., 0].ravel(),
+                    "lon_true": true[..., 1].ravel(),
+                }
+            )
+        )
+    return pl.concat(frames)
+
+
+def new_model(spec: RunSpec, encoding: Encoding) -> torch.nn.Module:
+    """The untrained model of a spec; a `residual` model starts at zero: at constant velocity."""
+    shape = ModelShape(encoding.input_steps, spec.horizon, encoding.features)
+    model = build_model(spec.architecture, spec.size, shape)
+    return zero_head(model) if spec.target == "residual" else model
+
+
+def train_one(
+    spec: RunSpec, windows: PreparedWindows, config: TrainConfig, out_dir: Path
+) -> TrainResult:
+    """Train, restore the best epoch, predict the test windows; write the run folder atomically."""
+    started = time.perf_counter()
+    _deterministic(spec.seed, config.threads)
+    fit = _Fit(spec, config, encoding_for(windows, spec))
+    train = load_split(windows, "train", spec, config.max_train_windows, fit.encoding)
+    validation = load_split(
+        windows, "validation", spec, config.max_validation_windows, fit.encoding
+    )
+    test = load_split(windows, "test", spec, None, fit.encoding)
+    model = new_model(spec, fit.encoding).to(config.device)
+    history, best_epoch = _fit(model, train, validation, fit)
+    out_dir = Path(out_dir)
+    staging = out_dir.with_name(f".{out_dir.name}.tmp-{os.getpid()}")
+    shutil.rmtree(staging, ignore_errors=True)
+    staging.mkdir(parents=True)
+    torch.save(model.state_dict(), staging / "model.pt")
+    pl.DataFrame(history).write_parquet(staging / "history.parquet")
+    _predict(model, test, fit).write_parquet(staging / "predictions.parquet")
+    best = history[best_epoch - 1]
+    result = TrainResult(
+        epochs=len(history),
+        best_epoch=best_epoch,
+        seconds=time.perf_counter() - started,
+        val_loss=float(best["val_loss"]),
+        val_ade_m=float(best["val_ade_m"]),
+        parameters=count_parameters(model),
+        folder=str(out_dir),
+    )
+    (staging / "result.json").write_text(
+        json.dumps({"spec": asdict(spec), "result": asdict(result)}, indent=1)
+    )
+    shutil.rmtree(out_dir, ignore_errors=True)
+    os.replace(staging, out_dir)
+    return result
+
+
+def init_worker(threads: int = 1) -> None:
+    """Worker-process initializer: one torch thread (2 × 2 threads ran 3.7× slower than 2 × 1)."""
+    torch.set_num_threads(threads)
+
+
+@task(task_run_name="train-{run_id}")
+def train_run_task(
+    run_id: str, spec: RunSpec, windows: PreparedWindows, config: TrainConfig, runs_dir: str
+) -> dict:
+    """Prefect task over `train_one`, writing `<runs_dir>/<run_id>/`."""
+    return asdict(train_one(spec, windows, config, Path(runs_dir) / run_id))
