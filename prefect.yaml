@@ -7,7 +7,7 @@ prefect-version: 3.9.4
 deployments:
   - name: monthly
     description: Ingest new dumps from <data-dir>/inbox, prepare, train the grid, report.
-    entrypoint: flows/pipeline.py:pipeline_flow
+    entrypoint: flows/deploy.py:monthly_flow
     parameters:
       files: []
       config_path: flows/configs/default.toml

@@ -69,20 +69,21 @@ MARKER = "## What it shows"
 RESULTS_SQL = """
 with
 seeds as (
-    select r.kind, r.architecture, r.target, r."order", r.lam, m."case", r.seed, m.ade_m
+    select r.kind, r.architecture, r.target, r.physics_order, r.lam, m."case", r.seed, m.ade_m
     from runs as r
-    join selected_runs as s using (kind, architecture, size, target, "order", horizon, lam)
-    join metrics as m using (run_id)
+    join fct_selected_runs as s
+        using (kind, architecture, size, target, physics_order, horizon, lam)
+    join fct_metrics as m using (run_id)
     semi join evaluated_runs using (run_id)
 ),
 spread as (
-    select kind, architecture, target, "order", lam, "case",
+    select kind, architecture, target, physics_order, lam, "case",
         min(ade_m) as ade_lo, max(ade_m) as ade_hi,
     from seeds group by all
 )
-select f.kind, f.architecture, f.target, f."order", f.lam, f."case", f.windows, f.seeds,
+select f.kind, f.architecture, f.target, f.physics_order, f.lam, f."case", f.windows, f.seeds,
     f.ade_m, f.fde_m, f.skill_pct, f.best_baseline, spread.ade_lo, spread.ade_hi,
-from fct_results as f join spread using (kind, architecture, target, "order", lam, "case")
+from fct_results as f join spread using (kind, architecture, target, physics_order, lam, "case")
 order by f."case", f.kind desc, f.ade_m
 """
 SPLITS_SQL = "select split, vessels, segments, windows from fct_split_summary"
@@ -135,7 +136,7 @@ def _row(r: dict) -> str:
     lam = f"{r['lam']:g}" if model else ""
     return (
         f"| {r['kind']} | {r['architecture']} | {r['target'] if model else ''} | "
-        f"{names[r['order']] if model else ''} | {lam} | "
+        f"{names[r['physics_order']] if model else ''} | {lam} | "
         f"{r['case']} | {r['windows']:,} | {r['seeds']} | {r['ade_m']:,.0f} | {spread} | "
         f"{r['fde_m']:,.0f} | {skill} |"
     )
@@ -217,12 +218,13 @@ def run_part(region: str, part: str, args: argparse.Namespace, data: Path, tmp: 
     """One part's pipeline run on the shared data dir, and what the results file needs of it."""
     from flows.pipeline import pipeline_flow
     from tasks import warehouse
+    from tasks.config import load_config
 
     config = tmp / f"{region}-{part}.toml"
     config.write_text(bench_config(region, part, args.smaller))
     started = time.perf_counter()
     files = [str(p) for p in REGIONS[region][1]]
-    outcome = pipeline_flow(files, str(config), str(data), str(REPO / "reports" / "build"))
+    outcome = pipeline_flow(files, load_config(config), data, REPO / "reports" / "build")
     wall = time.perf_counter() - started
     con = warehouse.connect(data, read_only=True)
     try:

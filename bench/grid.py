@@ -36,11 +36,26 @@ def _one(args):
     return train_one(spec, windows, config(), out).seconds
 
 
-def main() -> None:
+def _flow_seconds(runs: list, windows: object, data_dir: Path) -> float:
+    """Seconds the grid flow takes to train `runs` on 2 worker processes."""
     from flows.api import shared_api
     from flows.train_grid import grid_flow, task_runner
     from tasks.config import ExecutorConfig
     from tasks.train.grid import PlannedRun
+
+    planned = [PlannedRun(f"bench-{i}", spec) for i, spec in enumerate(runs)]
+    with shared_api():
+        runner = task_runner(ExecutorConfig(kind="process", workers=2))
+        started = time.perf_counter()
+        failed = grid_flow.with_options(task_runner=runner)(
+            planned, windows, config(), data_dir, "bench"
+        )
+        seconds = time.perf_counter() - started
+    assert not failed, failed
+    return seconds
+
+
+def main() -> None:
     from tasks.train.train import init_worker, train_one
     from tests.prepared import prepare_ny_week
 
@@ -60,15 +75,7 @@ def main() -> None:
             pool.map(_one, jobs, chunksize=1)
         ceiling = time.perf_counter() - started
 
-        planned = [PlannedRun(f"bench-{i}", spec) for i, spec in enumerate(runs)]
-        with shared_api():
-            runner = task_runner(ExecutorConfig(kind="process", workers=2))
-            started = time.perf_counter()
-            failed = grid_flow.with_options(task_runner=runner)(
-                planned, windows, config(), str(work / "data"), "bench"
-            )
-            flow_s = time.perf_counter() - started
-        assert not failed, failed
+        flow_s = _flow_seconds(runs, windows, work / "data")
     print(
         "8 runs (LSTM, GRU, CNN, TCN basic × no physics / order 1; 4 epochs of ≤ 20,000 windows):"
     )

@@ -64,7 +64,7 @@ def run_stages(files: list[str], out: Path) -> int:
 
     config = CleanConfig(ship_types="all")
     con = warehouse.connect(out)
-    warehouse.build_view(con, "stg_positions", {"archive_files": files})
+    warehouse.build(con, "stg_positions", {"archive_files": files})
     counts = sql_stages.build_clean(con, sql_stages.clean_params(config, {}))
     sql_stages.build_trips(con, config)
     return counts.rows_in

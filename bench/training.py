@@ -24,12 +24,54 @@ def epoch_seconds(train_one, spec, windows, config, out: Path) -> float:
     return statistics.median(seconds[1:] if len(seconds) > 1 else seconds)
 
 
-def main() -> None:
-    from models import architectures
+def _physics_cost(windows: object, args: argparse.Namespace, work: Path) -> None:
+    """Median epoch seconds of each physics order and target, against no physics."""
     from tasks.config import TrainConfig
     from tasks.train.datasets import WindowDataset
     from tasks.train.specs import RunSpec
     from tasks.train.train import train_one
+
+    # patience above the epoch count: every run does every epoch
+    config = TrainConfig(epochs=args.epochs, patience=args.epochs + 1, max_validation_windows=2000)
+    targets = ("absolute", "offset")
+    samples = {(t, order): [] for t in targets for order in (0, 1, 2)}
+    for repeat in range(args.repeats):  # interleaved, so drift on a shared machine hits all
+        for target, order in samples:
+            spec = RunSpec("lstm", "basic", order, 0.1, args.horizon, seed=0, target=target)
+            out = work / f"{target}-order{order}-{repeat}"
+            samples[target, order].append(epoch_seconds(train_one, spec, windows, config, out))
+    per_order = {key: statistics.median(values) for key, values in samples.items()}
+    n_train = len(WindowDataset(Path(windows.folder), "train", args.horizon, windows.input_steps))
+    print(
+        f"LSTM basic, {n_train:,} training windows, horizon {args.horizon}, 1 thread; median "
+        f"epoch of {args.repeats} interleaved runs × {args.epochs - 1} timed epochs:"
+    )
+    names = {0: "no physics", 1: "order 1 (Euler + midpoint)", 2: "order 2 (Heun)"}
+    for (target, order), seconds in per_order.items():
+        ratio = seconds / per_order[target, 0]
+        label = f"{target:<9} {names[order]}"
+        print(f"  {label:<38} {seconds:6.2f} s  ({ratio:.3f}x; target ≤ 1.10)")
+    offset_cost = per_order["offset", 0] / per_order["absolute", 0]
+    print(f"  offset vs absolute targets, no physics: {offset_cost:.2f}x per epoch")
+
+
+def _throughput(windows: object, horizon: int, work: Path) -> None:
+    """Training samples per second of every architecture and size."""
+    from models import architectures
+    from tasks.config import TrainConfig
+    from tasks.train.specs import RunSpec
+    from tasks.train.train import train_one
+
+    capped = TrainConfig(epochs=2, patience=3, max_train_windows=4000, max_validation_windows=500)
+    print("\nsamples/s (training, batch 32, 1 thread, order 1):")
+    for name in architectures():
+        for size in ("basic", "complex"):
+            spec = RunSpec(name, size, 1, 0.1, horizon, seed=0)
+            seconds = epoch_seconds(train_one, spec, windows, capped, work / f"{name}-{size}")
+            print(f"  {name:<12} {size:<8} {4000 / seconds:8,.0f}")
+
+
+def main() -> None:
     from tests.prepared import prepare_ny_week
 
     parser = argparse.ArgumentParser(description=__doc__)
@@ -40,42 +82,8 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="vessel-pinn-bench-") as tmp:
         work = Path(tmp)
         windows = prepare_ny_week(work / "data")
-        # patience above the epoch count: every run does every epoch
-        config = TrainConfig(
-            epochs=args.epochs, patience=args.epochs + 1, max_validation_windows=2000
-        )
-        targets = ("absolute", "offset")
-        samples = {(t, order): [] for t in targets for order in (0, 1, 2)}
-        for repeat in range(args.repeats):  # interleaved, so drift on a shared machine hits all
-            for target, order in samples:
-                spec = RunSpec("lstm", "basic", order, 0.1, args.horizon, seed=0, target=target)
-                out = work / f"{target}-order{order}-{repeat}"
-                seconds = epoch_seconds(train_one, spec, windows, config, out)
-                samples[target, order].append(seconds)
-        per_order = {key: statistics.median(values) for key, values in samples.items()}
-        n_train = len(
-            WindowDataset(Path(windows.folder), "train", args.horizon, windows.input_steps)
-        )
-        print(
-            f"LSTM basic, {n_train:,} training windows, horizon {args.horizon}, 1 thread; median "
-            f"epoch of {args.repeats} interleaved runs × {args.epochs - 1} timed epochs:"
-        )
-        names = {0: "no physics", 1: "order 1 (Euler + midpoint)", 2: "order 2 (Heun)"}
-        for (target, order), seconds in per_order.items():
-            ratio = seconds / per_order[target, 0]
-            label = f"{target:<9} {names[order]}"
-            print(f"  {label:<38} {seconds:6.2f} s  ({ratio:.3f}x; target ≤ 1.10)")
-        offset_cost = per_order["offset", 0] / per_order["absolute", 0]
-        print(f"  offset vs absolute targets, no physics: {offset_cost:.2f}x per epoch")
-        capped = TrainConfig(
-            epochs=2, patience=3, max_train_windows=4000, max_validation_windows=500
-        )
-        print("\nsamples/s (training, batch 32, 1 thread, order 1):")
-        for name in architectures():
-            for size in ("basic", "complex"):
-                spec = RunSpec(name, size, 1, 0.1, args.horizon, seed=0)
-                seconds = epoch_seconds(train_one, spec, windows, capped, work / f"{name}-{size}")
-                print(f"  {name:<12} {size:<8} {4000 / seconds:8,.0f}")
+        _physics_cost(windows, args, work)
+        _throughput(windows, args.horizon, work)
 
 
 if __name__ == "__main__":

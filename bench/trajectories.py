@@ -50,41 +50,34 @@ def timed(fn):
     return result, time.perf_counter() - started
 
 
-def main() -> None:
-    # Imported here, not at the top: spawned interpolation workers re-import this module.
+def _cleaned_tracks(rows: int) -> tuple:
+    """Tile the NY week to `rows`, run the SQL stages; raw tracks, trips and vessels."""
     from sql_stages import tile_archive
 
     from tasks import warehouse
-    from tasks.config import (
-        CleanConfig,
-        InterpolateConfig,
-        SegmentsConfig,
-        SplitConfig,
-        WindowsConfig,
-    )
+    from tasks.config import CleanConfig
     from tasks.prepare import sql_stages
-    from tasks.prepare.split import split_vessels
-    from tasks.prepare.trip_points import build_trip_points, read_tracks
-    from tasks.prepare.windows import build_windows, save_windows, split_arrays
-    from tasks.train.datasets import WindowDataset
+    from tasks.prepare.trip_points import read_tracks
 
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--rows", type=int, default=10_000_000, help="raw rows to tile to")
-    args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="vessel-pinn-bench-") as tmp:
         workdir = Path(tmp)
-        files = tile_archive(workdir, args.rows)
+        files = tile_archive(workdir, rows)
         config = CleanConfig(ship_types="all")
         con = warehouse.connect(workdir / "wh")
-        warehouse.build_view(con, "stg_positions", {"archive_files": files})
+        warehouse.build(con, "stg_positions", {"archive_files": files})
         sql_stages.build_clean(con, sql_stages.clean_params(config, {}))
         sql_stages.build_trips(con, config)
         tracks, trips = read_tracks(con)
         vessels = con.sql("select mmsi, ship_type from int_tracks").pl()
         con.close()
-    import polars as pl
+    return tracks, trips, vessels
 
-    print(f"raw points into interpolation: {len(tracks):,} in {len(trips):,} trips")
+
+def _interpolation(tracks: object, trips: object) -> object:
+    """Time the bare PCHIP loop against our stage on 1 and 2 workers; the trip points."""
+    from tasks.config import InterpolateConfig, SegmentsConfig
+    from tasks.prepare.trip_points import build_trip_points
+
     grid_points, bare_s = timed(lambda: bare_loop(tracks, 120.0))
     segments = SegmentsConfig()
     one = InterpolateConfig(workers=1)
@@ -103,6 +96,18 @@ def main() -> None:
         f"our stage, 2 workers         {two_rate / 1e6:6.3f} M points/s  "
         f"({two_rate / one_rate:.2f}x 1 core; target ≥ 1.3)"
     )
+    return frame
+
+
+def _windows(frame: object, vessels: object) -> None:
+    """Time the windows and measure the dataset's index overhead over its feature arrays."""
+    import polars as pl
+
+    from tasks.config import SplitConfig, WindowsConfig
+    from tasks.prepare.split import split_vessels
+    from tasks.prepare.windows import build_windows, save_windows, split_arrays
+    from tasks.train.datasets import WindowDataset
+
     segs = (
         frame.group_by("segment_id")
         .agg(pl.col("mmsi").first())
@@ -112,8 +117,9 @@ def main() -> None:
     started = time.perf_counter()
     arrays = split_arrays(frame, segs)
     scaler, stats, index = build_windows(arrays, WindowsConfig(), 120.0)
-    windows_s = time.perf_counter() - started
-    print(f"windows: {index.height:,} over 3 horizons, built in {windows_s:.2f} s")
+    print(
+        f"windows: {index.height:,} over 3 horizons, built in {time.perf_counter() - started:.2f} s"
+    )
     with tempfile.TemporaryDirectory(prefix="vessel-pinn-windows-") as tmp:
         save_windows(Path(tmp), arrays, scaler, stats, index)
         data = WindowDataset(Path(tmp), "train", horizon=15, input_steps=15)
@@ -128,6 +134,17 @@ def main() -> None:
             f"{len(data) * 15 * 6 * 4 / features:.1f}x)"
         )
         del data, x
+
+
+def main() -> None:
+    # The stages are imported inside the helpers: spawned interpolation workers re-import this.
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--rows", type=int, default=10_000_000, help="raw rows to tile to")
+    args = parser.parse_args()
+    tracks, trips, vessels = _cleaned_tracks(args.rows)
+    print(f"raw points into interpolation: {len(tracks):,} in {len(trips):,} trips")
+    frame = _interpolation(tracks, trips)
+    _windows(frame, vessels)
     print(f"peak memory {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6:.2f} GB")
 
 

@@ -1,6 +1,7 @@
 """One Prefect API for a flow and its worker processes, so no worker starts its own server."""
 
 import ctypes
+import logging
 import os
 import signal
 import subprocess
@@ -68,5 +69,21 @@ def shared_api() -> Iterator[str | None]:
         with temporary_settings(updates={PREFECT_API_URL: server.api_url}):
             yield server.api_url
     finally:
+        _drain_clients()
         os.environ.pop("PREFECT_API_URL", None)
         server.stop()
+
+
+def _drain_clients(timeout_s: float = 10.0) -> None:
+    """Send the events and logs still queued, before the server stops (else Prefect logs it)."""
+    from prefect.events.worker import EventsWorker
+    from prefect.logging.handlers import APILogWorker
+
+    for worker in (EventsWorker, APILogWorker):
+        progress = logging.getLogger(worker.__name__)  # its "still processing items" warnings
+        level = progress.level
+        progress.setLevel(logging.ERROR)
+        try:
+            worker.drain_all(timeout=timeout_s)
+        finally:
+            progress.setLevel(level)

@@ -1,53 +1,22 @@
 """The `vessel-pinn` command line: ingest, prepare, run, and read-only SQL on the warehouse."""
 
 import os
-import sys
+from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated, TypeVar
 
 import typer
 
 from flows import console
+from flows.edge import GuardedApp, fail, guarded, setup_output
+
+if TYPE_CHECKING:
+    from tasks.config import Config
+
+T = TypeVar("T")
 
 
-class _App(typer.Typer):
-    """The command line; an unexpected exception is one line, its traceback in a log file."""
-
-    def __call__(self, *args: object, **kwargs: object) -> object:
-        try:
-            return super().__call__(*args, **kwargs)
-        except Exception as exc:  # anything the commands did not expect
-            log = _crash_log()
-            typer.secho(
-                f"error: unexpected {type(exc).__name__}: {exc} (traceback: {log})",
-                fg="red",
-                err=True,
-            )
-            raise SystemExit(1) from None
-
-
-def _crash_log() -> Path:
-    """Write the current traceback under `<data-dir>/logs/` (else the temp dir); its path."""
-    import tempfile
-    import traceback
-    from datetime import UTC, datetime
-
-    argv = sys.argv
-    data_dir = (
-        Path(argv[argv.index("--data-dir") + 1]) if "--data-dir" in argv[:-1] else Path("data")
-    )
-    name = f"crash-{datetime.now(UTC).strftime('%Y%m%dT%H%M%S%fZ')}.log"
-    for folder in (data_dir / "logs", Path(tempfile.gettempdir())):
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
-            (folder / name).write_text(" ".join(argv) + "\n\n" + traceback.format_exc())
-            return folder / name
-        except OSError:
-            continue
-    return Path(name)
-
-
-app = _App(
+app = GuardedApp(
     add_completion=False,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
@@ -64,36 +33,28 @@ VerboseOpt = Annotated[bool, typer.Option("--verbose", help="Show Prefect's own 
 QuietOpt = Annotated[bool, typer.Option("--quiet", help="No progress lines")]
 
 
-def _setup(verbose: bool, quiet: bool) -> None:
-    # Before Prefect is imported: its log level is read once, at import. Without --verbose an
-    # expected failure is our one `error:` line, not Prefect's log of the failed task run.
-    os.environ["PREFECT_LOGGING_LEVEL"] = "INFO" if verbose else "CRITICAL"
-    if "prefect" in sys.modules:  # already imported (a caller in-process): set its loggers too
-        import logging
+def _config(path: Path | None) -> "Config":
+    """The run's config, read once here and handed to every flow."""
+    from flows.edge import read_config
 
-        level = logging.INFO if verbose else logging.CRITICAL
-        for name in [n for n in logging.root.manager.loggerDict if n.startswith("prefect")]:
-            logging.getLogger(name).setLevel(level)
-    from tasks import progress
-
-    progress.enable(sys.stderr.isatty() and not quiet)
+    return guarded(lambda: read_config(path))
 
 
-def _fail(exc: Exception) -> None:
-    text = " / ".join(line.strip() for line in str(exc).splitlines() if line.strip())
-    text = "".join(c if c.isprintable() else "?" for c in text)
-    typer.secho(f"error: {text}", fg="red", err=True)
-    raise typer.Exit(code=1)
+def _run_flow(flow: Callable[..., T], *args: object) -> T:
+    """Run `flow(*args)` under one Prefect API (started here if none is configured)."""
+    from flows.api import shared_api
+
+    def call() -> T:
+        with shared_api():
+            return flow(*args)
+
+    return guarded(call)
 
 
-def _expected_errors() -> tuple[type[Exception], ...]:
-    from flows.train_grid import GridFailed
-    from tasks.config import ConfigError
-    from tasks.ingest.files import IngestError
-    from tasks.prepare.quality import GateFailed
-    from tasks.warehouse import StageError
+def _dir(path: Path) -> Path:
+    from flows.edge import absolute
 
-    return (ConfigError, IngestError, GateFailed, StageError, GridFailed)
+    return absolute(path)
 
 
 @app.command()
@@ -115,16 +76,11 @@ def ingest(
     quiet: QuietOpt = False,
 ) -> None:
     """Ingest raw dump files into the canonical Parquet archive (idempotent by content)."""
-    _setup(verbose, quiet)
-    from flows.api import shared_api
+    setup_output(verbose, quiet)
     from flows.ingest import ingest_flow
 
     paths = [str(f) for f in files]
-    try:
-        with shared_api():
-            results = ingest_flow(paths, _str(config), str(data_dir), source, replace)
-    except _expected_errors() as exc:
-        _fail(exc)
+    results = _run_flow(ingest_flow, paths, _config(config), _dir(data_dir), source, replace)
     for r in results:
         detail = f" ({r.detail})" if r.detail else f" [{r.source}] → {', '.join(r.months)}"
         typer.echo(f"{r.status:>9}  {r.input_path}: {r.rows_written:,} rows{detail}")
@@ -143,17 +99,12 @@ def prepare(
     quiet: QuietOpt = False,
 ) -> None:
     """Build the warehouse stages from the archive, with a data-quality gate after each."""
-    _setup(verbose, quiet)
+    setup_output(verbose, quiet)
     if until not in ("clean", "trips", "windows"):
-        _fail(ValueError(f"--until must be clean, trips or windows, not {until!r}"))
-    from flows.api import shared_api
+        fail(ValueError(f"--until must be clean, trips or windows, not {until!r}"))
     from flows.prepare import prepare_flow
 
-    try:
-        with shared_api():
-            outcome = prepare_flow(_str(config), str(data_dir), until)
-    except _expected_errors() as exc:
-        _fail(exc)
+    outcome = _run_flow(prepare_flow, _config(config), _dir(data_dir), until)
     console.print_prepared(outcome)
     console.print_counts(data_dir)
 
@@ -168,20 +119,14 @@ def run(
     quiet: QuietOpt = False,
 ) -> None:
     """Ingest FILES (else the inbox, else the bundled sample), prepare, train and report."""
-    _setup(verbose, quiet)
+    setup_output(verbose, quiet)
     import time
 
-    from flows.api import shared_api
     from flows.pipeline import pipeline_flow
 
     started = time.perf_counter()
-    try:
-        with shared_api():
-            summary = pipeline_flow(
-                [str(f) for f in files or []], _str(config), str(data_dir), str(build_dir)
-            )
-    except _expected_errors() as exc:
-        _fail(exc)
+    inputs = [str(f) for f in files or []]
+    summary = _run_flow(pipeline_flow, inputs, _config(config), _dir(data_dir), _dir(build_dir))
     if summary["nothing_to_do"]:
         typer.echo("nothing to do: no new files, data and runs up to date")
     console.print_counts(data_dir)
@@ -204,15 +149,10 @@ def report(
     quiet: QuietOpt = False,
 ) -> None:
     """Render the self-contained HTML comparison report and print its path."""
-    _setup(verbose, quiet)
-    from flows.api import shared_api
+    setup_output(verbose, quiet)
     from flows.report import report_flow
 
-    try:
-        with shared_api():
-            path = report_flow(_str(config), str(data_dir), str(build_dir))
-    except _expected_errors() as exc:
-        _fail(exc)
+    path = _run_flow(report_flow, _config(config), _dir(data_dir), _dir(build_dir))
     console.print_headline(data_dir)
     typer.echo(f"report: {path}")
 
@@ -226,15 +166,10 @@ def train(
     quiet: QuietOpt = False,
 ) -> None:
     """Train the config's grid on the prepared windows (finished runs are not trained again)."""
-    _setup(verbose, quiet)
-    from flows.api import shared_api
+    setup_output(verbose, quiet)
     from flows.train_grid import train_flow
 
-    try:
-        with shared_api():
-            outcome = train_flow(_str(config), str(data_dir), plan)
-    except _expected_errors() as exc:
-        _fail(exc)
+    outcome = _run_flow(train_flow, _config(config), _dir(data_dir), plan)
     if plan:
         typer.echo(outcome["plan"])
     else:
@@ -252,10 +187,8 @@ def serve(
     cron: Annotated[str | None, typer.Option(help="Override the cron of prefect.yaml")] = None,
 ) -> None:
     """Serve the monthly deployment (needs a Prefect server at PREFECT_API_URL); blocks."""
-    import os
-
     if not os.environ.get("PREFECT_API_URL"):
-        _fail(
+        fail(
             RuntimeError(
                 "serve needs a Prefect server: `prefect server start`, then set PREFECT_API_URL"
             )
@@ -288,26 +221,12 @@ def predict(
     data_dir: DataDirOpt = Path("data"),
 ) -> None:
     """Predict the next positions of every vessel in a dump with a trained run."""
-    import os
+    from tasks.train.predict import write_predictions
 
-    from tasks import warehouse
-    from tasks.config import load_config
-    from tasks.train.predict import predict_file
-
-    try:
-        settings = load_config(config)
-        con = warehouse.connect(data_dir, read_only=True)
-        try:
-            frame = predict_file(con, run, input, settings, source, max_age_min)
-        finally:
-            con.close()
-    except _expected_errors() as exc:
-        _fail(exc)
-    tmp = out.with_name(f".{out.name}.tmp")
-    frame.write_parquet(tmp)
-    os.replace(tmp, out)
-    predicted = frame.filter(frame["status"] == "predicted")["mmsi"].n_unique()
-    skipped = frame.filter(frame["status"] == "skipped").height
+    settings = _config(config)
+    predicted, skipped = guarded(
+        lambda: write_predictions(data_dir, run, input, out, settings, source, max_age_min)
+    )
     typer.echo(f"{out}: {predicted} vessels predicted, {skipped} skipped (see the reason column)")
 
 
@@ -318,19 +237,10 @@ def status(
     build_dir: BuildDirOpt = Path("reports/build"),
 ) -> None:
     """What the data dir holds: months, rows per stage, data version, runs, latest report."""
-    from tasks import warehouse
-    from tasks.config import load_config
-    from tasks.report.status import describe_status
+    from tasks.report.status import status_text
 
-    try:
-        settings = load_config(config)
-        con = warehouse.connect(data_dir, read_only=True)
-    except _expected_errors() as exc:
-        _fail(exc)
-    try:
-        typer.echo(describe_status(con, data_dir, settings, build_dir))
-    finally:
-        con.close()
+    settings = _config(config)
+    typer.echo(guarded(lambda: status_text(data_dir, settings, build_dir)))
 
 
 @app.command()
@@ -342,27 +252,22 @@ def sql(
 ) -> None:
     """Run a read-only query on the warehouse and print the result."""
     if config is not None:  # accepted like every command; the warehouse needs no settings
-        from tasks.config import ConfigError, load_config
-
-        try:
-            load_config(config)
-        except ConfigError as exc:
-            _fail(exc)
+        _config(config)
     import duckdb
 
     from tasks import warehouse
 
     if format not in ("table", "csv", "json"):
-        _fail(ValueError(f"--format must be table, csv or json, not {format!r}"))
+        fail(ValueError(f"--format must be table, csv or json, not {format!r}"))
     if not query.strip():
-        _fail(ValueError("an empty query; e.g. vessel-pinn sql 'select count(*) from runs'"))
+        fail(ValueError("an empty query; e.g. vessel-pinn sql 'select count(*) from runs'"))
     try:
         con = warehouse.connect(data_dir, read_only=True)
         relation = con.sql(query)
         if relation is not None:
             console.print_relation(relation, format)
     except (warehouse.StageError, duckdb.Error) as exc:
-        _fail(exc)
+        fail(exc)
 
 
 def _str(path: Path | None) -> str | None:

@@ -39,15 +39,6 @@ def print_prepared(outcome: dict) -> None:
         )
 
 
-HEADLINE_SQL = """
-select kind, architecture as model, case when kind = 'model' then size end as size,
-    case when kind = 'model' then target end as target, "order", horizon * 2 as minutes,
-    lam as lambda, round(ade_m) as ade_m, round(fde_m) as fde_m,
-    round(skill_pct, 1) as skill_pct, round(ade_reduction_pct, 1) as ade_change_pct
-from fct_results where "case" = 'case1' order by ade_m
-"""
-
-
 def print_headline(data_dir: Path) -> None:
     """The verdict and the Case 1 results table, best ADE first."""
     import duckdb
@@ -58,7 +49,7 @@ def print_headline(data_dir: Path) -> None:
 
     con = warehouse.connect(data_dir, read_only=True)
     try:
-        relation = con.sql(HEADLINE_SQL)
+        relation = warehouse.relation(con, "report_console_headline", {})
         typer.echo("headline (Case 1, test split, λ chosen on validation; skill against the best")
         typer.echo("baseline, chosen on validation):")
         relation.show(max_rows=40, max_width=200)

@@ -1,13 +1,21 @@
-"""The monthly deployment of the pipeline flow, as declared in `prefect.yaml`, served locally."""
-
-from pathlib import Path
+"""The monthly deployment of the pipeline, as declared in `prefect.yaml`, and its entry flow."""
 
 import yaml
+from prefect import flow
 from prefect.schedules import Cron
 
+from flows.edge import absolute, read_config
 from flows.pipeline import pipeline_flow
+from tasks.layout import REPO_ROOT
 
-PREFECT_YAML = Path(__file__).resolve().parents[1] / "prefect.yaml"
+PREFECT_YAML = REPO_ROOT / "prefect.yaml"
+
+
+@flow(name="vessel-pinn", log_prints=False)
+def monthly_flow(files: list[str], config_path: str | None, data_dir: str, build_dir: str) -> dict:
+    """The deployment's entry point: read the config and resolve the folders once, then run."""
+    config = read_config(config_path)
+    return pipeline_flow(files, config, absolute(data_dir), absolute(build_dir))
 
 
 def monthly_deployment() -> dict:
@@ -23,11 +31,11 @@ def serve_monthly(
     declared = monthly_deployment()
     schedule = declared["schedules"][0]
     parameters = declared["parameters"] | {
-        "config_path": str(Path(config_path or declared["parameters"]["config_path"]).resolve()),
-        "data_dir": str(Path(data_dir).resolve()),
-        "build_dir": str(Path(build_dir).resolve()),
+        "config_path": str(absolute(config_path or declared["parameters"]["config_path"])),
+        "data_dir": str(absolute(data_dir)),
+        "build_dir": str(absolute(build_dir)),
     }
-    pipeline_flow.serve(
+    monthly_flow.serve(
         name=declared["name"],
         schedules=[Cron(cron or schedule["cron"], timezone=schedule["timezone"])],
         parameters=parameters,

@@ -4,27 +4,25 @@ from pathlib import Path
 
 from prefect import flow
 
-from tasks.config import load_config
+from tasks.config import Config
 from tasks.ingest.files import IngestError, IngestResult, ingest_file_task
 
 
 @flow(name="ingest", log_prints=False)
 def ingest_flow(
     paths: list[str],
-    config_path: str | None = None,
-    data_dir: str = "data",
+    config: Config,
+    data_dir: Path,
     source: str | None = None,
     replace: bool = False,
 ) -> list[IngestResult]:
     """Ingest every file; each lands whole or not at all, and failures are reported together."""
-    data_dir = str(Path(data_dir).resolve())  # stored paths must not depend on the cwd
-    config = load_config(config_path)
     results, failures = [], []
     for path in paths:
         try:
             results.append(
                 ingest_file_task(
-                    Path(path), Path(data_dir), config.ingest, config.sources, source, replace
+                    Path(path), data_dir, config.ingest, config.sources, source, replace
                 )
             )
         except IngestError as exc:

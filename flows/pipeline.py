@@ -8,39 +8,32 @@ from flows.ingest import ingest_flow
 from flows.prepare import prepare_flow
 from flows.report import report_flow
 from flows.train_grid import train_flow
-from tasks.config import load_config
+from tasks.config import Config
 from tasks.report.builds import up_to_date_report_task
 from tasks.samples import bundled_sample_path
 
 INBOX_SUFFIXES = (".csv", ".zip", ".traj", ".parquet")
 
 
-def inbox_files(data_dir: str) -> list[str]:
+def inbox_files(data_dir: Path) -> list[str]:
     """Dump files waiting in `<data-dir>/inbox/`, in name order."""
     inbox = Path(data_dir) / "inbox"
     return sorted(str(p) for p in inbox.glob("*") if p.suffix.lower() in INBOX_SUFFIXES)
 
 
-@flow(name="vessel-pinn", log_prints=False)
-def pipeline_flow(
-    files: list[str],
-    config_path: str | None = None,
-    data_dir: str = "data",
-    build_dir: str = "reports/build",
-) -> dict:
+@flow(name="pipeline", log_prints=False)
+def pipeline_flow(files: list[str], config: Config, data_dir: Path, build_dir: Path) -> dict:
     """Ingest FILES, else the inbox, else the bundled sample when the config asks; then the rest."""
-    data_dir = str(Path(data_dir).resolve())  # stored paths must not depend on the cwd
-    config = load_config(config_path)
     inputs = files or inbox_files(data_dir)
     if not inputs and config.ingest.bundled_sample:
         inputs = [str(bundled_sample_path())]
-    results = ingest_flow(inputs, config_path, data_dir) if inputs else []
+    results = ingest_flow(inputs, config, data_dir) if inputs else []
     new = sum(r.status != "skipped" for r in results)
-    prepared = prepare_flow(config_path, data_dir)
-    trained = train_flow(config_path, data_dir)
+    prepared = prepare_flow(config, data_dir)
+    trained = train_flow(config, data_dir)
     idle = new == 0 and prepared["status"] == "up to date" and trained["trained"] == 0
     existing = up_to_date_report_task(data_dir) if idle else None
     idle = existing is not None  # a report of exactly these data and runs exists
-    report = existing if idle else report_flow(config_path, data_dir, build_dir)
+    report = existing if idle else report_flow(config, data_dir, build_dir)
     summary = {"ingested": new, "skipped": len(results) - new, "prepared": prepared["status"]}
     return summary | trained | {"report": report, "nothing_to_do": idle}

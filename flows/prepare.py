@@ -5,7 +5,7 @@ from typing import Any, Literal
 
 from prefect import flow
 
-from tasks.config import load_config
+from tasks.config import Config
 from tasks.prepare.gates import gate_params, gate_task
 from tasks.prepare.prepared import describe_task
 from tasks.prepare.quality import StageCounts
@@ -19,13 +19,10 @@ Until = Literal["clean", "trips", "windows"]
 
 
 @flow(name="prepare", log_prints=False)
-def prepare_flow(
-    config_path: str | None = None, data_dir: str = "data", until: Until = "windows"
-) -> dict[str, Any]:
+def prepare_flow(config: Config, data_dir: Path, until: Until = "windows") -> dict[str, Any]:
     """Build every stage in order; a failed gate stops the flow before the next stage."""
-    data_dir = str(Path(data_dir).resolve())  # stored paths must not depend on the cwd
-    config = load_config(config_path)
-    version, published = plan_version_task(data_dir, config)
+    settings = shaping_settings(config)
+    version, published = plan_version_task(data_dir, settings, config.warehouse)
     if published and until == "windows":
         return {"data_version": version, "status": "up to date", "stages": []}
     params, resources = (
@@ -52,6 +49,6 @@ def prepare_flow(
     trips_in = dropped.pop("trips_in")
     segments = StageCounts("fct_segments", trips_in, trips_in - sum(dropped.values()), dropped)
     counts = {"vessels": vessels, "windows": windows}
-    describe_task(staging, version, shaping_settings(config))
+    describe_task(staging, version, settings)
     publish_task(data_dir, staging, version, segments, counts, config.warehouse)
     return {"data_version": version, "status": "prepared", "stages": [*stages, segments], **counts}

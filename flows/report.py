@@ -4,13 +4,11 @@ from pathlib import Path
 
 from prefect import flow
 
+from tasks.config import Config
 from tasks.report.report import report_task
 
 
 @flow(name="report", log_prints=False)
-def report_flow(
-    config_path: str | None = None, data_dir: str = "data", build_dir: str = "reports/build"
-) -> str:
+def report_flow(config: Config, data_dir: Path, build_dir: Path) -> str:
     """Write the HTML report and return its path."""
-    data_dir = str(Path(data_dir).resolve())  # stored paths must not depend on the cwd
-    return report_task(data_dir, config_path, build_dir)
+    return report_task(data_dir, config.report, config.source_text, build_dir)

@@ -3,24 +3,26 @@
 from pathlib import Path
 from typing import Any
 
-from prefect import flow, task, unmapped
+from prefect import flow, unmapped
 from prefect.artifacts import create_progress_artifact, update_progress_artifact
 from prefect.futures import as_completed
 from prefect.task_runners import ProcessPoolTaskRunner
 
-from tasks import progress, warehouse
-from tasks.config import ExecutorConfig, TrainConfig, load_config
-from tasks.prepare.prepared import load_prepared
-from tasks.prepare.versions import current_version, prepared_dir
+from tasks import progress
+from tasks.config import Config, ExecutorConfig, TrainConfig
 from tasks.train.evaluate import evaluate_task
 from tasks.train.grid import PlannedRun, expand_grid
-from tasks.train.runs import finished_on_disk, plan_task, record_run, runs_dir, sweep_partial_runs
+from tasks.train.runs import (
+    GridFailed,
+    current_windows_task,
+    finished_on_disk,
+    plan_task,
+    record_task,
+    runs_dir,
+    sweep_partial_runs,
+)
 from tasks.train.specs import PreparedWindows
 from tasks.train.train import init_worker, train_run_task
-
-
-class GridFailed(RuntimeError):
-    """Some runs failed; the others finished and were recorded."""
 
 
 def task_runner(executor: ExecutorConfig) -> Any:
@@ -38,39 +40,12 @@ def task_runner(executor: ExecutorConfig) -> Any:
     )
 
 
-@task(task_run_name="current-windows")
-def current_windows_task(data_dir: str) -> tuple[str, PreparedWindows]:
-    """The published data version and a reference to its windows."""
-    con = warehouse.connect(Path(data_dir), read_only=True)
-    try:
-        version = current_version(con)
-    finally:
-        con.close()
-    if version is None:
-        raise warehouse.StageError("no prepared data: run `vessel-pinn prepare` first")
-    folder = str(prepared_dir(Path(data_dir), version))
-    facts = load_prepared(folder)  # the data's own window shape, whatever the config says now
-    return version, PreparedWindows(folder, facts.input_steps, facts.step_s)
-
-
-@task(task_run_name="record-{run.run_id}")
-def record_task(
-    data_dir: str, run: PlannedRun, version: str, result: dict | None, error: str | None
-) -> None:
-    """Write one run's outcome to the warehouse (the flow process is its only writer)."""
-    con = warehouse.connect(Path(data_dir))
-    try:
-        record_run(con, run, version, result, error)
-    finally:
-        con.close()
-
-
 @flow(name="grid", log_prints=False)
 def grid_flow(
     runs: list[PlannedRun],
     windows: PreparedWindows,
     config: TrainConfig,
-    data_dir: str,
+    data_dir: Path,
     version: str,
 ) -> list[str]:
     """Train `runs` on the flow's task runner, recording each as it finishes; failed run ids."""
@@ -79,7 +54,7 @@ def grid_flow(
         [r.spec for r in runs],
         unmapped(windows),
         unmapped(config),
-        unmapped(str(runs_dir(Path(data_dir)))),
+        unmapped(str(runs_dir(data_dir))),
     )
     by_future = {id(f): run for f, run in zip(futures, runs, strict=True)}
     tracker = create_progress_artifact(0.0, key="grid-progress", description=f"{len(runs)} runs")
@@ -98,16 +73,12 @@ def grid_flow(
 
 
 @flow(name="train", log_prints=False)
-def train_flow(
-    config_path: str | None = None, data_dir: str = "data", plan_only: bool = False
-) -> dict:
+def train_flow(config: Config, data_dir: Path, plan_only: bool = False) -> dict:
     """Expand the grid, train what is missing, evaluate; fail after all runs if any failed."""
-    data_dir = str(Path(data_dir).resolve())  # stored paths must not depend on the cwd
-    config = load_config(config_path)
     version, windows = current_windows_task(data_dir)
     runs = expand_grid(config, version)
-    sweep_partial_runs(Path(data_dir))
-    done = {r.run_id: result for r in runs if (result := finished_on_disk(Path(data_dir), r))}
+    sweep_partial_runs(data_dir)
+    done = {r.run_id: result for r in runs if (result := finished_on_disk(data_dir, r))}
     if plan_only:
         plan = plan_task(data_dir, runs, version, set(done))
         return {"data_version": version, "plan": plan, "trained": 0}

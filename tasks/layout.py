@@ -5,6 +5,7 @@ from pathlib import Path
 REPO_ROOT = Path(__file__).resolve().parents[1]
 TRIP_POINTS_FILE = "trip_points.parquet"
 SEGMENTS_FILE = "segments.parquet"
+UNSPLIT_SEGMENTS_FILE = "segments_unsplit.parquet"  # staging only: the split task's input
 WINDOWS_FILE = "windows.parquet"
 SCALER_FILE = "scaler.json"
 TARGET_STATS_FILE = "target_stats.json"

@@ -12,8 +12,9 @@ import duckdb
 import pyarrow as pa
 
 from tasks.config import WarehouseConfig
+from tasks.layout import REPO_ROOT
 
-SQL_DIR = Path(__file__).resolve().parents[1] / "sql"
+SQL_DIR = REPO_ROOT / "sql"
 WAREHOUSE_FILE = "warehouse.duckdb"
 _PARAM = re.compile(r"\$([a-z_][a-z0-9_]*)")
 _MATERIALIZED = re.compile(r"^--\s*materialized:\s*(table|view|ephemeral|query)\s*$", re.M)
@@ -117,7 +118,7 @@ def _bind(stem: str, sql: str, params: Mapping[str, Any]) -> dict[str, Any]:
     return {name: params[name] for name in needed}
 
 
-def build_table(con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any]) -> int:
+def _build_table(con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any]) -> int:
     """Create or replace table `stem` from its SQL file; returns its row count."""
     sql = compiled_sql(stem)
     con.execute(f"create or replace table {stem} as\n{sql}", _bind(stem, sql, params))
@@ -150,12 +151,32 @@ def sql_literal(value: Any) -> str:
     raise TypeError(f"cannot render {type(value).__name__} as a SQL literal")
 
 
-def build_view(con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any]) -> None:
+def _build_view(con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any]) -> None:
     """Create or replace view `stem`; its parameters are rendered as escaped literals."""
     sql = compiled_sql(stem)
     bound = _bind(stem, sql, params)
     rendered = _PARAM.sub(lambda m: sql_literal(bound[m.group(1)]), sql)
     con.execute(f"create or replace view {stem} as\n{rendered}")
+
+
+def build(con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any]) -> int | None:
+    """Materialise `stem` as its file's `-- materialized:` header says: a table (its row count),
+    or a view; an ephemeral or query stage has nothing to store and is refused."""
+    kind = materialization(stem)
+    if kind == "table":
+        return _build_table(con, stem, params)
+    if kind == "view":
+        _build_view(con, stem, params)
+        return None
+    raise StageError(f"stage {stem!r} is {kind}: it is read with run_query, not built")
+
+
+def relation(
+    con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any]
+) -> duckdb.DuckDBPyRelation:
+    """A `query` stage as a lazy DuckDB relation (for printing or further reading)."""
+    sql = compiled_sql(stem)
+    return con.sql(sql, params=_bind(stem, sql, params))
 
 
 def has_relation(con: duckdb.DuckDBPyConnection, name: str) -> bool:

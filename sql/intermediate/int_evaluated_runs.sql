@@ -2,7 +2,7 @@
 -- `runs`; `evaluated_runs` lists that grid's run ids. params: none
 -- materialized: ephemeral
 with
-runs as (select * from runs where status = 'completed'),
+runs as (select * from stg_runs),
 evaluated as (select * from evaluated_runs),
 kept as (select runs.* from runs semi join evaluated using (run_id))
 select * from kept

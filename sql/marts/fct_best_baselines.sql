@@ -1,7 +1,7 @@
 -- grain: one row per horizon: the baseline with the lowest validation ADE, the one every
 -- model's skill is measured against (chosen without test data). params: none
 with
-baselines as (select * from selected_runs where kind = 'baseline'),
+baselines as (select * from fct_selected_runs where kind = 'baseline'),
 ranked as (
     select
         horizon,

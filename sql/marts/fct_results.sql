@@ -1,19 +1,19 @@
--- grain: one row per (kind, architecture, size, target, order, horizon, case): the test metrics
+-- grain: one row per (kind, architecture, size, target, physics_order, horizon, case): the test metrics
 -- of the λ selected on validation, averaged over seeds, with the ADE change against no physics
 -- and the skill against the best baseline (chosen on validation). params: none
 with
-selected as (select * from selected_runs),
+selected as (select * from fct_selected_runs),
 runs as (select * from int_evaluated_runs),
-metrics as (select * from metrics),
+metrics as (select * from fct_metrics),
 best_baselines as (select * from fct_best_baselines),
 chosen as (
     select runs.run_id, selected.*
     from selected
-    join runs using (kind, architecture, size, target, "order", horizon, lam)
+    join runs using (kind, architecture, size, target, physics_order, horizon, lam)
 ),
 averaged as (
     select
-        chosen.kind, chosen.architecture, chosen.size, chosen.target, chosen."order",
+        chosen.kind, chosen.architecture, chosen.size, chosen.target, chosen.physics_order,
         chosen.horizon, chosen.lam, metrics."case",
         avg(metrics.ade_m) as ade_m, avg(metrics.ade_std_m) as ade_std_m,
         avg(metrics.fde_m) as fde_m, avg(metrics.fde_std_m) as fde_std_m,
@@ -33,7 +33,7 @@ compared as (
     left join averaged as none
         on none.kind = a.kind and none.architecture = a.architecture and none.size = a.size
         and none.target = a.target and none.horizon = a.horizon and none."case" = a."case"
-        and none."order" = 0
+        and none.physics_order = 0
 ),
 skilled as (
     select

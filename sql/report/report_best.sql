@@ -2,11 +2,11 @@
 -- has the lowest validation ADE, the report's "best model". Reads no test data. params: none
 -- materialized: ephemeral
 with
-models as (select * from selected_runs where kind = 'model'),
+models as (select * from fct_selected_runs where kind = 'model'),
 ranked as (
-    select architecture, size, target, horizon, "order", lam, val_ade_m,
+    select architecture, size, target, horizon, physics_order, lam, val_ade_m,
     from models
-    order by val_ade_m, architecture, size, target, "order"
+    order by val_ade_m, architecture, size, target, physics_order
     limit 1
 )
 select * from ranked

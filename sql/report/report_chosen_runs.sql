@@ -8,10 +8,10 @@ best as (select * from report_best),
 runs as (select * from report_architecture_runs),
 chosen as (
     select
-        run_id, kind, architecture, "order", lam, seed,
+        run_id, kind, architecture, physics_order, lam, seed,
         case
             when kind = 'baseline' then 'baseline: ' || architecture
-            when "order" = 0 then 'no physics'
+            when physics_order = 0 then 'no physics'
             else order_label || ', λ ' || lam
         end as label,
     from runs

@@ -17,8 +17,8 @@ shown as (
     limit $track_windows
 ),
 picked as (
-    select p.*, chosen.label, chosen.kind, chosen."order",
-    from predictions as p
+    select p.*, chosen.label, chosen.kind, chosen.physics_order,
+    from stg_predictions as p
     join chosen using (run_id)
     semi join shown using (window_id)
 ),
@@ -31,7 +31,7 @@ predicted as (
     select
         window_id,
         label as series,
-        case when kind = 'baseline' then 1 else 2 + "order" end as rank,
+        case when kind = 'baseline' then 1 else 2 + physics_order end as rank,
         step, lat, lon,
     from picked
 ),

@@ -5,12 +5,12 @@ with
 chosen as (select * from report_architecture_runs),
 errors as (
     select run_id, window_id, avg(error_m) as ade_m,
-    from prediction_errors semi join chosen using (run_id)
+    from int_prediction_errors semi join chosen using (run_id)
     group by all
 ),
 per_box as (
     select
-        chosen.kind, chosen.architecture, chosen."order", chosen.order_label, errors.window_id,
+        chosen.kind, chosen.architecture, chosen.physics_order, chosen.order_label, errors.window_id,
         avg(errors.ade_m) as ade_m,
     from errors join chosen using (run_id)
     group by all

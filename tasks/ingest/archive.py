@@ -159,7 +159,7 @@ def refresh_staging_view(con: duckdb.DuckDBPyConnection) -> None:
     """Point `stg_positions` at exactly the committed archive files."""
     files = committed_files(con)
     if files:
-        warehouse.build_view(con, "stg_positions", {"archive_files": files})
+        warehouse.build(con, "stg_positions", {"archive_files": files})
     else:
         con.execute("drop view if exists stg_positions")
 

@@ -19,16 +19,9 @@ from tasks.config import IngestConfig, SourceMapping
 from tasks.ingest import archive
 from tasks.ingest.csv_chunks import RawBatch
 from tasks.ingest.fixes import derive_kinematics
+from tasks.ingest.parsing import ParsedPositions, ParseSummary, parse_positions
 from tasks.ingest.prefetch import ahead
-from tasks.ingest.readers import (
-    ParsedPositions,
-    ParseSummary,
-    ReadError,
-    check_container,
-    parse_positions,
-    raw_batches,
-    read_csv_header,
-)
+from tasks.ingest.readers import ReadError, check_container, raw_batches, read_csv_header
 from tasks.ingest.sources import SourceError, SourceSpec, resolve_spec
 
 PARSED = "parsed.parquet"  # an input's canonical rows, unsorted, before the month split
@@ -146,6 +139,29 @@ def _parse(path: Path, spec: SourceSpec, config: IngestConfig, workdir: Path) ->
     return summary
 
 
+def _opened(path: Path) -> Path:
+    """The real path of an input that exists and whose container is sound; else an IngestError."""
+    given = Path(path).absolute()
+    try:
+        if not given.is_file():
+            raise IngestError(f"{given}: no such file")
+        real = given.resolve(strict=True)
+        check_container(real)
+    except (OSError, RuntimeError) as exc:  # a symlink loop, a name too long, no permission
+        raise IngestError(f"{str(given)[:300]}: cannot open: {exc}") from exc
+    except ReadError as exc:
+        raise IngestError(str(exc)) from exc
+    return real
+
+
+def _refuse_reissue(path: Path, previous: archive.ManifestEntry | None, replace: bool) -> None:
+    if previous is not None and not replace:
+        raise IngestError(
+            f"{path}: was ingested before with other content (sha256 {previous.sha256[:12]}…, "
+            f"{previous.rows_written:,} rows); pass --replace to swap its rows for the new ones"
+        )
+
+
 def ingest_file(
     path: Path,
     data_dir: Path,
@@ -156,18 +172,8 @@ def ingest_file(
 ) -> IngestResult:
     """Ingest one file idempotently by content; all of it lands, or nothing does."""
     started = time.perf_counter()
-    given = Path(path).absolute()
-    try:
-        if not given.is_file():
-            raise IngestError(f"{given}: no such file")
-        path, data_dir = given.resolve(strict=True), Path(data_dir).resolve()
-        check_container(path)
-    except (OSError, RuntimeError) as exc:  # a symlink loop, a name too long, no permission
-        raise IngestError(f"{str(given)[:300]}: cannot open: {exc}") from exc
-    except ReadError as exc:
-        raise IngestError(str(exc)) from exc
-    size_mb = path.stat().st_size / 1e6
-    progress.report(f"  {path.name}: hashing {size_mb:,.1f} MB")
+    path, data_dir = _opened(path), Path(data_dir).resolve()
+    progress.report(f"  {path.name}: hashing {path.stat().st_size / 1e6:,.1f} MB")
     sha = archive.sha256_of(path)
     con = warehouse.connect(data_dir)
     try:
@@ -177,11 +183,7 @@ def ingest_file(
         if known_as is not None:
             return IngestResult(str(path), "skipped", "", 0, 0, (), f"same content as {known_as}")
         previous = archive.find_by_path(con, str(path))
-        if previous is not None and not replace:
-            raise IngestError(
-                f"{path}: was ingested before with other content (sha256 {previous.sha256[:12]}…, "
-                f"{previous.rows_written:,} rows); pass --replace to swap its rows for the new ones"
-            )
+        _refuse_reissue(path, previous, replace)
         try:
             spec = _spec_for(path, source, sources)
         except (ReadError, SourceError) as exc:
@@ -191,19 +193,14 @@ def ingest_file(
         archive.remove_orphans(con, data_dir)
     finally:
         con.close()
-    status = "replaced" if previous is not None else "ingested"
     progress.report(f"  {path.name}: {entry.rows_written:,} rows → {', '.join(entry.months)}")
     warning = unmapped_warning(path, spec.name, entry.unmapped_ship_types)
     if warning:
         progress.report(f"  warning: {warning}")
+    status = "replaced" if previous is not None else "ingested"
+    months = tuple(entry.months)
     return IngestResult(
-        str(path),
-        status,
-        spec.name,
-        entry.rows_read,
-        entry.rows_written,
-        tuple(entry.months),
-        warning=warning,
+        str(path), status, spec.name, entry.rows_read, entry.rows_written, months, warning=warning
     )
 
 

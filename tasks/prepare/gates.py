@@ -168,7 +168,7 @@ GATES: dict[str, Callable[[duckdb.DuckDBPyConnection, dict[str, Any]], GateSpec]
 
 @task(task_run_name="gate-{gate}")
 def gate_task(
-    data_dir: str,
+    data_dir: Path,
     gate: str,
     params: dict[str, Any],
     quality: QualityConfig,

@@ -2,13 +2,13 @@
 
 import hashlib
 import json
-import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 from prefect import task
 
+from tasks import atomic
 from tasks.config import Config
 from tasks.layout import (
     PREPARED_FILE,
@@ -72,10 +72,7 @@ def describe(folder: Path, version: str, settings: dict[str, Any]) -> Path:
         files=FILES,
     )
     target = Path(folder) / PREPARED_FILE
-    tmp = target.with_name(target.name + ".tmp")
-    tmp.write_text(json.dumps(asdict(facts), indent=1))
-    os.replace(tmp, target)
-    return target
+    return atomic.write_text(target, json.dumps(asdict(facts), indent=1))
 
 
 def load_prepared(folder: Path | str) -> PreparedFacts:

@@ -2,7 +2,6 @@
 
 import json
 import logging
-import os
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from datetime import UTC, datetime
@@ -12,7 +11,7 @@ from typing import Any
 import duckdb
 import pandas as pd
 
-from tasks import warehouse
+from tasks import atomic, warehouse
 from tasks.config import QualityConfig
 
 QUALITY_COUNTS_DDL = """
@@ -171,9 +170,8 @@ def store_result(con: duckdb.DuckDBPyConnection, result: GateResult, data_dir: P
     folder = Path(data_dir) / "quality"
     folder.mkdir(parents=True, exist_ok=True)
     target = folder / f"{result.gate}.json"
-    tmp = target.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(asdict(result), default=str, indent=1))
-    with warehouse.transaction(con):
+    with atomic.replacing(target) as staged, warehouse.transaction(con):
+        staged.write_text(json.dumps(asdict(result), default=str, indent=1))
         con.execute(RESULTS_DDL)
         con.execute("delete from quality_results where gate = $gate", {"gate": result.gate})
         for check in result.checks:
@@ -194,7 +192,6 @@ def store_result(con: duckdb.DuckDBPyConnection, result: GateResult, data_dir: P
                     "n": check.unexpected_count,
                 },
             )
-    os.replace(tmp, target)
     return target
 
 

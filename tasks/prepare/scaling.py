@@ -1,12 +1,12 @@
 """Rule 13: min-max scaling to [0, 1] per feature, fitted on the training split only."""
 
 import json
-import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
+from tasks import atomic
 from tasks.layout import SCALER_FILE
 from tasks.prepare.kinematics import FEATURES
 
@@ -41,10 +41,7 @@ def fit_scaler(train: np.ndarray) -> MinMaxScaler:
 def save_scaler(scaler: MinMaxScaler, folder: Path) -> Path:
     """Write `scaler.json` atomically."""
     target = Path(folder) / SCALER_FILE
-    tmp = target.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(asdict(scaler), indent=1))
-    os.replace(tmp, target)
-    return target
+    return atomic.write_text(target, json.dumps(asdict(scaler), indent=1))
 
 
 def load_scaler(folder: Path) -> MinMaxScaler:

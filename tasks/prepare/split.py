@@ -1,14 +1,14 @@
 """Rule 12: vessels, stratified by ship type, go to test, then train or validation; never two."""
 
-import os
 from pathlib import Path
 
 import numpy as np
 import polars as pl
 from prefect import task
 
+from tasks import atomic
 from tasks.config import SplitConfig
-from tasks.layout import SEGMENTS_FILE
+from tasks.layout import SEGMENTS_FILE, UNSPLIT_SEGMENTS_FILE
 
 SPLITS = ("train", "validation", "test")
 
@@ -47,10 +47,12 @@ def split_vessels(vessels: pl.DataFrame, config: SplitConfig) -> pl.DataFrame:
 @task(task_run_name="split")
 def split_task(staging: str, config: SplitConfig) -> dict[str, int]:
     """Add the `split` column to the staged segments; vessels per split."""
+    unsplit = Path(staging) / UNSPLIT_SEGMENTS_FILE
     path = Path(staging) / SEGMENTS_FILE
-    segments = pl.read_parquet(path)
+    segments = pl.read_parquet(unsplit)
     splits = split_vessels(segments.select("mmsi", "ship_type"), config)
-    segments.join(splits, on="mmsi").sort("segment_id").write_parquet(path.with_suffix(".tmp"))
-    os.replace(path.with_suffix(".tmp"), path)
+    with atomic.replacing(path) as staged:
+        segments.join(splits, on="mmsi").sort("segment_id").write_parquet(staged)
+    unsplit.unlink()
     counts = splits.group_by("split").len()
     return {row["split"]: row["len"] for row in counts.iter_rows(named=True)}

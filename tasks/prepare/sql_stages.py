@@ -2,6 +2,7 @@
 
 from collections.abc import Mapping
 from datetime import UTC, datetime
+from pathlib import Path
 from typing import Any
 
 import duckdb
@@ -70,7 +71,7 @@ def build_clean(con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]) -> St
         raise warehouse.StageError("the archive is empty: run `vessel-pinn ingest FILE` first")
     with warehouse.transaction(con):
         reasons = warehouse.run_query(con, "int_removal_reasons", params).to_pylist()
-        rows_out = warehouse.build_table(con, "int_positions_clean", params)
+        rows_out = warehouse.build(con, "int_positions_clean", params)
         removed = {r["removal_reason"]: r["rows"] for r in reasons if r["removal_reason"]}
         passed = sum(r["rows"] for r in reasons if r["removal_reason"] is None)
         removed["duplicate"] = passed - rows_out
@@ -88,11 +89,11 @@ def build_trips(con: duckdb.DuckDBPyConnection, config: CleanConfig) -> list[Sta
     params = {"min_points": config.min_points}
     with warehouse.transaction(con):
         rows_in = _count(con, "int_positions_clean")
-        warehouse.build_table(con, "int_tracks", params)
+        warehouse.build(con, "int_tracks", params)
         tracked = warehouse.scalar(con, "select coalesce(sum(n_points), 0) from int_tracks")
-        warehouse.build_view(con, "int_trips", params)
+        warehouse.build(con, "int_trips", params)
         trips_out = _count(con, "int_trips")
-        warehouse.build_table(con, "fct_trips", params)
+        warehouse.build(con, "fct_trips", params)
         counts = [
             StageCounts("int_tracks", rows_in, tracked, {"short_track": rows_in - tracked}),
             StageCounts("int_trips", tracked, trips_out, {"none": tracked - trips_out}),
@@ -119,7 +120,7 @@ def table_counts(con: duckdb.DuckDBPyConnection) -> dict[str, int]:
 
 @task(task_run_name="sql-clean")
 def build_clean_task(
-    data_dir: str, config: CleanConfig, sources: dict, settings: WarehouseConfig
+    data_dir: Path, config: CleanConfig, sources: dict, settings: WarehouseConfig
 ) -> StageCounts:
     """Prefect task over `build_clean`."""
     progress.report("prepare: cleaning and deduplicating positions")
@@ -132,7 +133,7 @@ def build_clean_task(
 
 @task(task_run_name="sql-trips")
 def build_trips_task(
-    data_dir: str, config: CleanConfig, settings: WarehouseConfig
+    data_dir: Path, config: CleanConfig, settings: WarehouseConfig
 ) -> list[StageCounts]:
     """Prefect task over `build_trips`."""
     progress.report("prepare: tracks and trips")

@@ -1,12 +1,12 @@
 """Standardisation of the relative targets, fitted on training windows only and saved with them."""
 
 import json
-import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
+from tasks import atomic
 from tasks.layout import TARGET_STATS_FILE
 from tasks.prepare.relative import FRAMES, SOG, all_features, relative_inputs, target_m
 
@@ -74,10 +74,7 @@ def fit_target_stats(
 def save_target_stats(stats: TargetStats, folder: Path) -> Path:
     """Write `target_stats.json` atomically."""
     target = Path(folder) / TARGET_STATS_FILE
-    tmp = target.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(asdict(stats), indent=1))
-    os.replace(tmp, target)
-    return target
+    return atomic.write_text(target, json.dumps(asdict(stats), indent=1))
 
 
 def load_target_stats(folder: Path) -> TargetStats:

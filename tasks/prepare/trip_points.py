@@ -9,7 +9,7 @@ from prefect import task
 
 from tasks import progress, warehouse
 from tasks.config import InterpolateConfig, SegmentsConfig, WarehouseConfig
-from tasks.layout import SEGMENTS_FILE, TRIP_POINTS_FILE
+from tasks.layout import TRIP_POINTS_FILE, UNSPLIT_SEGMENTS_FILE
 from tasks.prepare.interpolate import Tracks, interpolate_parallel, trip_bounds
 from tasks.prepare.kinematics import add_features
 
@@ -97,7 +97,7 @@ def summarise_segments(points: pl.DataFrame, vessels: pl.DataFrame) -> pl.DataFr
 
 @task(task_run_name="trip-points")
 def trip_points_task(
-    data_dir: str,
+    data_dir: Path,
     staging: str,
     interpolate: InterpolateConfig,
     segments: SegmentsConfig,
@@ -119,5 +119,5 @@ def trip_points_task(
             "in); ingest more data or lower segments.min_duration_h"
         )
     frame.write_parquet(Path(staging) / TRIP_POINTS_FILE, compression="zstd")
-    summarise_segments(frame, vessels).write_parquet(Path(staging) / SEGMENTS_FILE)
+    summarise_segments(frame, vessels).write_parquet(Path(staging) / UNSPLIT_SEGMENTS_FILE)
     return {"trips_in": trips_in, **dropped}

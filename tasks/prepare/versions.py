@@ -64,12 +64,10 @@ def shaping_settings(config: Config) -> dict[str, Any]:
     return {name: dumped[name] for name in SHAPING_SECTIONS}
 
 
-def data_version(con: duckdb.DuckDBPyConnection, config: Config) -> str:
-    """16 hex digits naming exactly which inputs, settings and code made the prepared data."""
+def data_version(con: duckdb.DuckDBPyConnection, settings: dict[str, Any]) -> str:
+    """16 hex digits naming exactly which inputs, shaping settings and code made the data."""
     shas = [r[0] for r in con.execute("select sha256 from ingest_manifest order by 1").fetchall()]
-    blob = json.dumps(
-        {"inputs": shas, "config": shaping_settings(config), "code": code_digest()}, sort_keys=True
-    )
+    blob = json.dumps({"inputs": shas, "config": settings, "code": code_digest()}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
@@ -107,25 +105,15 @@ def publish(
     final = prepared_dir(data_dir, version)
     shutil.rmtree(final, ignore_errors=True)
     os.replace(staging, final)
-    points, segments, windows = (
-        str(final / f) for f in (TRIP_POINTS_FILE, SEGMENTS_FILE, WINDOWS_FILE)
-    )
-    points = str(Path(points).relative_to(Path(data_dir).resolve()))  # resolved on connect
+    files = {
+        "trip_points_file": str(final.relative_to(Path(data_dir).resolve()) / TRIP_POINTS_FILE),
+        "segments_file": str(final / SEGMENTS_FILE),
+        "windows_file": str(final / WINDOWS_FILE),
+    }
     with warehouse.transaction(con):
         con.execute(VERSIONS_DDL)
-        con.execute(
-            "create or replace view fct_trip_points as select * from read_parquet("
-            + warehouse.sql_literal(points)
-            + ")"
-        )
-        con.execute(
-            "create or replace table fct_segments as select * from read_parquet($p)",
-            {"p": segments},
-        )
-        con.execute(
-            "create or replace table fct_windows as select * from read_parquet($p)", {"p": windows}
-        )
-        warehouse.build_view(con, "fct_split_summary", {})
+        for stem in ("fct_trip_points", "fct_segments", "fct_windows", "fct_split_summary"):
+            warehouse.build(con, stem, files)
         record_counts(con, segments_counts)
         con.execute("update data_versions set is_current = false")
         con.execute("delete from data_versions where data_version = $v", {"v": version})
@@ -142,13 +130,15 @@ def publish(
 
 
 @task(task_run_name="plan-data-version")
-def plan_version_task(data_dir: str, config: Config) -> tuple[str, bool]:
-    """The data version the config and archive call for, and whether it is already published."""
-    con = warehouse.connect(Path(data_dir), settings=config.warehouse)
+def plan_version_task(
+    data_dir: Path, settings: dict[str, Any], resources: WarehouseConfig
+) -> tuple[str, bool]:
+    """The data version the settings and archive call for, and whether it is already published."""
+    con = warehouse.connect(Path(data_dir), settings=resources)
     try:
         if not warehouse.has_relation(con, "ingest_manifest"):
             raise warehouse.StageError("the archive is empty: run `vessel-pinn ingest FILE` first")
-        version = data_version(con, config)
+        version = data_version(con, settings)
         done = current_version(con) == version and prepared_dir(Path(data_dir), version).is_dir()
         return version, done
     finally:
@@ -156,14 +146,14 @@ def plan_version_task(data_dir: str, config: Config) -> tuple[str, bool]:
 
 
 @task(task_run_name="staging-{version}")
-def staging_task(data_dir: str, version: str) -> str:
+def staging_task(data_dir: Path, version: str) -> str:
     """A fresh staging folder for this version."""
     return str(staging_dir(Path(data_dir), version))
 
 
 @task(task_run_name="publish-{version}")
 def publish_task(
-    data_dir: str,
+    data_dir: Path,
     staging: str,
     version: str,
     segments_counts: StageCounts,

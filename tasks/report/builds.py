@@ -1,14 +1,13 @@
 """Where reports are written, and which report was built from exactly the current results."""
 
 import hashlib
-import os
 from datetime import UTC, datetime
 from pathlib import Path
 
 import duckdb
 from prefect import task
 
-from tasks import warehouse
+from tasks import atomic, warehouse
 from tasks.layout import REPO_ROOT
 from tasks.prepare.versions import current_version
 
@@ -18,17 +17,12 @@ def write_report(html: str, build_dir: Path, extra: dict[str, bytes] | None = No
     `<build>/latest` pointing at it."""
     stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S%fZ")
     final = Path(build_dir) / stamp
-    staging = Path(build_dir) / f".{stamp}.tmp"
-    staging.mkdir(parents=True)
-    (staging / "index.html").write_text(html)
-    for name, content in (extra or {}).items():
-        (staging / name).write_bytes(content)
-    os.replace(staging, final)
-    link = Path(build_dir) / "latest"
-    tmp_link = Path(build_dir) / f".latest-{os.getpid()}"
-    tmp_link.unlink(missing_ok=True)
-    tmp_link.symlink_to(stamp)
-    os.replace(tmp_link, link)
+    with atomic.replacing(final, folder=True) as staging:
+        (staging / "index.html").write_text(html)
+        for name, content in (extra or {}).items():
+            (staging / name).write_bytes(content)
+    with atomic.replacing(Path(build_dir) / "latest") as link:
+        link.symlink_to(stamp)
     return final / "index.html"
 
 
@@ -100,7 +94,7 @@ def record_build(con: duckdb.DuckDBPyConnection, path: Path) -> None:
 
 
 @task(task_run_name="up-to-date-report")
-def up_to_date_report_task(data_dir: str) -> str | None:
+def up_to_date_report_task(data_dir: Path) -> str | None:
     """Prefect task over `up_to_date_report`."""
     if not (Path(data_dir) / warehouse.WAREHOUSE_FILE).exists():
         return None

@@ -27,7 +27,7 @@ def box(con: duckdb.DuckDBPyConnection) -> str:
     """Per-window ADE per architecture and physics order, the baselines as their own boxes."""
     groups: dict[str, dict[str, list[float]]] = {}
     for r in rows(
-        con, 'select * from report_window_errors order by kind desc, architecture, "order"'
+        con, "select * from report_window_errors order by kind desc, architecture, physics_order"
     ):
         group = r["architecture"] if r["kind"] == "model" else "baselines"
         name = r["order_label"] if r["kind"] == "model" else r["architecture"]
@@ -40,7 +40,9 @@ def lambda_sweep(con: duckdb.DuckDBPyConnection) -> str:
     """Validation ADE against λ, one line per architecture and physics order."""
     series: dict[str, tuple[list, list]] = {}
     for r in rows(con, "select * from report_lambda_sweep"):
-        xs, ys = series.setdefault(f"{r['architecture']} {ORDER_LABELS[r['order']]}", ([], []))
+        xs, ys = series.setdefault(
+            f"{r['architecture']} {ORDER_LABELS[r['physics_order']]}", ([], [])
+        )
         xs.append(r["lam"])
         ys.append(r["val_ade_m"])
     title = "Validation ADE against λ (each architecture's chosen size and target)"
@@ -124,7 +126,7 @@ def gather_charts(
     """Every chart of the report."""
     name = _best_name(con)
     epochs = {
-        ORDER_LABELS[r["order"]]: r["seconds"]
+        ORDER_LABELS[r["physics_order"]]: r["seconds"]
         for r in rows(con, "select * from report_epoch_seconds")
     }
     return {

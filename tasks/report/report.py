@@ -12,7 +12,7 @@ import pyarrow.csv as pacsv
 from prefect import task
 
 from tasks import warehouse
-from tasks.config import ReportConfig, load_config
+from tasks.config import ReportConfig
 from tasks.layout import REPO_ROOT
 from tasks.prepare.versions import current_version, prepared_dir
 from tasks.report.builds import record_build, write_report
@@ -25,11 +25,6 @@ from tasks.train.comparisons import LOW_POWER_VESSELS
 REPO = REPO_ROOT
 TEMPLATES = REPO / "reports" / "templates"
 ORDER_NAMES = {0: "No PINN", 1: "First order", 2: "Second order"}
-HEADLINE_SQL = """
-select kind, architecture, size, target, "order", horizon, lam, ade_m, fde_m, skill_pct,
-    ade_reduction_pct
-from fct_results where "case" = 'case1' order by ade_m limit $rows
-"""
 REPORT_TABLES = (
     "report_window_errors",
     "report_epoch_seconds",
@@ -70,7 +65,7 @@ def render_report(
     if not warehouse.has_relation(con, "fct_comparisons"):  # evaluated by an older version
         build_comparisons(con)
     for stem in REPORT_TABLES:
-        warehouse.build_table(con, stem, {"track_windows": settings.track_windows})
+        warehouse.build(con, stem, {"track_windows": settings.track_windows})
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(TEMPLATES), autoescape=True, undefined=jinja2.StrictUndefined
     )
@@ -109,15 +104,14 @@ def csv_files(con: duckdb.DuckDBPyConnection) -> dict[str, bytes]:
 
 
 @task(task_run_name="report")
-def report_task(data_dir: str, config_path: str | None, build_dir: str) -> str:
+def report_task(data_dir: Path, settings: ReportConfig, config_text: str, build_dir: Path) -> str:
     """Render, write and record the report; publish a markdown artifact with the verdict."""
     started = time.perf_counter()
-    settings = load_config(config_path).report
     con = warehouse.connect(Path(data_dir))
     try:
-        config_text = Path(config_path).read_text() if config_path else "(defaults)"
         html = render_report(con, config_text, settings, started)
-        headline = rows(con, HEADLINE_SQL, {"rows": settings.headline_rows})
+        headline = warehouse.run_query(con, "report_headline", {"rows": settings.headline_rows})
+        headline = headline.to_pylist()
         sentences = [v["sentence"] for v in verdicts(con)]
         sentences += [physics_sentence(e) for e in physics_verdicts(con)]
         sentences += [f"⚠ {w}" for w in warnings(con, LOW_POWER_VESSELS)]
@@ -139,7 +133,7 @@ def _artifact(headline: list[dict], sentences: list[str], path: Path) -> None:
     for r in headline:
         change = "" if r["ade_reduction_pct"] is None else f"{r['ade_reduction_pct']:+.1f} %"
         skill = "" if r["skill_pct"] is None else f"{r['skill_pct']:+.1f} %"
-        order = ORDER_NAMES[r["order"]] if r["kind"] == "model" else "baseline"
+        order = ORDER_NAMES[r["physics_order"]] if r["kind"] == "model" else "baseline"
         lines.append(
             f"| {r['architecture']} {r['size']} | {r['target']} | {order} | {r['lam']:g} "
             f"| {r['ade_m']:,.0f} | {r['fde_m']:,.0f} | {skill} | {change} |"

@@ -7,7 +7,7 @@ import duckdb
 from tasks import warehouse
 from tasks.config import Config
 from tasks.prepare import sql_stages
-from tasks.prepare.versions import current_version, data_version
+from tasks.prepare.versions import current_version, data_version, shaping_settings
 from tasks.train.grid import expand_grid
 from tasks.train.runs import finished_on_disk
 
@@ -60,7 +60,11 @@ def describe_status(
         for name, rows in sql_stages.table_counts(con).items()
     ]
     current = current_version(con)
-    wanted = data_version(con, config) if warehouse.has_relation(con, "ingest_manifest") else None
+    wanted = (
+        data_version(con, shaping_settings(config))
+        if warehouse.has_relation(con, "ingest_manifest")
+        else None
+    )
     state = "none prepared" if current is None else current
     if current and wanted and wanted != current:
         state += f" (the config and archive now call for {wanted}: run `vessel-pinn prepare`)"
@@ -72,3 +76,12 @@ def describe_status(
         f"latest report: {latest.resolve() / 'index.html' if latest.exists() else 'none yet'}"
     )
     return "\n".join(lines)
+
+
+def status_text(data_dir: Path, config: Config, build_dir: Path) -> str:
+    """`describe_status` of the warehouse in `data_dir` (opened read-only)."""
+    con = warehouse.connect(data_dir, read_only=True)
+    try:
+        return describe_status(con, data_dir, config, build_dir)
+    finally:
+        con.close()

@@ -8,8 +8,8 @@ from tasks.train.comparison_mart import ORDER_LABELS
 
 ORDER_NAMES = {0: "No PINN", 1: "First order", 2: "Second order"}
 RESULTS_SQL = (
-    'select * from fct_results order by kind desc, architecture, size, target, horizon, "order", '
-    '"case"'
+    "select * from fct_results "
+    'order by kind desc, architecture, size, target, horizon, physics_order, "case"'
 )
 COMPARISONS_SQL = "select * from fct_comparisons where metric = 'ade'"
 GATES_SQL = """
@@ -49,7 +49,7 @@ def _attach(results: list[dict], comparisons: list[dict]) -> None:
         if r["kind"] != "model":
             continue
         key = (r["case"], r["architecture"], r["size"], r["target"], r["horizon"])
-        label = ORDER_LABELS[r["order"]]
+        label = ORDER_LABELS[r["physics_order"]]
         r["vs_none"] = index.get((*key, label, "no physics"))
         r["vs_first"] = index.get((*key, label, "first order"))
         r["vs_baseline"] = index.get((*key, label, r["best_baseline"]))
@@ -59,21 +59,23 @@ def gather_tables(con: duckdb.DuckDBPyConnection) -> dict[str, Any]:
     """Every results table of the report, as lists of rows, comparisons attached."""
     results = rows(con, RESULTS_SQL)
     for r in results:
-        r["order_name"] = ORDER_NAMES[r["order"]] if r["kind"] == "model" else "baseline"
+        r["order_name"] = ORDER_NAMES[r["physics_order"]] if r["kind"] == "model" else "baseline"
     _attach(results, rows(con, COMPARISONS_SQL))
     case1 = [r for r in results if r["case"] == "case1"]
     models = [r for r in case1 if r["kind"] == "model"]
     baselines = [r for r in case1 if r["kind"] == "baseline"]
     by_ade = sorted(case1, key=lambda r: r["ade_m"])
     return {
-        "headline": mark_best(_copies([r for r in models if r["order"] in (0, 1)] + baselines)),
+        "headline": mark_best(
+            _copies([r for r in models if r["physics_order"] in (0, 1)] + baselines)
+        ),
         "by_horizon": mark_best(_copies(case1)),
         "cases": mark_best(_copies(results), by_case=True),
         "errors": mark_best(_copies(case1)),
-        "orders": mark_best(_copies([r for r in models if r["order"] in (1, 2)])),
-        "has_second_order": any(r["order"] == 2 for r in models),
+        "orders": mark_best(_copies([r for r in models if r["physics_order"] in (1, 2)])),
+        "has_second_order": any(r["physics_order"] == 2 for r in models),
         "baselines": mark_best(_copies(by_ade)),
-        "reduction": mark_best(_copies([r for r in models if r["order"] > 0])),
+        "reduction": mark_best(_copies([r for r in models if r["physics_order"] > 0])),
     }
 
 

@@ -33,7 +33,7 @@ order by horizon
 
 
 def _sentence(r: dict[str, Any]) -> str:
-    physics = ORDER_WORDS[r["order"]] + (f" (λ {r['lam']:g})" if r["order"] else "")
+    physics = ORDER_WORDS[r["physics_order"]] + (f" (λ {r['lam']:g})" if r["physics_order"] else "")
     baseline = BASELINE_NAMES.get(r["best_baseline"], r["best_baseline"])
     return (
         f"{r['horizon'] * 2} minutes ahead, the best model (chosen on validation) is "
@@ -81,7 +81,9 @@ def _against_baseline(con: duckdb.DuckDBPyConnection, r: dict[str, Any]) -> dict
     if not warehouse.has_relation(con, "fct_comparisons"):  # evaluated before comparisons existed
         return None
     params = {"a": r["architecture"], "s": r["size"], "t": r["target"], "h": r["horizon"]}
-    found = con.sql(BASELINE_COMPARISON_SQL, params=params | {"o": ORDER_LABELS[r["order"]]})
+    found = con.sql(
+        BASELINE_COMPARISON_SQL, params=params | {"o": ORDER_LABELS[r["physics_order"]]}
+    )
     rows = found.to_arrow_table().to_pylist()
     return rows[0] if rows else None
 

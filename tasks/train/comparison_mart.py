@@ -11,7 +11,7 @@ from tasks.train.comparisons import compare, holm, pair_runs, verdict
 
 ORDER_LABELS = {0: "no physics", 1: "first order", 2: "second order"}
 PHYSICS_PAIRS = ((1, 0), (2, 0), (2, 1))  # (treatment order, control order)
-KEY = ("kind", "architecture", "size", "target", "order", "horizon")
+KEY = ("kind", "architecture", "size", "target", "physics_order", "horizon")
 SCHEMA = {
     "case": pl.String,
     "metric": pl.String,
@@ -57,7 +57,7 @@ def comparison_plan(selected: list[dict], best_baselines: dict[int, str]) -> lis
 
 
 def _label(run: dict) -> str:
-    return ORDER_LABELS[run["order"]] if run["kind"] == "model" else run["architecture"]
+    return ORDER_LABELS[run["physics_order"]] if run["kind"] == "model" else run["architecture"]
 
 
 def _errors_of(errors: dict[tuple, pl.DataFrame], run: dict, case: str, metric: str):  # noqa: ANN202
@@ -109,9 +109,9 @@ def comparison_rows(errors_frame: pl.DataFrame, plan: list[dict]) -> pl.DataFram
 
 def build_comparisons(con: duckdb.DuckDBPyConnection) -> int:
     """Create or replace `fct_comparisons` from the selected runs' window errors; its rows."""
-    selected = con.sql("select * from selected_runs").to_arrow_table().to_pylist()
+    selected = con.sql("select * from fct_selected_runs").to_arrow_table().to_pylist()
     best = dict(con.execute("select horizon, baseline from fct_best_baselines").fetchall())
-    errors = pl.from_arrow(warehouse.run_query(con, "comparison_errors", {}))
+    errors = pl.from_arrow(warehouse.run_query(con, "int_comparison_errors", {}))
     con.register("comparison_frame", comparison_rows(errors, comparison_plan(selected, best)))
     try:
         con.execute("create or replace table fct_comparisons as select * from comparison_frame")

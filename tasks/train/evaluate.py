@@ -2,8 +2,6 @@
 
 import itertools
 import json
-import os
-import shutil
 import time
 from pathlib import Path
 from typing import Any
@@ -16,7 +14,7 @@ from prefect.artifacts import create_table_artifact
 
 from models.baselines import BASELINES
 from models.geodesy import haversine_m
-from tasks import warehouse
+from tasks import atomic, warehouse
 from tasks.train.comparison_mart import build_comparisons
 from tasks.train.datasets import WindowDataset
 from tasks.train.grid import PlannedRun, code_version
@@ -57,13 +55,9 @@ def baseline_predictions(
 
 
 def _write_baseline(folder: Path, frame: pl.DataFrame, result: dict[str, Any]) -> None:
-    staging = folder.with_name(f".{folder.name}.tmp")
-    shutil.rmtree(staging, ignore_errors=True)
-    staging.mkdir(parents=True)
-    frame.write_parquet(staging / "predictions.parquet")
-    (staging / "result.json").write_text(json.dumps({"result": result}, indent=1))
-    shutil.rmtree(folder, ignore_errors=True)
-    os.replace(staging, folder)
+    with atomic.replacing(folder, folder=True) as staging:
+        frame.write_parquet(staging / "predictions.parquet")
+        (staging / "result.json").write_text(json.dumps({"result": result}, indent=1))
 
 
 def score_baselines(
@@ -106,6 +100,14 @@ def score_baselines(
     return ids
 
 
+RENAMED_MARTS = (
+    ("table", "metrics"),
+    ("table", "metric_steps"),
+    ("table", "selected_runs"),
+    ("view", "predictions"),
+)
+
+
 def build_metrics(con: duckdb.DuckDBPyConnection, run_ids: list[str] | None = None) -> int:
     """Rebuild the predictions view and every metric table in one transaction; metric rows.
 
@@ -117,27 +119,24 @@ def build_metrics(con: duckdb.DuckDBPyConnection, run_ids: list[str] | None = No
         if run_ids is not None:
             con.execute("create or replace table evaluated_runs (run_id varchar primary key)")
             con.executemany("insert into evaluated_runs values (?)", [[r] for r in run_ids])
+        for kind, name in RENAMED_MARTS:  # from before the fct_/int_/stg_ names
+            con.execute(f"drop {kind} if exists {name}")
         refresh_predictions(con)
-        rows = warehouse.build_table(con, "metrics", params)
-        warehouse.build_table(con, "metric_steps", params)
-        warehouse.build_table(con, "selected_runs", params)
-        warehouse.build_table(con, "fct_best_baselines", params)
-        warehouse.build_table(con, "fct_results", params)
+        rows = warehouse.build(con, "fct_metrics", params)
+        warehouse.build(con, "fct_metric_steps", params)
+        warehouse.build(con, "fct_selected_runs", params)
+        warehouse.build(con, "fct_best_baselines", params)
+        warehouse.build(con, "fct_results", params)
         build_comparisons(con)
     return rows
 
 
-HEADLINE_SQL = """
-select kind, architecture, size, target, "order", horizon, lam,
-    round(ade_m, 1) as ade_m, round(fde_m, 1) as fde_m,
-    round(skill_pct, 2) as skill_pct, round(ade_reduction_pct, 2) as ade_reduction_pct
-from fct_results where "case" = 'case1' order by ade_m
-"""
+ARTIFACT_ROWS = 1000  # the headline artifact: every Case 1 result of a grid this size
 
 
 @task(task_run_name="evaluate-{data_version}")
 def evaluate_task(
-    data_dir: str,
+    data_dir: Path,
     data_version: str,
     windows: PreparedWindows,
     horizons: list[int],
@@ -148,7 +147,7 @@ def evaluate_task(
     try:
         baselines = score_baselines(con, Path(data_dir), data_version, windows, horizons)
         rows = build_metrics(con, [*run_ids, *baselines])
-        headline = con.sql(HEADLINE_SQL).to_arrow_table().to_pylist()
+        headline = warehouse.run_query(con, "report_headline", {"rows": ARTIFACT_ROWS}).to_pylist()
     finally:
         con.close()
     description = "Case 1 test metrics, λ chosen on validation; skill against the best baseline"

@@ -48,7 +48,7 @@ def run_id(spec: RunSpec, data_version: str, code: str, settings: str = "{}") ->
     """Stable id of a spec trained on a data version by a code version with these settings."""
     text = f"{spec.digest()}|{data_version}|{code}|{settings}"
     return (
-        f"{spec.architecture}-{spec.size}-{spec.target}-o{spec.order}-h{spec.horizon}-"
+        f"{spec.architecture}-{spec.size}-{spec.target}-o{spec.physics_order}-h{spec.horizon}-"
         + hashlib.sha256(text.encode()).hexdigest()[:10]
     )
 
@@ -123,7 +123,15 @@ def describe_plan(
     for run in runs:
         s = run.spec
         status = "done" if run.run_id in done else f"to train: {reasons.get(run.run_id, 'new')}"
-        fields = (s.architecture, s.size, s.target, s.order, f"{s.lam:g}", s.horizon, s.seed)
+        fields = (
+            s.architecture,
+            s.size,
+            s.target,
+            s.physics_order,
+            f"{s.lam:g}",
+            s.horizon,
+            s.seed,
+        )
         lines.append(ROW.format(run.run_id, *fields, status))
     todo = sum(r.run_id not in done for r in runs)
     lines.append(f"{len(runs)} runs, {len(runs) - todo} done, {todo} to train")

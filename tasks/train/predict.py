@@ -13,7 +13,7 @@ import polars as pl
 import torch
 
 from models.baselines import BASELINES
-from tasks import warehouse
+from tasks import atomic, warehouse
 from tasks.config import Config
 from tasks.ingest.files import ingest_file
 from tasks.prepare import sql_stages
@@ -27,23 +27,15 @@ from tasks.train.runs import runs_dir
 from tasks.train.specs import PreparedWindows, RunSpec
 from tasks.train.train import new_model
 
-BEST_SQL = """
-select runs.* from runs
-join selected_runs using (kind, architecture, size, target, "order", horizon, lam)
-where runs.status = 'completed' and runs.data_version = $v and runs.kind = 'model'
-order by runs.val_ade_m limit 1
-"""
-
 
 def resolve_run(con: duckdb.DuckDBPyConnection, run: str) -> dict[str, Any]:
     """The `runs` row of RUN_ID (a model or a baseline), or of the selected model run with the
     lowest validation ADE (`best`)."""
     if run == "best":
-        rows = con.sql(BEST_SQL, params={"v": current_version(con)}).to_arrow_table().to_pylist()
+        best = {"data_version": current_version(con)}
+        rows = warehouse.run_query(con, "int_best_model_run", best).to_pylist()
     else:
-        rows = con.sql(
-            "select * from runs where run_id = $r and status = 'completed'", params={"r": run}
-        )
+        rows = con.sql("select * from stg_runs where run_id = $r", params={"r": run})
         rows = rows.to_arrow_table().to_pylist()
     if not rows:
         hint = "vessel-pinn sql 'select run_id, kind, val_ade_m from runs'"
@@ -72,10 +64,10 @@ def latest_steps(
         newest = con.execute("select epoch(max(ts)) from stg_positions").fetchall()[0][0]
         sql_stages.build_clean(con, sql_stages.clean_params(clean, config.sources))
         sql_stages.build_trips(con, clean)
-        tracks, _ = read_tracks(con)
+        tracks, trips = read_tracks(con)
         con.close()
     empty = len(tracks.trip_id) == 0  # nothing left after cleaning: every vessel is skipped
-    ready, skipped = ({}, {}) if empty else _ready_vessels(tracks, config, input_steps)
+    ready, skipped = ({}, {}) if empty else _ready_vessels(tracks, trips, config, input_steps)
     for mmsi in vessels - set(ready) - set(skipped):
         skipped[mmsi] = (
             "no positions left after cleaning (see the cleaning rules) or a single report"
@@ -84,14 +76,13 @@ def latest_steps(
 
 
 def _ready_vessels(
-    tracks: Tracks, config: Config, input_steps: int
+    tracks: Tracks, trips: pl.DataFrame, config: Config, input_steps: int
 ) -> tuple[dict[int, pl.DataFrame], dict[int, str]]:
     grid, _ = interpolate_tracks(
         tracks, config.interpolate.step_s, config.interpolate.interpolation
     )
-    points = pl.DataFrame(add_features(grid)).with_columns(
-        (pl.col("trip_id") // 1_000_000).alias("mmsi")
-    )
+    vessel_of = trips.select("trip_id", "mmsi")  # the trips' own vessel, not a decoded id
+    points = pl.DataFrame(add_features(grid)).join(vessel_of, on="trip_id", how="left")
     latest = points.filter(pl.col("trip_id") == pl.col("trip_id").max().over("mmsi"))
     ready, skipped = {}, {}
     for (mmsi,), part in latest.group_by("mmsi"):
@@ -115,7 +106,16 @@ def _predictor(
     data_dir = warehouse.data_dir_of(con)  # stored folders may name where the data dir was
     folder = str(prepared_dir(data_dir, chosen["data_version"]))
     windows = PreparedWindows(folder, config.windows.input_steps, step_s)
-    fields = ("architecture", "size", "order", "lam", "horizon", "seed", "earth", "kinematics")
+    fields = (
+        "architecture",
+        "size",
+        "physics_order",
+        "lam",
+        "horizon",
+        "seed",
+        "earth",
+        "kinematics",
+    )
     extra = ("target", "frame", "step_inputs", "position_inputs")
     spec = RunSpec(*(chosen[f] for f in fields), *(chosen[f] for f in extra))
     encoding = encoding_for(windows, spec)
@@ -222,3 +222,24 @@ OUTPUT_SCHEMA = {
 
 def _row(*values: Any) -> dict[str, Any]:
     return dict(zip(OUTPUT_SCHEMA, values, strict=True))
+
+
+def write_predictions(
+    data_dir: Path,
+    run: str,
+    input_path: Path,
+    out: Path,
+    config: Config,
+    source: str | None = None,
+    max_age_min: float = 30.0,
+) -> tuple[int, int]:
+    """`predict_file` written atomically to `out` (Parquet); vessels predicted and rows skipped."""
+    con = warehouse.connect(data_dir, read_only=True)
+    try:
+        frame = predict_file(con, run, input_path, config, source, max_age_min)
+    finally:
+        con.close()
+    with atomic.replacing(out) as staged:
+        frame.write_parquet(staged)
+    predicted = frame.filter(frame["status"] == "predicted")["mmsi"].n_unique()
+    return predicted, frame.filter(frame["status"] == "skipped").height

@@ -74,9 +74,9 @@ def load_split(
         rows = np.sort(np.random.default_rng(spec.seed).choice(rows, size=limit, replace=False))
     encoded = _encode_once(data, rows, encoding)
     targets = None
-    if spec.order > 0:
+    if spec.physics_order > 0:
         state = encoded[2] if encoded else data.batch(rows)[2]
-        targets = encoding.physics_targets(state, spec.order, spec.earth, spec.kinematics)
+        targets = encoding.physics_targets(state, spec.physics_order, spec.earth, spec.kinematics)
     return RunSplit(data, rows, targets, encoded)
 
 

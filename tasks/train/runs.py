@@ -1,4 +1,4 @@
-"""The warehouse's record of training runs: `runs`, `run_epochs` and the `predictions` view."""
+"""The warehouse's record of training runs: `runs`, `run_epochs` and the `stg_predictions` view."""
 
 import json
 import shutil
@@ -12,7 +12,10 @@ import polars as pl
 from prefect import task
 
 from tasks import warehouse
+from tasks.prepare.prepared import load_prepared
+from tasks.prepare.versions import current_version, prepared_dir
 from tasks.train.grid import PlannedRun, describe_plan, why_train
+from tasks.train.specs import PreparedWindows
 
 RUNS_DDL = """
 create table if not exists runs (
@@ -20,7 +23,7 @@ create table if not exists runs (
     kind varchar not null,
     architecture varchar not null,
     size varchar not null,
-    "order" integer not null,
+    physics_order integer not null,
     lam double not null,
     horizon integer not null,
     seed integer not null,
@@ -113,26 +116,36 @@ def record_run(
 
 def create_run_tables(con: duckdb.DuckDBPyConnection) -> None:
     """`runs` and `run_epochs`, created or brought up to the current columns."""
+    _rename_order_column(con)
     con.execute(RUNS_DDL)
     for statement in RUNS_MIGRATIONS:
         con.execute(statement)
     con.execute(EPOCHS_DDL)
+    warehouse.build(con, "stg_runs", {})
+
+
+def _rename_order_column(con: duckdb.DuckDBPyConnection) -> None:
+    """Warehouses from before 2026-12 call the physics order `order`, an SQL keyword."""
+    old = (
+        "select count(*) from duckdb_columns() where table_name = 'runs' and column_name = 'order'"
+    )
+    if warehouse.scalar(con, old):
+        con.execute('alter table runs rename column "order" to physics_order')
 
 
 def latest_runs(con: duckdb.DuckDBPyConnection) -> dict[tuple, dict[str, Any]]:
     """The latest completed model run of each grid point, as a row."""
-    if not warehouse.has_relation(con, "runs"):
+    if not warehouse.has_relation(con, "stg_runs"):
         return {}
-    rows = con.sql(
-        "select * from runs where status = 'completed' and kind = 'model' order by finished_at"
-    )
+    rows = con.sql("select * from stg_runs where kind = 'model' order by finished_at")
     return {_spec_key(r): r for r in rows.to_arrow_table().to_pylist()}
 
 
 def _spec_key(row: dict[str, Any]) -> tuple:
     """A run's place in the grid; the other spec fields are what `why_train` compares."""
     return tuple(
-        row[n] for n in ("architecture", "size", "target", "order", "lam", "horizon", "seed")
+        row[n]
+        for n in ("architecture", "size", "target", "physics_order", "lam", "horizon", "seed")
     )
 
 
@@ -142,18 +155,18 @@ def spec_key(run: PlannedRun) -> tuple:
 
 
 def refresh_predictions(con: duckdb.DuckDBPyConnection) -> None:
-    """Point the `predictions` view at every completed run's predictions file."""
+    """Point the `stg_predictions` view at every completed run's predictions file."""
     create_run_tables(con)
-    rows = con.execute("select run_id from runs where status = 'completed' order by run_id")
+    rows = con.execute("select run_id from stg_runs order by run_id")
     files = [f"runs/{run_id}/predictions.parquet" for (run_id,) in rows.fetchall()]
     if not files:
-        con.execute("drop view if exists predictions")
+        con.execute("drop view if exists stg_predictions")
         return
-    warehouse.build_view(con, "predictions", {"prediction_files": files})
+    warehouse.build(con, "stg_predictions", {"prediction_files": files})
 
 
 @task(task_run_name="plan-{data_version}")
-def plan_task(data_dir: str, runs: list[PlannedRun], data_version: str, done: set[str]) -> str:
+def plan_task(data_dir: Path, runs: list[PlannedRun], data_version: str, done: set[str]) -> str:
     """The plan table: each run done, or to train and why (against the warehouse's runs)."""
     path = Path(data_dir) / warehouse.WAREHOUSE_FILE
     earlier: dict[tuple, dict[str, Any]] = {}
@@ -165,3 +178,39 @@ def plan_task(data_dir: str, runs: list[PlannedRun], data_version: str, done: se
             con.close()
     reasons = {r.run_id: why_train(r, data_version, earlier.get(spec_key(r))) for r in runs}
     return describe_plan(runs, done, reasons)
+
+
+class GridFailed(RuntimeError):
+    """Some runs failed; the others finished and were recorded."""
+
+
+def current_windows(data_dir: Path) -> tuple[str, PreparedWindows]:
+    """The published data version and a reference to its windows, shaped as the data says."""
+    con = warehouse.connect(Path(data_dir), read_only=True)
+    try:
+        version = current_version(con)
+    finally:
+        con.close()
+    if version is None:
+        raise warehouse.StageError("no prepared data: run `vessel-pinn prepare` first")
+    folder = str(prepared_dir(Path(data_dir), version))
+    facts = load_prepared(folder)  # the data's own window shape, whatever the config says now
+    return version, PreparedWindows(folder, facts.input_steps, facts.step_s)
+
+
+@task(task_run_name="current-windows")
+def current_windows_task(data_dir: Path) -> tuple[str, PreparedWindows]:
+    """Prefect task over `current_windows`."""
+    return current_windows(data_dir)
+
+
+@task(task_run_name="record-{run.run_id}")
+def record_task(
+    data_dir: Path, run: PlannedRun, version: str, result: dict | None, error: str | None
+) -> None:
+    """Write one run's outcome to the warehouse (the flow process is its only writer)."""
+    con = warehouse.connect(Path(data_dir))
+    try:
+        record_run(con, run, version, result, error)
+    finally:
+        con.close()

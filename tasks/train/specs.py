@@ -11,7 +11,7 @@ class RunSpec:
 
     architecture: str
     size: str
-    order: int  # 0: no physics loss, 1: Euler + Taylor midpoint, 2: Heun
+    physics_order: int  # 0: no physics loss, 1: Euler + Taylor midpoint, 2: Heun
     lam: float
     horizon: int
     seed: int

@@ -2,8 +2,6 @@
 
 import copy
 import json
-import os
-import shutil
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -17,7 +15,7 @@ from models import build_model, count_parameters
 from models.geodesy import haversine_m
 from models.physics import PhysicsTargets, physics_loss
 from models.registry import ModelShape, zero_head
-from tasks import progress
+from tasks import atomic, progress
 from tasks.config import TrainConfig
 from tasks.train.run_data import RunSplit, batches, encoding_for, load_split
 from tasks.train.specs import PreparedWindows, RunSpec, TrainResult
@@ -147,8 +145,8 @@ def _fit(
             }
         )
         progress.report(
-            f"  {spec.architecture} {spec.size} {spec.target} order {spec.order} λ {spec.lam:g}: "
-            f"epoch {epoch}/{config.epochs}, val ADE {val_ade:,.0f} m"
+            f"  {spec.architecture} {spec.size} {spec.target} order {spec.physics_order} "
+            f"λ {spec.lam:g}: epoch {epoch}/{config.epochs}, val ADE {val_ade:,.0f} m"
         )
         if val_loss < best[0]:
             best, best_state, waited = (val_loss, epoch), copy.deepcopy(model.state_dict()), 0
@@ -209,27 +207,23 @@ def train_one(
     model = new_model(spec, fit.encoding).to(config.device)
     history, best_epoch = _fit(model, train, validation, fit)
     out_dir = Path(out_dir)
-    staging = out_dir.with_name(f".{out_dir.name}.tmp-{os.getpid()}")
-    shutil.rmtree(staging, ignore_errors=True)
-    staging.mkdir(parents=True)
-    torch.save(model.state_dict(), staging / "model.pt")
-    pl.DataFrame(history).write_parquet(staging / "history.parquet")
-    _predict(model, test, fit).write_parquet(staging / "predictions.parquet")
-    best = history[best_epoch - 1]
-    result = TrainResult(
-        epochs=len(history),
-        best_epoch=best_epoch,
-        seconds=time.perf_counter() - started,
-        val_loss=float(best["val_loss"]),
-        val_ade_m=float(best["val_ade_m"]),
-        parameters=count_parameters(model),
-        folder=str(out_dir),
-    )
-    (staging / "result.json").write_text(
-        json.dumps({"spec": asdict(spec), "result": asdict(result)}, indent=1)
-    )
-    shutil.rmtree(out_dir, ignore_errors=True)
-    os.replace(staging, out_dir)
+    with atomic.replacing(out_dir, folder=True) as staging:
+        torch.save(model.state_dict(), staging / "model.pt")
+        pl.DataFrame(history).write_parquet(staging / "history.parquet")
+        _predict(model, test, fit).write_parquet(staging / "predictions.parquet")
+        best = history[best_epoch - 1]
+        result = TrainResult(
+            epochs=len(history),
+            best_epoch=best_epoch,
+            seconds=time.perf_counter() - started,
+            val_loss=float(best["val_loss"]),
+            val_ade_m=float(best["val_ade_m"]),
+            parameters=count_parameters(model),
+            folder=str(out_dir),
+        )
+        (staging / "result.json").write_text(
+            json.dumps({"spec": asdict(spec), "result": asdict(result)}, indent=1)
+        )
     return result
 
 

@@ -57,7 +57,7 @@ def metrics(data: Path) -> list[tuple]:
     try:
         # rounded to a micrometre: DuckDB's parallel avg sums in no fixed order (last-bit noise)
         return con.execute(
-            'select run_id, "case", windows, round(ade_m, 6), round(fde_m, 6) from metrics '
+            'select run_id, "case", windows, round(ade_m, 6), round(fde_m, 6) from fct_metrics '
             "order by all"
         ).fetchall()
     finally:

@@ -15,6 +15,7 @@ from flows.ingest import ingest_flow
 from flows.prepare import prepare_flow
 from flows.train_grid import train_flow
 from tasks import warehouse
+from tasks.config import load_config
 from tasks.samples import bundled_sample_path
 from tests.configs import edited_config
 from tests.conftest import CONFIGS
@@ -28,50 +29,55 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def _dask(tmp_path: Path, *args: str) -> subprocess.Popen:
+    """A `dask` command line process, quiet, with this session's Prefect API."""
+    env = os.environ | {"PREFECT_API_URL": get_current_settings().api.url or ""}
+    return subprocess.Popen(
+        [str(DASK), *args],
+        env=env,
+        cwd=tmp_path,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+
+
+def _wait_for_workers(address: str, workers: int, timeout_s: float = 60.0) -> None:
+    from distributed import Client
+
+    deadline = time.monotonic() + timeout_s
+    while True:
+        try:
+            with Client(address, timeout=5) as client:
+                if len(client.scheduler_info()["workers"]) == workers:
+                    return
+        except OSError:
+            pass
+        assert time.monotonic() < deadline, "the Dask cluster did not come up"
+        time.sleep(0.5)
+
+
 @pytest.fixture
 def cluster(tmp_path):
     port = free_port()
-    env = os.environ | {"PREFECT_API_URL": get_current_settings().api.url or ""}
-    common = {
-        "env": env,
-        "cwd": tmp_path,
-        "stdout": subprocess.DEVNULL,
-        "stderr": subprocess.DEVNULL,
-    }
-    scheduler = subprocess.Popen(
-        [str(DASK), "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
-        **common,
-    )
     address = f"tcp://127.0.0.1:{port}"
+    scheduler = _dask(
+        tmp_path, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"
+    )
     workers = [
-        subprocess.Popen(
-            [
-                str(DASK),
-                "worker",
-                address,
-                "--nthreads",
-                "1",
-                "--no-dashboard",
-                "--local-directory",
-                str(tmp_path / f"w{i}"),
-            ],
-            **common,
+        _dask(
+            tmp_path,
+            "worker",
+            address,
+            "--nthreads",
+            "1",
+            "--no-dashboard",
+            "--local-directory",
+            str(tmp_path / f"w{i}"),
         )
         for i in range(2)
     ]
     try:
-        from distributed import Client
-
-        deadline = time.monotonic() + 60
-        while True:
-            try:
-                with Client(address, timeout=5) as client:
-                    if len(client.scheduler_info()["workers"]) == 2:
-                        break
-            except OSError:
-                pass
-            assert time.monotonic() < deadline, "the Dask cluster did not come up"
-            time.sleep(0.5)
+        _wait_for_workers(address, 2)
         yield address
     finally:
         for proc in [*workers, scheduler]:
@@ -87,14 +93,14 @@ def smoke_metrics(tmp_path: Path, name: str, executor: dict) -> list[tuple]:
     config = tmp_path / f"{name}.toml"
     edited_config(CONFIGS / "smoke.toml", config, {"executor": executor})
     data = tmp_path / name
-    ingest_flow([str(bundled_sample_path())], str(config), str(data))
-    prepare_flow(str(config), str(data))
-    outcome = train_flow(str(config), str(data))
+    ingest_flow([str(bundled_sample_path())], load_config(config), data)
+    prepare_flow(load_config(config), data)
+    outcome = train_flow(load_config(config), data)
     assert outcome["trained"] == 20
     con = warehouse.connect(data, read_only=True)
     try:
         return con.execute(
-            'select run_id, "case", windows, ade_m, fde_m from metrics order by all'
+            'select run_id, "case", windows, ade_m, fde_m from fct_metrics order by all'
         ).fetchall()
     finally:
         con.close()

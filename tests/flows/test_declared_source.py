@@ -8,7 +8,9 @@ from flows.cli import app
 from flows.ingest import ingest_flow
 from flows.prepare import prepare_flow
 from flows.train_grid import train_flow
-from tasks.ingest.readers import parse_positions, read_raw
+from tasks.config import load_config
+from tasks.ingest.parsing import parse_positions
+from tasks.ingest.readers import read_raw
 from tasks.ingest.sources import TRACKTABLE
 from tasks.samples import bundled_sample_path
 
@@ -70,9 +72,9 @@ def fjord(tmp_path_factory):
     config = root / "fjord.toml"
     config.write_text(CONFIG)
     data = root / "data"
-    ingest_flow([str(history)], str(config), str(data))
-    prepare_flow(str(config), str(data))
-    outcome = train_flow(str(config), str(data))
+    ingest_flow([str(history)], load_config(config), data)
+    prepare_flow(load_config(config), data)
+    outcome = train_flow(load_config(config), data)
     return root, config, data, later, outcome
 
 

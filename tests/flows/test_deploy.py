@@ -1,18 +1,19 @@
 """The monthly deployment as declared: entrypoint, parameters and cron dates (no server needed)."""
 
+import inspect
 from datetime import UTC, datetime
 
 from cronsim import CronSim
 
-from flows.deploy import monthly_deployment
-from flows.pipeline import pipeline_flow
+from flows.deploy import monthly_deployment, monthly_flow
 
 
-def test_monthly_deployment_runs_the_pipeline_flow():
+def test_monthly_deployment_runs_the_entry_flow_that_reads_the_config_once():
     declared = monthly_deployment()
     module, name = declared["entrypoint"].split(":")
-    assert module == "flows/pipeline.py" and name == pipeline_flow.fn.__name__
+    assert module == "flows/deploy.py" and name == monthly_flow.fn.__name__
     assert set(declared["parameters"]) == {"files", "config_path", "data_dir", "build_dir"}
+    assert set(declared["parameters"]) == set(inspect.signature(monthly_flow.fn).parameters)
 
 
 def test_cron_fires_at_three_utc_on_the_second_of_each_month():

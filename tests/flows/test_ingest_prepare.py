@@ -6,6 +6,7 @@ import pytest
 from flows.ingest import ingest_flow
 from flows.prepare import prepare_flow
 from tasks import warehouse
+from tasks.config import load_config
 from tasks.prepare.quality import GateFailed
 from tests.conftest import CONFIGS
 
@@ -21,8 +22,8 @@ def query(data_dir, sql):
 
 
 def test_dma_dump_through_every_stage(dma_zip, tmp_path):
-    ingest_flow([str(dma_zip)], DEMO, str(tmp_path))
-    counts = {c.stage: c for c in prepare_flow(DEMO, str(tmp_path), "trips")["stages"]}
+    ingest_flow([str(dma_zip)], load_config(DEMO), tmp_path)
+    counts = {c.stage: c for c in prepare_flow(load_config(DEMO), tmp_path, "trips")["stages"]}
     assert counts["int_positions_clean"].rows_in == 102_667
     for stage in counts.values():
         assert stage.rows_in == stage.rows_out + sum(stage.removed.values())
@@ -48,8 +49,8 @@ def test_dma_dump_through_every_stage(dma_zip, tmp_path):
 
 
 def test_bundled_week_yields_trips(ny_week, tmp_path):
-    ingest_flow([str(ny_week)], DEMO, str(tmp_path))
-    prepare_flow(DEMO, str(tmp_path), "trips")
+    ingest_flow([str(ny_week)], load_config(DEMO), tmp_path)
+    prepare_flow(load_config(DEMO), tmp_path, "trips")
     vessels, trips, max_gap = query(
         tmp_path, "select count(distinct mmsi), count(*), max(max_gap_s) from fct_trips"
     )[0]
@@ -57,14 +58,14 @@ def test_bundled_week_yields_trips(ny_week, tmp_path):
 
 
 def test_failed_gate_stops_before_the_next_stage(dma_zip, tmp_path):
-    ingest_flow([str(dma_zip)], DEMO, str(tmp_path))
+    ingest_flow([str(dma_zip)], load_config(DEMO), tmp_path)
     part = next((tmp_path / "archive").rglob("*.parquet"))
     frame = pl.read_parquet(part, hive_partitioning=False)
     frame.with_columns(
         pl.when(pl.col("mmsi") == 314216000).then(None).otherwise(pl.col("lat")).alias("lat")
     ).write_parquet(part)
     with pytest.raises(GateFailed, match=r"'stg_positions'.*\n.*not_be_null on column 'lat'"):
-        prepare_flow(DEMO, str(tmp_path))
+        prepare_flow(load_config(DEMO), tmp_path)
     assert query(
         tmp_path, "select count(*) from duckdb_tables() where table_name = 'int_positions_clean'"
     ) == [(0,)]
@@ -78,11 +79,11 @@ def table_digest(data_dir, table):
 
 
 def test_the_same_file_twice_gives_identical_tables(dma_zip, tmp_path):
-    ingest_flow([str(dma_zip)], DEMO, str(tmp_path))
-    prepare_flow(DEMO, str(tmp_path), "trips")
+    ingest_flow([str(dma_zip)], load_config(DEMO), tmp_path)
+    prepare_flow(load_config(DEMO), tmp_path, "trips")
     tables = ("stg_positions", "int_positions_clean", "int_tracks", "int_trips", "fct_trips")
     before = {t: table_digest(tmp_path, t) for t in tables}
-    results = ingest_flow([str(dma_zip)], DEMO, str(tmp_path))
+    results = ingest_flow([str(dma_zip)], load_config(DEMO), tmp_path)
     assert [r.status for r in results] == ["skipped"]
-    prepare_flow(DEMO, str(tmp_path), "trips")
+    prepare_flow(load_config(DEMO), tmp_path, "trips")
     assert {t: table_digest(tmp_path, t) for t in tables} == before

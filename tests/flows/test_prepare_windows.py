@@ -20,8 +20,8 @@ DEMO = str(CONFIGS / "demo.toml")
 @pytest.fixture(scope="module")
 def prepared(tmp_path_factory, ny_week_path):
     data = tmp_path_factory.mktemp("ny")
-    ingest_flow([str(ny_week_path)], DEMO, str(data))
-    return data, prepare_flow(DEMO, str(data))
+    ingest_flow([str(ny_week_path)], load_config(DEMO), data)
+    return data, prepare_flow(load_config(DEMO), data)
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +61,7 @@ def test_second_run_does_no_work(prepared):
     data, outcome = prepared
     folder = Path(query(data, "select folder from data_versions where is_current")[0][0])
     stamp = (folder / "windows.parquet").stat().st_mtime_ns
-    again = prepare_flow(DEMO, str(data))
+    again = prepare_flow(load_config(DEMO), data)
     assert again == {"data_version": outcome["data_version"], "status": "up to date", "stages": []}
     assert (folder / "windows.parquet").stat().st_mtime_ns == stamp
 
@@ -120,8 +120,8 @@ def test_windows_gate_catches_a_vessel_in_two_splits(prepared, tmp_path):
 
 
 def test_a_published_version_describes_itself_and_training_reads_that(prepared, tmp_path):
-    from flows.train_grid import current_windows_task
     from tasks.prepare.prepared import load_prepared
+    from tasks.train.runs import current_windows
     from tests.configs import edited_config
 
     data, outcome = prepared
@@ -138,7 +138,7 @@ def test_a_published_version_describes_itself_and_training_reads_that(prepared, 
     other = edited_config(Path(DEMO), tmp_path / "other.toml", {"windows": {"input_steps": 20}})
     assert facts.shaped(other).windows.input_steps == 15
     assert facts.shaped(other).train == other.train  # only the shaping sections are the data's
-    version, windows = current_windows_task.fn(str(data))
+    version, windows = current_windows(data)
     assert (version, windows.input_steps, windows.step_s) == (facts.data_version, 15, 120.0)
 
 

@@ -7,6 +7,7 @@ import numpy as np
 from flows.ingest import ingest_flow
 from flows.prepare import prepare_flow
 from tasks import warehouse
+from tasks.config import load_config
 from tasks.prepare.target_stats import load_target_stats
 from tests.conftest import CONFIGS, require_shared
 
@@ -15,9 +16,9 @@ SALISH = str(CONFIGS / "salish.toml")
 
 def test_the_salish_sea_day_is_ingested_and_prepared_with_its_reported_kinematics(tmp_path):
     day = require_shared("marinecadastre/AIS_2020_01_01_salish_sea.zip")
-    ingested = ingest_flow([str(day)], SALISH, str(tmp_path))
+    ingested = ingest_flow([str(day)], load_config(SALISH), tmp_path)
     assert [(r.source, r.rows_written) for r in ingested] == [("noaa", 662_577)]
-    outcome = prepare_flow(SALISH, str(tmp_path))
+    outcome = prepare_flow(load_config(SALISH), tmp_path)
     assert outcome["status"] == "prepared"
     stages = {s.stage: s for s in outcome["stages"]}
     clean = stages["int_positions_clean"]

@@ -51,6 +51,32 @@ def wait_until(check, seconds: float, what: str) -> None:
     pytest.fail(f"timed out waiting for {what}")
 
 
+def _serve(tmp_path: Path, env: dict, build: Path) -> subprocess.Popen:
+    """`vessel-pinn serve` of the smoke config, as a user starts it."""
+    command = [sys.executable, "-m", "flows.cli", "serve", "--config", str(CONFIGS / "smoke.toml")]
+    command += ["--data-dir", str(tmp_path / "data"), "--build-dir", str(build)]
+    return start(command, env, tmp_path / "serve.log")
+
+
+def _run_when_registered(url: str) -> object:
+    """Wait for the served deployment and its cron, then run it once; the finished flow run."""
+    from prefect.client.orchestration import get_client
+    from prefect.deployments import run_deployment
+
+    with temporary_settings(updates={PREFECT_API_URL: url}):
+
+        def registered() -> bool:
+            with get_client(sync_client=True) as client:
+                deployment = client.read_deployment_by_name("vessel-pinn/monthly")
+                return (
+                    bool(deployment.schedules)
+                    and deployment.schedules[0].schedule.cron == "0 3 2 * *"
+                )
+
+        wait_until(registered, 120, "the served deployment")
+        return run_deployment("vessel-pinn/monthly", timeout=900)
+
+
 def test_served_deployment_runs_the_pipeline_and_writes_the_report(tmp_path):
     port = free_port()
     url = f"http://127.0.0.1:{port}/api"
@@ -69,37 +95,8 @@ def test_served_deployment_runs_the_pipeline_and_writes_the_report(tmp_path):
             "the Prefect server",
         )
         build = tmp_path / "build"
-        served = start(
-            [
-                sys.executable,
-                "-m",
-                "flows.cli",
-                "serve",
-                "--config",
-                str(CONFIGS / "smoke.toml"),
-                "--data-dir",
-                str(tmp_path / "data"),
-                "--build-dir",
-                str(build),
-            ],
-            env,
-            tmp_path / "serve.log",
-        )
-        from prefect.client.orchestration import get_client
-        from prefect.deployments import run_deployment
-
-        with temporary_settings(updates={PREFECT_API_URL: url}):
-
-            def registered() -> bool:
-                with get_client(sync_client=True) as client:
-                    deployment = client.read_deployment_by_name("vessel-pinn/monthly")
-                    return (
-                        bool(deployment.schedules)
-                        and deployment.schedules[0].schedule.cron == "0 3 2 * *"
-                    )
-
-            wait_until(registered, 120, "the served deployment")
-            flow_run = run_deployment("vessel-pinn/monthly", timeout=900)
+        served = _serve(tmp_path, env, build)
+        flow_run = _run_when_registered(url)
         assert flow_run.state.is_completed(), (tmp_path / "serve.log").read_text()[-3000:]
         report = build / "latest" / "index.html"
         assert report.exists() and 'id="table-headline"' in report.read_text()

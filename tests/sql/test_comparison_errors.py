@@ -28,25 +28,27 @@ def errors(con):
         "(20, 2, 'middle')) as w(window_id, segment_id, case2_position)"
     )
     con.execute(
-        "create table predictions (run_id varchar, window_id bigint, step integer, lat double, "
+        "create table stg_predictions (run_id varchar, window_id bigint, step integer, lat double, "
         "lon double, lat_true double, lon_true double)"
     )
     for run_id, scale in (("b-cv", 3.0), ("m0", 2.0), ("m1a", 1.0), ("m1b", 9.0)):
         for window_id in (10, 11, 20):
             for step in (1, 2, 3):  # errors of 1, 2, 3 steps of 0.001° × scale
                 con.execute(
-                    "insert into predictions values ($r, $w, $s, $lat, 0.0, 0.0, 0.0)",
+                    "insert into stg_predictions values ($r, $w, $s, $lat, 0.0, 0.0, 0.0)",
                     {"r": run_id, "w": window_id, "s": step, "lat": 0.001 * step * scale},
                 )
-    for stem in ("selected_runs", "fct_best_baselines"):
-        warehouse.build_table(con, stem, {})
+    for stem in ("fct_selected_runs", "fct_best_baselines"):
+        warehouse.build(con, stem, {})
     return con
 
 
 def test_window_errors_are_ade_and_fde_per_selected_run_with_the_vessel(errors):
-    rows = warehouse.run_query(errors, "comparison_errors", {}).to_pylist()
-    assert {r["lam"] for r in rows if r["order"] == 1} == {0.01}  # only the λ chosen on validation
-    m0 = {r["window_id"]: r for r in rows if r["order"] == 0 and r["kind"] == "model"}
+    rows = warehouse.run_query(errors, "int_comparison_errors", {}).to_pylist()
+    assert {r["lam"] for r in rows if r["physics_order"] == 1} == {
+        0.01
+    }  # only the λ chosen on validation
+    m0 = {r["window_id"]: r for r in rows if r["physics_order"] == 0 and r["kind"] == "model"}
     assert m0[10]["ade_m"] == pytest.approx(2 * 2 * STEP_M)  # mean of 2, 4, 6 steps
     assert m0[10]["fde_m"] == pytest.approx(6 * STEP_M)
     assert (m0[10]["in_case2"], m0[11]["in_case2"], m0[20]["in_case2"]) == (True, False, True)

@@ -1,4 +1,4 @@
-"""`metrics` and `metric_steps` on hand-written predictions: ADE, FDE, Case 2, MAE and MSE."""
+"""`fct_metrics` and `fct_metric_steps` on hand-written predictions: ADE, FDE, Case 2, MAE and MSE."""
 
 import math
 
@@ -17,7 +17,7 @@ def predicted(con):
         "(12, 'end')) as w(window_id, case2_position)"
     )
     con.execute(
-        "create table predictions (run_id varchar, window_id bigint, step integer, lat double, "
+        "create table stg_predictions (run_id varchar, window_id bigint, step integer, lat double, "
         "lon double, lat_true double, lon_true double)"
     )
     # window 10 errs 1, 5, 2 steps of 0.001° (its worst step is not its last), window 11 errs
@@ -26,16 +26,16 @@ def predicted(con):
     for window_id, by_step in errors.items():
         for step in (3, 1, 2):
             con.execute(
-                "insert into predictions values ('r', $w, $s, $lat, 0.0, 0.0, 0.0)",
+                "insert into stg_predictions values ('r', $w, $s, $lat, 0.0, 0.0, 0.0)",
                 {"w": window_id, "s": step, "lat": 0.001 * by_step[step - 1]},
             )
-    warehouse.build_table(con, "metrics", {})
-    warehouse.build_table(con, "metric_steps", {})
+    warehouse.build(con, "fct_metrics", {})
+    warehouse.build(con, "fct_metric_steps", {})
     return con
 
 
 def metric(con, case: str, column: str) -> float:
-    query = f"select {column} from metrics where run_id = 'r' and \"case\" = $c"
+    query = f"select {column} from fct_metrics where run_id = 'r' and \"case\" = $c"
     return con.execute(query, {"c": case}).fetchall()[0][0]
 
 
@@ -68,7 +68,7 @@ def test_mae_and_mse_are_in_degrees_per_coordinate(predicted):
 
 def test_metric_steps_averages_each_step_over_the_windows_of_the_case(predicted):
     rows = predicted.execute(
-        'select "case", step, error_m, windows from metric_steps order by all'
+        'select "case", step, error_m, windows from fct_metric_steps order by all'
     ).fetchall()
     expected = {
         ("case1", 1): (4 / 3, 3),

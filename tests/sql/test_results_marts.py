@@ -26,7 +26,7 @@ def add_run(con, run_id, kind, architecture, target, order, lam, val_ade_m, ade_
         "kind": kind,
         "architecture": architecture,
         "target": target,
-        "order": order,
+        "physics_order": order,
         "lam": lam,
         "val_ade_m": val_ade_m,
         "seed": seed,
@@ -35,17 +35,17 @@ def add_run(con, run_id, kind, architecture, target, order, lam, val_ade_m, ade_
     con.execute(f"insert into runs ({names}) values ({', '.join(f'${k}' for k in row)})", row)
     for case, scale in (("case1", 1.0), ("case2", 1.5)):
         con.execute(
-            "insert into metrics values ($r, $c, 100, $a, 1.0, $f, 1.0, 0.0, 0.0, 0.0, 0.0)",
+            "insert into fct_metrics values ($r, $c, 100, $a, 1.0, $f, 1.0, 0.0, 0.0, 0.0, 0.0)",
             {"r": run_id, "c": case, "a": ade_m * scale, "f": 2 * ade_m * scale},
         )
     con.execute("insert into evaluated_runs values ($r)", {"r": run_id})
 
 
 def create_result_tables(con) -> None:
-    """`runs`, `run_epochs`, an empty `metrics` and `evaluated_runs`, as evaluation leaves them."""
+    """`runs`, `run_epochs`, an empty `fct_metrics` and `evaluated_runs`, as evaluation leaves them."""
     create_run_tables(con)
     con.execute(
-        'create table metrics (run_id varchar, "case" varchar, windows bigint, ade_m double, '
+        'create table fct_metrics (run_id varchar, "case" varchar, windows bigint, ade_m double, '
         "ade_std_m double, fde_m double, fde_std_m double, mae_lat double, mae_lon double, "
         "mse_lat double, mse_lon double)"
     )
@@ -65,14 +65,14 @@ def results(con):
     add_run(con, "m1b", "model", "lstm", "residual", 1, 0.1, val_ade_m=460, ade_m=100)
     add_run(con, "old", "model", "lstm", "residual", 1, 1.0, val_ade_m=1, ade_m=1)
     con.execute("delete from evaluated_runs where run_id = 'old'")  # another grid's run
-    for stem in ("selected_runs", "fct_best_baselines", "fct_results"):
-        warehouse.build_table(con, stem, {})
+    for stem in ("fct_selected_runs", "fct_best_baselines", "fct_results"):
+        warehouse.build(con, stem, {})
     return con
 
 
 def test_lambda_is_chosen_on_validation_among_the_evaluated_runs_only(results):
     chosen = results.execute(
-        "select \"order\", lam, seeds from selected_runs where kind = 'model' order by 1"
+        "select physics_order, lam, seeds from fct_selected_runs where kind = 'model' order by 1"
     ).fetchall()
     assert chosen == [(0, 0.0, 2), (1, 0.01, 1)]  # λ 0.1 has the better test ADE: not chosen
 
@@ -82,7 +82,7 @@ def test_the_best_baseline_is_chosen_on_validation_and_skill_is_against_it(resul
         (15, "cv")
     ]
     rows = results.execute(
-        'select kind, architecture, "order", "case", ade_m, best_baseline_ade_m, '
+        'select kind, architecture, physics_order, "case", ade_m, best_baseline_ade_m, '
         "round(skill_pct, 6), ade_reduction_pct from fct_results order by all"
     ).fetchall()
     by_key = {(r[1], r[2], r[3]): r for r in rows}
@@ -110,7 +110,7 @@ def test_the_verdict_names_the_model_chosen_on_validation_and_warns_when_none_be
     )
     assert "constant-velocity dead reckoning, scores ADE 400 m" in verdict["sentence"]
     assert verdict["warning"] is None
-    results.execute("update metrics set ade_m = ade_m + 1000 where run_id like 'm%'")
-    warehouse.build_table(results, "fct_results", {})
+    results.execute("update fct_metrics set ade_m = ade_m + 1000 where run_id like 'm%'")
+    warehouse.build(results, "fct_results", {})
     (worse,) = verdicts(results)
     assert worse["warning"].startswith("No model beats the best baseline 30 minutes ahead")

@@ -7,11 +7,11 @@ import pytest
 from tasks.train.comparison_mart import comparison_plan, comparison_rows
 
 SELECTED = [
-    {"kind": "model", "architecture": "lstm", "size": "basic", "target": "offset", "order": o,
+    {"kind": "model", "architecture": "lstm", "size": "basic", "target": "offset", "physics_order": o,
      "horizon": 10, "lam": lam}
     for o, lam in ((0, 0.0), (1, 0.1), (2, 0.01))
 ] + [
-    {"kind": "baseline", "architecture": b, "size": "", "target": "", "order": 0, "horizon": 10,
+    {"kind": "baseline", "architecture": b, "size": "", "target": "", "physics_order": 0, "horizon": 10,
      "lam": 0.0}
     for b in ("cv", "stationary")
 ]  # fmt: skip
@@ -30,17 +30,21 @@ def window_errors(vessels: int = 12, seeds: int = 3) -> pl.DataFrame:
     for run in SELECTED:
         for seed in range(seeds) if run["kind"] == "model" else [0]:
             for mmsi, window_id, in_case2, base in windows:
-                error = base + 250.0 * seed + SHIFT_M[run["order"]]
+                error = base + 250.0 * seed + SHIFT_M[run["physics_order"]]
                 if run["kind"] == "baseline":
                     error = base + (100.0 if run["architecture"] == "cv" else 900.0)
-                key = {k: run[k] for k in ("kind", "architecture", "size", "target", "order")}
+                key = {
+                    k: run[k] for k in ("kind", "architecture", "size", "target", "physics_order")
+                }
                 rows.append(
                     key
                     | {"horizon": 10, "lam": run["lam"], "seed": seed, "mmsi": mmsi}
                     | {"window_id": window_id, "in_case2": in_case2}
                     | {"ade_m": error, "fde_m": 2 * error}
                 )
-    return pl.DataFrame(rows).with_columns(pl.col("order", "horizon", "seed").cast(pl.Int32))
+    return pl.DataFrame(rows).with_columns(
+        pl.col("physics_order", "horizon", "seed").cast(pl.Int32)
+    )
 
 
 @pytest.fixture(scope="module")
@@ -62,7 +66,7 @@ def one(frame: pl.DataFrame, treatment: str, control: str, case="case1", metric=
 
 def test_the_plan_pairs_every_order_and_each_model_with_the_best_baseline():
     plan = comparison_plan(SELECTED, {10: "cv"})
-    pairs = sorted((p["treatment"]["order"], p["control"]["architecture"], p["control"]["order"])
+    pairs = sorted((p["treatment"]["physics_order"], p["control"]["architecture"], p["control"]["physics_order"])
                    for p in plan)  # fmt: skip
     assert pairs == [(0, "cv", 0), (1, "cv", 0), (1, "lstm", 0), (2, "cv", 0), (2, "lstm", 0),
                      (2, "lstm", 1)]  # fmt: skip

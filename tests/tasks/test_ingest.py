@@ -1,8 +1,6 @@
 """Ingest on real dumps: counts, provenance, idempotence, refusals that leave the archive alone."""
 
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import duckdb
@@ -10,32 +8,9 @@ import polars as pl
 import pytest
 
 from tasks import warehouse
-from tasks.config import IngestConfig
 from tasks.ingest import archive
 from tasks.ingest.files import IngestError, ingest_file
-
-CONFIG = IngestConfig()
-
-
-def ingest(path: Path, data_dir: Path, **kwargs):
-    return ingest_file(path, data_dir, CONFIG, {}, **kwargs)
-
-
-def snapshot(data_dir: Path) -> tuple:
-    files = sorted(
-        (p.relative_to(data_dir), p.read_bytes())
-        for p in data_dir.glob("archive/**/*")
-        if p.is_file()
-    )
-    con = warehouse.connect(data_dir, read_only=True)
-    try:
-        manifest = con.execute(
-            "select sha256, input_path, rows_written from ingest_manifest order by 1"
-        ).fetchall()
-        staged = con.execute("select count(*) from stg_positions").fetchall()
-    finally:
-        con.close()
-    return files, manifest, staged
+from tests.tasks.ingesting import CONFIG, ingest, snapshot
 
 
 def test_dma_zip_lands_whole_in_its_month(dma_zip, tmp_path):
@@ -266,134 +241,3 @@ def test_status_counts_positions_per_month_for_a_file_spanning_three_months(dma_
     counts = [int(line.split(", ")[1].split()[0].replace(",", "")) for line in months]
     assert len(months) == 3 and len(set(counts)) == 3
     assert sum(counts) == result.rows_written == frame.height
-
-
-def test_a_header_fitting_two_declared_sources_is_refused_naming_both(tmp_path):
-    from tasks.config import SourceMapping
-    from tasks.ingest.files import declared_source
-    from tasks.ingest.sources import SourceError
-
-    dump = tmp_path / "mine.csv"
-    dump.write_text("boat,time,y,x,name\n1,2020-12-08 10:00:00,40.6,-74.0,Ø\n")
-    columns = {"mmsi": "boat", "ts": "time", "lat": "y", "lon": "x"}
-    one = SourceMapping(columns=columns)
-    other = SourceMapping(columns=columns | {"lat": "Y"})  # header matching ignores case
-    assert declared_source(dump, {"fjord": one}) == "fjord"
-    assert declared_source(dump, {"fjord": SourceMapping(columns=columns | {"lat": "lat"})}) is None
-    with pytest.raises(SourceError, match="fits the declared sources fjord and sound"):
-        declared_source(dump, {"fjord": one, "sound": other})
-
-
-def test_ship_type_texts_missing_from_the_map_are_counted_named_and_stored(tmp_path):
-    import json
-
-    from tasks.config import SourceMapping
-
-    rows = ["boat,time,y,x,kind"]
-    kinds = ["Cargo"] * 5 + ["Fishing"] * 3 + ["Pleasure"] * 2 + [""]
-    rows += [f"{i},2020-12-08 10:{i:02d}:00,40.6,-74.0,{k}" for i, k in enumerate(kinds)]
-    dump = tmp_path / "kinds.csv"
-    dump.write_text("\n".join(rows) + "\n")
-    columns = {"mmsi": "boat", "ts": "time", "lat": "y", "lon": "x", "ship_type": "kind"}
-    mapping = SourceMapping(columns=columns, ship_type_map={"Cargo": 70}, mmsi_is_real=False)
-    result = ingest_file(dump, tmp_path / "data", CONFIG, {"fjord": mapping})
-    assert result.source == "fjord" and result.rows_written == len(kinds)
-    assert "5 rows have ship-type texts not in [sources.fjord] ship_type_map" in result.warning
-    assert "'Fishing' (3), 'Pleasure' (2)" in result.warning
-    con = warehouse.connect(tmp_path / "data", read_only=True)
-    try:
-        stored = con.execute("select unmapped_ship_types from ingest_manifest").fetchone()[0]
-    finally:
-        con.close()
-    assert json.loads(stored) == {"Fishing": 3, "Pleasure": 2}
-
-
-@pytest.mark.parametrize(
-    ("column", "value", "reason"),
-    [
-        ("lat", "inf", "bad_lat"),
-        ("lon", "-inf", "bad_lon"),
-        ("time", "0001-01-01 00:00:00", "bad_ts"),
-        ("time", "9999-12-31 23:59:59", "bad_ts"),
-        ("speed", "inf", "bad_sog"),
-    ],
-)
-def test_implausible_values_are_unparseable(tmp_path, column, value, reason):
-    from tasks.config import SourceMapping
-
-    header = ["boat", "time", "y", "x", "speed"]
-    good = [
-        ["1", f"2020-12-08 {10 + i // 60}:{i % 60:02d}:00", "40.6", "-74.0", "5.0"]
-        for i in range(300)
-    ]
-    bad = dict(zip(header, good[0], strict=True)) | {
-        {"lat": "y", "lon": "x"}.get(column, column): value
-    }
-    dump = tmp_path / "values.csv"
-    dump.write_text("\n".join(",".join(r) for r in [header, *good, list(bad.values())]) + "\n")
-    columns = {"mmsi": "boat", "ts": "time", "lat": "y", "lon": "x", "sog": "speed"}
-    mapping = SourceMapping(columns=columns, mmsi_is_real=False)
-    result = ingest_file(dump, tmp_path / "data", CONFIG, {"fjord": mapping})
-    assert result.rows_written == 300
-    con = warehouse.connect(tmp_path / "data", read_only=True)
-    try:
-        unparseable = con.execute("select unparseable from ingest_manifest").fetchone()[0]
-    finally:
-        con.close()
-    assert reason in unparseable
-
-
-def test_a_second_writer_is_told_another_process_is_writing(noaa_hour, tmp_path, monkeypatch):
-    import subprocess
-    import sys
-
-    data = tmp_path / "data"
-    ingest(noaa_hour, data)
-    before = snapshot(data)
-    holder = subprocess.Popen(
-        [
-            sys.executable,
-            "-c",
-            "import duckdb, sys, time; con = duckdb.connect(sys.argv[1]); print('ready', "
-            "flush=True); time.sleep(60)",
-            str(data / warehouse.WAREHOUSE_FILE),
-        ],
-        stdout=subprocess.PIPE,
-        text=True,
-    )
-    try:
-        assert holder.stdout.readline().strip() == "ready"
-        monkeypatch.setenv("VESSEL_PINN_LOCK_WAIT_S", "1")
-        with pytest.raises(warehouse.StageError, match="another vessel-pinn process is writing"):
-            ingest(noaa_hour, data)
-    finally:
-        holder.kill()
-        holder.wait()
-    assert snapshot(data) == before
-
-
-FULL_DISK_CHILD = """
-import resource, signal, sys
-from pathlib import Path
-from tasks.config import IngestConfig
-from tasks.ingest.files import IngestError, ingest_file
-signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past the limit fails with EFBIG
-resource.setrlimit(resource.RLIMIT_FSIZE, (150_000, 150_000))
-try:
-    ingest_file(Path(sys.argv[2]), Path(sys.argv[1]), IngestConfig(), {})
-except IngestError as exc:
-    print(exc)
-"""
-
-
-def test_a_full_disk_is_one_error_naming_the_data_dir_and_stores_nothing(
-    noaa_hour, ny_week, tmp_path
-):
-    ingest(noaa_hour, tmp_path)
-    before = snapshot(tmp_path)
-    child = [sys.executable, "-c", FULL_DISK_CHILD, str(tmp_path), str(ny_week)]
-    done = subprocess.run(child, capture_output=True, text=True, timeout=300)
-    assert done.stdout.startswith(f"{tmp_path}: no space left while ingesting {ny_week.name}")
-    assert snapshot(tmp_path) == before
-    assert not [p for p in tmp_path.glob("archive/**/*") if p.name.endswith(".tmp")]
-    assert ingest(ny_week, tmp_path).status == "ingested"  # space back: it goes in whole

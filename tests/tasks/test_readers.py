@@ -6,7 +6,8 @@ import polars as pl
 import pytest
 
 from tasks.config import SourceMapping
-from tasks.ingest.readers import ReadError, parse_positions, read_csv_header, read_raw
+from tasks.ingest.parsing import parse_positions
+from tasks.ingest.readers import ReadError, read_csv_header, read_raw
 from tasks.ingest.sources import DMA, NOAA, SourceError, resolve_spec, spec_from_mapping
 
 NOAA_2023 = (

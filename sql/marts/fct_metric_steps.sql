@@ -1,7 +1,7 @@
 -- grain: one row per run × case × horizon step: the mean displacement error in metres.
 -- params: none
 with
-errors as (select * from prediction_errors),
+errors as (select * from int_prediction_errors),
 cases as (select * from (values ('case1'), ('case2')) as c(case_name)),
 steps as (
     select run_id, cases.case_name as "case", step, avg(error_m) as error_m, count(*) as windows,

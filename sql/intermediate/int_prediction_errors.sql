@@ -2,7 +2,7 @@
 -- error in metres (haversine, R = 6 371 000 m) and the window's Case 2 position. params: none
 -- materialized: ephemeral
 with
-predictions as (select * from predictions),
+predictions as (select * from stg_predictions),
 windows as (select window_id, case2_position from fct_windows),
 errors as (
     select

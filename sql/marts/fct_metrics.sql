@@ -2,7 +2,7 @@
 -- window of each test segment): ADE/FDE in metres as mean and std over windows, MAE/MSE of lat
 -- and lon in degrees. params: none
 with
-errors as (select * from prediction_errors),
+errors as (select * from int_prediction_errors),
 cases as (select * from (values ('case1'), ('case2')) as c(case_name)),
 in_case as (
     select cases.case_name, errors.*

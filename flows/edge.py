@@ -1,0 +1,104 @@
+"""What every entry point does once: set up output, read the config, make folders absolute."""
+
+import os
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import NoReturn, TypeVar
+
+import typer
+
+from tasks.config import Config, load_config
+
+T = TypeVar("T")
+
+
+def read_config(path: str | Path | None) -> Config:
+    """The validated config at `path` (the default config when None); the one read per run."""
+    return load_config(path)
+
+
+def absolute(path: str | Path) -> Path:
+    """`path` made absolute, so that nothing stored depends on the working directory."""
+    return Path(path).resolve()
+
+
+class GuardedApp(typer.Typer):
+    """The command line; an unexpected exception is one line, its traceback in a log file."""
+
+    def __call__(self, *args: object, **kwargs: object) -> object:
+        try:
+            return super().__call__(*args, **kwargs)
+        except Exception as exc:  # anything the commands did not expect
+            log = crash_log()
+            typer.secho(
+                f"error: unexpected {type(exc).__name__}: {exc} (traceback: {log})",
+                fg="red",
+                err=True,
+            )
+            raise SystemExit(1) from None
+
+
+def crash_log() -> Path:
+    """Write the current traceback under `<data-dir>/logs/` (else the temp dir); its path."""
+    import tempfile
+    import traceback
+    from datetime import UTC, datetime
+
+    argv = sys.argv
+    data_dir = (
+        Path(argv[argv.index("--data-dir") + 1]) if "--data-dir" in argv[:-1] else Path("data")
+    )
+    name = f"crash-{datetime.now(UTC).strftime('%Y%m%dT%H%M%S%fZ')}.log"
+    for folder in (data_dir / "logs", Path(tempfile.gettempdir())):
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            (folder / name).write_text(" ".join(argv) + "\n\n" + traceback.format_exc())
+            return folder / name
+        except OSError:
+            continue
+    return Path(name)
+
+
+def setup_output(verbose: bool, quiet: bool) -> None:
+    """Prefect's log level and our progress lines, before Prefect is imported."""
+    # Before Prefect is imported: its log level is read once, at import. Without --verbose an
+    # expected failure is our one `error:` line, not Prefect's log of the failed task run.
+    os.environ["PREFECT_LOGGING_LEVEL"] = "INFO" if verbose else "CRITICAL"
+    if "prefect" in sys.modules:  # already imported (a caller in-process): set its loggers too
+        import logging
+
+        level = logging.INFO if verbose else logging.CRITICAL
+        for name in [n for n in logging.root.manager.loggerDict if n.startswith("prefect")]:
+            logging.getLogger(name).setLevel(level)
+    from tasks import progress
+
+    progress.enable(sys.stderr.isatty() and not quiet)
+
+
+def fail(exc: Exception) -> NoReturn:
+    """Print `exc` as one red `error:` line (non-printing characters as ?) and exit 1."""
+    text = " / ".join(line.strip() for line in str(exc).splitlines() if line.strip())
+    text = "".join(c if c.isprintable() else "?" for c in text)
+    typer.secho(f"error: {text}", fg="red", err=True)
+    raise typer.Exit(code=1)
+
+
+def expected_errors() -> tuple[type[Exception], ...]:
+    """The errors a command reports as one line; anything else is a crash with a log."""
+    from tasks.config import ConfigError
+    from tasks.ingest.files import IngestError
+    from tasks.prepare.quality import GateFailed
+    from tasks.train.runs import GridFailed
+    from tasks.warehouse import StageError
+
+    return (ConfigError, IngestError, GateFailed, StageError, GridFailed)
+
+
+def guarded(call: Callable[[], T]) -> T:
+    """`call()`, with an expected error turned into one `error:` line and exit status 1."""
+    try:
+        return call()
+    except expected_errors() as exc:
+        fail(exc)
+        raise  # unreachable: fail exits

@@ -1,0 +1,8 @@
+-- grain: one row per result of Case 1 on the test split, lowest ADE first, rounded for the
+-- terminal (what `vessel-pinn run` and `report` print). params: none
+-- materialized: query
+select kind, architecture as model, case when kind = 'model' then size end as size,
+    case when kind = 'model' then target end as target, physics_order as "order",
+    horizon * 2 as minutes, lam as lambda, round(ade_m) as ade_m, round(fde_m) as fde_m,
+    round(skill_pct, 1) as skill_pct, round(ade_reduction_pct, 1) as ade_change_pct
+from fct_results where "case" = 'case1' order by ade_m

@@ -1,0 +1,133 @@
+"""The config sections that shape the prepared data: sources, cleaning, trips, split, windows."""
+
+from datetime import datetime
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from tasks.ship_types import SHIP_TYPE_CODES
+
+CANONICAL_INPUT_COLUMNS = ("mmsi", "ts", "lat", "lon", "sog", "cog", "heading", "ship_type")
+
+
+class Section(BaseModel):
+    """A frozen config section that refuses unknown keys."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class SourceMapping(Section):
+    """A user-declared source: which column holds what, and how to read it."""
+
+    format: Literal["csv", "parquet"] = "csv"
+    columns: dict[Literal[CANONICAL_INPUT_COLUMNS], str]
+    timestamp_format: str | None = None
+    timezone: str = "UTC"
+    sog_unit: Literal["knots", "mps", "kmh"] = "knots"
+    ship_type_map: dict[str, int] = {}
+    mmsi_is_real: bool = True
+    delimiter: str = Field(",", min_length=1, max_length=1)
+
+    @field_validator("columns")
+    @classmethod
+    def _has_positions(cls, columns: dict[str, str]) -> dict[str, str]:
+        missing = [name for name in ("mmsi", "ts", "lat", "lon") if name not in columns]
+        if missing:
+            raise ValueError(f"missing required columns: {', '.join(missing)}")
+        return columns
+
+
+class IngestConfig(Section):
+    """How raw files become the canonical archive."""
+
+    bundled_sample: bool = False
+    max_unparseable_fraction: float = Field(0.01, ge=0.0, le=1.0)
+    derive_max_gap_s: float = Field(3600.0, gt=0.0)
+
+
+class Region(Section):
+    """A lon/lat bounding box in degrees."""
+
+    lon_min: float = Field(ge=-180.0, le=180.0)
+    lon_max: float = Field(ge=-180.0, le=180.0)
+    lat_min: float = Field(ge=-90.0, le=90.0)
+    lat_max: float = Field(ge=-90.0, le=90.0)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> "Region":
+        if self.lon_min >= self.lon_max or self.lat_min >= self.lat_max:
+            raise ValueError("needs lon_min < lon_max and lat_min < lat_max")
+        return self
+
+
+class CleanConfig(Section):
+    """DESIGN.md §4 rules 1–8: the filters of the SQL stages."""
+
+    region: Region | None = None
+    time_start: datetime | None = None
+    time_end: datetime | None = None
+    ship_types: Literal["all"] | list[str | int] = ["cargo", "tanker"]
+    validate_mmsi: bool = True
+    min_sog_kn: float = Field(0.5, ge=0.0)
+    max_sog_kn: float = Field(50.0, gt=0.0)
+    require_kinematics: bool = True
+    min_points: int = Field(300, ge=1)
+    trip_gap_min: float = Field(60.0, gt=0.0)
+
+    @field_validator("ship_types")
+    @classmethod
+    def _known_types(cls, value: str | list[str | int]) -> str | list[str | int]:
+        if value == "all":
+            return value
+        unknown = [v for v in value if isinstance(v, str) and v not in SHIP_TYPE_CODES]
+        if unknown:
+            known = ", ".join(SHIP_TYPE_CODES)
+            raise ValueError(f"unknown ship types {unknown}; known: all, {known} or AIS codes")
+        if not value:
+            raise ValueError('needs at least one ship type, or "all"')
+        return value
+
+    @model_validator(mode="after")
+    def _time_ordered(self) -> "CleanConfig":
+        if self.time_start and self.time_end and self.time_start >= self.time_end:
+            raise ValueError("time_start must be before time_end")
+        return self
+
+
+class InterpolateConfig(Section):
+    """DESIGN.md §4 rule 9: every trip resampled onto a uniform time grid."""
+
+    step_s: float = Field(120.0, gt=0.0)
+    interpolation: Literal["pchip", "kinematic"] = "pchip"
+    workers: int = Field(2, ge=1)
+
+
+class SegmentsConfig(Section):
+    """Rules 10–11: which interpolated trips are kept, and what counts as plausible motion."""
+
+    min_duration_h: float = Field(3.0, gt=0.0)
+    max_accel_mps2: float = Field(0.5, gt=0.0)
+    max_cog_rate_dps: float = Field(3.0, gt=0.0)
+    plausible_fraction: float = Field(0.99, ge=0.0, le=1.0)
+
+
+class SplitConfig(Section):
+    """Rule 12: vessels, not windows, go to test, then train/validation."""
+
+    test_fraction: float = Field(0.10, gt=0.0, lt=1.0)
+    validation_fraction: float = Field(0.20, gt=0.0, lt=1.0)
+    seed: int = 42
+
+
+class WindowsConfig(Section):
+    """Rule 14: sliding windows of `input_steps` in, each horizon out, stride 1."""
+
+    input_steps: int = Field(15, ge=2)
+    horizons: list[int] = Field([5, 10, 15], min_length=1)
+
+    @field_validator("horizons")
+    @classmethod
+    def _positive_unique(cls, horizons: list[int]) -> list[int]:
+        if any(h < 1 for h in horizons) or len(set(horizons)) != len(horizons):
+            raise ValueError("horizons must be distinct whole numbers of steps ≥ 1")
+        return sorted(horizons)

@@ -1,0 +1,104 @@
+"""The config sections of training, evaluation, reporting and resources."""
+
+from typing import Any, Literal
+
+from pydantic import Field, field_validator
+
+from tasks.config.data import Section
+
+
+class PhysicsConfig(Section):
+    """DESIGN.md §5: the earth model of first order, and how kinematics evolve over the horizon."""
+
+    earth: Literal["small_angle", "great_circle"] = "small_angle"
+    kinematics: Literal["hold", "propagate"] = "hold"
+
+
+class TrainConfig(Section):
+    """DESIGN.md §6: Adam, batch 32, early stopping and ReduceLROnPlateau on validation loss."""
+
+    epochs: int = Field(50, ge=1)
+    batch_size: int = Field(32, ge=1)
+    learning_rate: float = Field(1e-3, gt=0.0)
+    patience: int = Field(5, ge=1)
+    lr_patience: int = Field(2, ge=0)
+    lr_factor: float = Field(0.5, gt=0.0, lt=1.0)
+    loss: Literal["mse", "distance"] = "distance"
+    grad_clip_norm: float = Field(1.0, ge=0.0)  # 0 turns clipping off
+    max_train_windows: int | None = Field(None, ge=1)
+    max_validation_windows: int | None = Field(None, ge=1)
+    device: Literal["cpu", "cuda"] = "cpu"
+    threads: int = Field(1, ge=1)
+
+    def result_settings(self) -> dict[str, Any]:
+        """The settings that change a trained model (device and threads change only its speed)."""
+        return self.model_dump(mode="json", exclude={"device", "threads"})
+
+
+class EncodingConfig(Section):
+    """How the `offset` and `residual` targets present a window to the model."""
+
+    frame: Literal["north_east", "course"] = "course"
+    step_inputs: bool = True
+    position_inputs: bool = True
+
+
+class GridConfig(Section):
+    """DESIGN.md §6: the training grid; λ applies to physics orders 1 and 2 only."""
+
+    architectures: list[str] = ["lstm", "gru", "cnn", "convlstm", "tcn", "transformer"]
+    sizes: list[Literal["basic", "complex"]] = ["basic", "complex"]
+    orders: list[Literal[0, 1, 2]] = [0, 1, 2]
+    targets: list[Literal["absolute", "offset", "residual"]] = ["residual"]
+    lambdas: list[float] = [1e-4, 1e-3, 1e-2, 1e-1, 1.0]
+    horizons: list[int] = [5, 10, 15]
+    seeds: list[int] = [0]
+
+    @field_validator("architectures")
+    @classmethod
+    def _registered(cls, names: list[str]) -> list[str]:
+        from models import architectures
+
+        unknown = [n for n in names if n not in architectures()]
+        if unknown:
+            raise ValueError(
+                f"unknown architectures {unknown}; known: {', '.join(architectures())}"
+            )
+        return names
+
+    @field_validator("lambdas")
+    @classmethod
+    def _positive(cls, lambdas: list[float]) -> list[float]:
+        if any(lam <= 0 for lam in lambdas):
+            raise ValueError("every λ must be > 0 (order 0 is the run without physics)")
+        return lambdas
+
+
+class ReportConfig(Section):
+    """What the HTML report shows; changes here never retrain or re-prepare anything."""
+
+    track_windows: int = Field(4, ge=0, le=24)
+    headline_rows: int = Field(12, ge=1)
+    map_points: int = Field(15000, ge=100, le=200_000)  # the track map's points, in all
+
+
+class ExecutorConfig(Section):
+    """Where the grid runs: local worker processes, or a Dask cluster (local or at `address`)."""
+
+    kind: Literal["process", "dask"] = "process"
+    workers: int = Field(2, ge=1)
+    address: str | None = None
+
+
+class WarehouseConfig(Section):
+    """DuckDB resources: big sorts spill to `<data-dir>/tmp` beyond the memory limit."""
+
+    memory_limit: str = Field("2GB", pattern=r"^\d+(\.\d+)?\s*(KB|MB|GB|TB|KiB|MiB|GiB|TiB)$")
+    threads: int | None = Field(None, ge=1)
+
+
+class QualityConfig(Section):
+    """Data-quality gates: how many rows GX sees before it validates a sample instead."""
+
+    max_rows: int = Field(500_000, ge=1_000)
+    seed: int = 0

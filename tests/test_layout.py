@@ -1,0 +1,105 @@
+"""The tree follows the DAG: imports run flows → tasks → models, stage packages form no cycle,
+and no file or function outgrows what a reader takes in at once."""
+
+import ast
+from graphlib import CycleError, TopologicalSorter
+from pathlib import Path
+
+from tasks.layout import REPO_ROOT
+
+LAYERS = ("flows", "tasks", "models")  # each may import only those after it
+STAGES = ("ingest", "prepare", "train", "report")
+CHECKED = ("flows", "tasks", "models", "tests", "bench")
+MAX_FILE_LINES = 300
+MAX_FUNCTION_LINES = 40
+
+
+def _module(path: Path) -> str:
+    parts = path.relative_to(REPO_ROOT).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imported(tree: ast.AST) -> set[str]:
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names |= {alias.name for alias in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names |= {f"{node.module}.{alias.name}" for alias in node.names} | {node.module}
+    return {name for name in names if name.split(".")[0] in LAYERS}
+
+
+def _package(module: str) -> str:
+    """`flows`, `models`, `tasks` (the core) or `tasks.<stage>`."""
+    parts = module.split(".")
+    if parts[0] == "tasks" and len(parts) > 1 and parts[1] in STAGES:
+        return f"tasks.{parts[1]}"
+    return parts[0]
+
+
+def import_edges() -> set[tuple[str, str]]:
+    """(importing package, imported package) for every import between two packages."""
+    edges = set()
+    for layer in LAYERS:
+        for path in (REPO_ROOT / layer).rglob("*.py"):
+            source = _package(_module(path))
+            for name in _imported(ast.parse(path.read_text())):
+                if _package(name) != source:
+                    edges.add((source, _package(name)))
+    return edges
+
+
+def _layer(package: str) -> int:
+    return LAYERS.index(package.split(".")[0])
+
+
+def test_imports_run_flows_then_tasks_then_models_and_never_back():
+    edges = import_edges()
+    backwards = sorted((a, b) for a, b in edges if _layer(a) > _layer(b))
+    assert not backwards, f"imports against flows → tasks → models: {backwards}"
+    assert ("flows", "tasks") in edges or any(a == "flows" for a, _ in edges)
+
+
+def test_the_task_packages_form_no_cycle_and_the_core_imports_no_stage():
+    edges = {(a, b) for a, b in import_edges() if a.startswith("tasks") and b.startswith("tasks")}
+    graph: dict[str, set[str]] = {}
+    for a, b in edges:
+        graph.setdefault(a, set()).add(b)
+    try:
+        order = list(TopologicalSorter(graph).static_order())
+    except CycleError as exc:
+        raise AssertionError(f"the tasks packages import in a cycle: {exc.args[1]}") from exc
+    assert not {b for a, b in edges if a == "tasks"}, "the core must not import a stage package"
+    assert order.index("tasks") < order.index("tasks.ingest") < order.index("tasks.train")
+    assert order.index("tasks.prepare") < order.index("tasks.train") < order.index("tasks.report")
+
+
+def _python_files() -> list[Path]:
+    return sorted(p for folder in CHECKED for p in (REPO_ROOT / folder).rglob("*.py"))
+
+
+def test_no_file_is_over_300_lines():
+    long = {
+        str(p.relative_to(REPO_ROOT)): n
+        for p in _python_files()
+        if (n := len(p.read_text().splitlines())) > MAX_FILE_LINES
+    }
+    assert not long, f"files over {MAX_FILE_LINES} lines: {long}"
+
+
+def test_no_function_is_over_40_lines():
+    long = {}
+    for path in _python_files():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                lines = node.end_lineno - node.lineno + 1
+                if lines > MAX_FUNCTION_LINES:
+                    long[f"{path.relative_to(REPO_ROOT)}:{node.name}"] = lines
+    assert not long, f"functions over {MAX_FUNCTION_LINES} lines: {long}"
+
+
+def test_the_built_in_source_names_the_config_knows_are_the_sources_defined():
+    from tasks.config import BUILTIN_SOURCE_NAMES
+    from tasks.ingest.sources import BUILTIN_SOURCES
+
+    assert tuple(BUILTIN_SOURCES) == BUILTIN_SOURCE_NAMES
