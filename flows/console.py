@@ -16,11 +16,8 @@ def print_counts(data_dir: Path) -> None:
     from tasks import warehouse
     from tasks.prepare import sql_stages
 
-    con = warehouse.connect(data_dir, read_only=True)
-    try:
+    with warehouse.connect(data_dir, read_only=True) as con:
         counts = sql_stages.table_counts(con)
-    finally:
-        con.close()
     width = max(len(name) for name in counts)
     typer.echo("table counts:")
     for name, rows in counts.items():

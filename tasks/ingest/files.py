@@ -175,8 +175,7 @@ def ingest_file(
     path, data_dir = _opened(path), Path(data_dir).resolve()
     progress.report(f"  {path.name}: hashing {path.stat().st_size / 1e6:,.1f} MB")
     sha = archive.sha256_of(path)
-    con = warehouse.connect(data_dir)
-    try:
+    with warehouse.connect(data_dir) as con:
         archive.ensure_manifest(con)
         archive.remove_orphans(con, data_dir)
         known_as = archive.find_by_sha(con, sha)
@@ -191,8 +190,6 @@ def ingest_file(
         progress.report(f"  {path.name}: reading as {spec.name}")
         entry = _store(con, path, sha, spec, config, data_dir, started, previous)
         archive.remove_orphans(con, data_dir)
-    finally:
-        con.close()
     progress.report(f"  {path.name}: {entry.rows_written:,} rows → {', '.join(entry.months)}")
     warning = unmapped_warning(path, spec.name, entry.unmapped_ship_types)
     if warning:

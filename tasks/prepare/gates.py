@@ -175,12 +175,9 @@ def gate_task(
     settings: WarehouseConfig,
 ) -> dict[str, Any]:
     """Validate, store the result, and raise `GateFailed` naming what broke."""
-    con = warehouse.connect(Path(data_dir), settings=settings)
-    try:
+    with warehouse.connect(Path(data_dir), settings=settings) as con:
         result = validate(con, GATES[gate](con, params), quality)
         store_result(con, result, Path(data_dir))
-    finally:
-        con.close()
     progress.report(
         f"gate {gate}: {'passed' if result.success else 'FAILED'} ({len(result.checks)} checks)"
     )

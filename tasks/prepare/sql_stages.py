@@ -124,11 +124,8 @@ def build_clean_task(
 ) -> StageCounts:
     """Prefect task over `build_clean`."""
     progress.report("prepare: cleaning and deduplicating positions")
-    con = warehouse.connect(data_dir, settings=settings)
-    try:
+    with warehouse.connect(data_dir, settings=settings) as con:
         return build_clean(con, clean_params(config, sources))
-    finally:
-        con.close()
 
 
 @task(task_run_name="sql-trips")
@@ -137,8 +134,5 @@ def build_trips_task(
 ) -> list[StageCounts]:
     """Prefect task over `build_trips`."""
     progress.report("prepare: tracks and trips")
-    con = warehouse.connect(data_dir, settings=settings)
-    try:
+    with warehouse.connect(data_dir, settings=settings) as con:
         return build_trips(con, config)
-    finally:
-        con.close()

@@ -104,13 +104,10 @@ def trip_points_task(
     settings: WarehouseConfig,
 ) -> dict[str, int]:
     """Read int_trips, write trip points and segments as Parquet in `staging`; drops per reason."""
-    con = warehouse.connect(Path(data_dir), read_only=True, settings=settings)
-    try:
+    with warehouse.connect(Path(data_dir), read_only=True, settings=settings) as con:
         tracks, trips = read_tracks(con)
         vessels = pl.from_arrow(con.sql("select mmsi, ship_type from int_tracks").to_arrow_table())
         trips_in = len(trips)
-    finally:
-        con.close()
     progress.report(f"prepare: interpolating {len(trips):,} trips ({len(tracks):,} points)")
     frame, dropped = build_trip_points(tracks, trips, interpolate, segments)
     if frame.height == 0:

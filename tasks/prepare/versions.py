@@ -134,15 +134,12 @@ def plan_version_task(
     data_dir: Path, settings: dict[str, Any], resources: WarehouseConfig
 ) -> tuple[str, bool]:
     """The data version the settings and archive call for, and whether it is already published."""
-    con = warehouse.connect(Path(data_dir), settings=resources)
-    try:
+    with warehouse.connect(Path(data_dir), settings=resources) as con:
         if not warehouse.has_relation(con, "ingest_manifest"):
             raise warehouse.StageError("the archive is empty: run `vessel-pinn ingest FILE` first")
         version = data_version(con, settings)
         done = current_version(con) == version and prepared_dir(Path(data_dir), version).is_dir()
         return version, done
-    finally:
-        con.close()
 
 
 @task(task_run_name="staging-{version}")
@@ -161,8 +158,5 @@ def publish_task(
     settings: WarehouseConfig,
 ) -> str:
     """Prefect task over `publish`."""
-    con = warehouse.connect(Path(data_dir), settings=settings)
-    try:
+    with warehouse.connect(Path(data_dir), settings=settings) as con:
         return str(publish(con, Path(data_dir), Path(staging), version, segments_counts, counts))
-    finally:
-        con.close()

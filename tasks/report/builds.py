@@ -98,8 +98,5 @@ def up_to_date_report_task(data_dir: Path) -> str | None:
     """Prefect task over `up_to_date_report`."""
     if not (Path(data_dir) / warehouse.WAREHOUSE_FILE).exists():
         return None
-    con = warehouse.connect(Path(data_dir), read_only=True)
-    try:
+    with warehouse.connect(Path(data_dir), read_only=True) as con:
         return up_to_date_report(con)
-    finally:
-        con.close()

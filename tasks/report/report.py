@@ -107,8 +107,7 @@ def csv_files(con: duckdb.DuckDBPyConnection) -> dict[str, bytes]:
 def report_task(data_dir: Path, settings: ReportConfig, config_text: str, build_dir: Path) -> str:
     """Render, write and record the report; publish a markdown artifact with the verdict."""
     started = time.perf_counter()
-    con = warehouse.connect(Path(data_dir))
-    try:
+    with warehouse.connect(Path(data_dir)) as con:
         html = render_report(con, config_text, settings, started)
         headline = warehouse.run_query(con, "report_headline", {"rows": settings.headline_rows})
         headline = headline.to_pylist()
@@ -117,8 +116,6 @@ def report_task(data_dir: Path, settings: ReportConfig, config_text: str, build_
         sentences += [f"⚠ {w}" for w in warnings(con, LOW_POWER_VESSELS)]
         path = write_report(html, Path(build_dir), csv_files(con))
         record_build(con, path)
-    finally:
-        con.close()
     _artifact(headline, sentences, path)
     return str(path)
 

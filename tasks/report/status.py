@@ -80,8 +80,5 @@ def describe_status(
 
 def status_text(data_dir: Path, config: Config, build_dir: Path) -> str:
     """`describe_status` of the warehouse in `data_dir` (opened read-only)."""
-    con = warehouse.connect(data_dir, read_only=True)
-    try:
+    with warehouse.connect(data_dir, read_only=True) as con:
         return describe_status(con, data_dir, config, build_dir)
-    finally:
-        con.close()

@@ -143,13 +143,10 @@ def evaluate_task(
     run_ids: list[str],
 ) -> int:
     """Score the baselines, rebuild the metric tables over the grid's runs; metric rows."""
-    con = warehouse.connect(Path(data_dir))
-    try:
+    with warehouse.connect(Path(data_dir)) as con:
         baselines = score_baselines(con, Path(data_dir), data_version, windows, horizons)
         rows = build_metrics(con, [*run_ids, *baselines])
         headline = warehouse.run_query(con, "report_headline", {"rows": ARTIFACT_ROWS}).to_pylist()
-    finally:
-        con.close()
     description = "Case 1 test metrics, λ chosen on validation; skill against the best baseline"
     create_table_artifact(headline, key="headline-results", description=description)
     return rows

@@ -234,11 +234,8 @@ def write_predictions(
     max_age_min: float = 30.0,
 ) -> tuple[int, int]:
     """`predict_file` written atomically to `out` (Parquet); vessels predicted and rows skipped."""
-    con = warehouse.connect(data_dir, read_only=True)
-    try:
+    with warehouse.connect(data_dir, read_only=True) as con:
         frame = predict_file(con, run, input_path, config, source, max_age_min)
-    finally:
-        con.close()
     with atomic.replacing(out) as staged:
         frame.write_parquet(staged)
     predicted = frame.filter(frame["status"] == "predicted")["mmsi"].n_unique()

@@ -171,11 +171,8 @@ def plan_task(data_dir: Path, runs: list[PlannedRun], data_version: str, done: s
     path = Path(data_dir) / warehouse.WAREHOUSE_FILE
     earlier: dict[tuple, dict[str, Any]] = {}
     if path.exists():
-        con = warehouse.connect(Path(data_dir), read_only=True)
-        try:
+        with warehouse.connect(Path(data_dir), read_only=True) as con:
             earlier = latest_runs(con)
-        finally:
-            con.close()
     reasons = {r.run_id: why_train(r, data_version, earlier.get(spec_key(r))) for r in runs}
     return describe_plan(runs, done, reasons)
 
@@ -186,11 +183,8 @@ class GridFailed(RuntimeError):
 
 def current_windows(data_dir: Path) -> tuple[str, PreparedWindows]:
     """The published data version and a reference to its windows, shaped as the data says."""
-    con = warehouse.connect(Path(data_dir), read_only=True)
-    try:
+    with warehouse.connect(Path(data_dir), read_only=True) as con:
         version = current_version(con)
-    finally:
-        con.close()
     if version is None:
         raise warehouse.StageError("no prepared data: run `vessel-pinn prepare` first")
     folder = str(prepared_dir(Path(data_dir), version))
@@ -209,8 +203,5 @@ def record_task(
     data_dir: Path, run: PlannedRun, version: str, result: dict | None, error: str | None
 ) -> None:
     """Write one run's outcome to the warehouse (the flow process is its only writer)."""
-    con = warehouse.connect(Path(data_dir))
-    try:
+    with warehouse.connect(Path(data_dir)) as con:
         record_run(con, run, version, result, error)
-    finally:
-        con.close()
