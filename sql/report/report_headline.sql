@@ -3,4 +3,6 @@
 -- materialized: query
 select kind, architecture, size, target, physics_order, horizon, lam, ade_m, fde_m, skill_pct,
     ade_reduction_pct
-from fct_results where "case" = 'case1' order by ade_m limit $rows
+from fct_results where "case" = 'case1'
+order by ade_m, fde_m, kind, architecture, size, target, physics_order, horizon, lam
+limit $rows

@@ -132,6 +132,14 @@ def build_metrics(con: duckdb.DuckDBPyConnection, run_ids: list[str] | None = No
 
 
 ARTIFACT_ROWS = 1000  # the headline artifact: every Case 1 result of a grid this size
+ARTIFACT_DECIMALS = {"ade_m": 1, "fde_m": 1, "skill_pct": 2, "ade_reduction_pct": 2}
+
+
+def _rounded(row: dict[str, Any]) -> dict[str, Any]:
+    """A headline row as the artifact shows it: metres to 0.1, percentages to 0.01."""
+    return row | {
+        k: None if row[k] is None else round(row[k], d) for k, d in ARTIFACT_DECIMALS.items()
+    }
 
 
 @task(task_run_name="evaluate-{data_version}")
@@ -148,5 +156,7 @@ def evaluate_task(
         rows = build_metrics(con, [*run_ids, *baselines])
         headline = warehouse.run_query(con, "report_headline", {"rows": ARTIFACT_ROWS}).to_pylist()
     description = "Case 1 test metrics, λ chosen on validation; skill against the best baseline"
-    create_table_artifact(headline, key="headline-results", description=description)
+    create_table_artifact(
+        [_rounded(row) for row in headline], key="headline-results", description=description
+    )
     return rows
