@@ -8,6 +8,7 @@ import sys
 import time
 from pathlib import Path
 
+import polars as pl
 import pytest
 from prefect.settings import get_current_settings
 
@@ -89,7 +90,8 @@ def cluster(tmp_path):
                 proc.kill()
 
 
-def smoke_metrics(tmp_path: Path, name: str, executor: dict) -> list[tuple]:
+def smoke_metrics(tmp_path: Path, name: str, executor: dict) -> tuple[list[tuple], dict]:
+    """The smoke grid trained on `executor`: its metrics, and each run's test predictions."""
     config = tmp_path / f"{name}.toml"
     edited_config(CONFIGS / "smoke.toml", config, {"executor": executor})
     data = tmp_path / name
@@ -97,17 +99,25 @@ def smoke_metrics(tmp_path: Path, name: str, executor: dict) -> list[tuple]:
     prepare_flow(load_config(config), data)
     outcome = train_flow(load_config(config), data)
     assert outcome["trained"] == 20
-    con = warehouse.connect(data, read_only=True)
-    try:
-        return con.execute(
-            'select run_id, "case", windows, ade_m, fde_m from fct_metrics order by all'
+    with warehouse.connect(data, read_only=True) as con:
+        # rounded to a micrometre: DuckDB's parallel avg sums in no fixed order (last-bit noise)
+        metrics = con.execute(
+            'select run_id, "case", windows, round(ade_m, 6), round(fde_m, 6) from fct_metrics '
+            "order by all"
         ).fetchall()
-    finally:
-        con.close()
+    predictions = {
+        path.parent.name: pl.read_parquet(path) for path in data.glob("runs/*/predictions.parquet")
+    }
+    return metrics, predictions
 
 
 def test_grid_on_a_dask_cluster_matches_the_process_pool(cluster, tmp_path):
     assert shutil.which(str(DASK))
-    on_dask = smoke_metrics(tmp_path, "dask", {"kind": "dask", "address": cluster})
-    on_pool = smoke_metrics(tmp_path, "pool", {"kind": "process", "workers": 2})
+    on_dask, dask_predictions = smoke_metrics(
+        tmp_path, "dask", {"kind": "dask", "address": cluster}
+    )
+    on_pool, pool_predictions = smoke_metrics(tmp_path, "pool", {"kind": "process", "workers": 2})
     assert on_dask == on_pool and len(on_dask) == 2 * (20 + 3)
+    assert sorted(dask_predictions) == sorted(pool_predictions) and len(pool_predictions) == 23
+    for run_id, frame in pool_predictions.items():  # the trained models agree to the bit
+        assert frame.equals(dask_predictions[run_id]), run_id
