@@ -13,10 +13,9 @@ from prefect import task
 
 from tasks import warehouse
 from tasks.config import Config, WarehouseConfig
-from tasks.layout import REPO_ROOT, SEGMENTS_FILE, TRIP_POINTS_FILE, WINDOWS_FILE
+from tasks.layout import SEGMENTS_FILE, TRIP_POINTS_FILE, WINDOWS_FILE, digest_files
 from tasks.prepare.quality import StageCounts, record_counts
 
-ROOT = REPO_ROOT
 SHAPING_SECTIONS = ("clean", "sources", "interpolate", "segments", "split", "windows")
 SHAPING_CODE = (
     "sql/staging",
@@ -41,16 +40,6 @@ create table if not exists data_versions (
     counts json not null
 )
 """
-
-
-def digest_files(entries: tuple[str, ...], suffix: str) -> str:
-    """Hash of the files under `entries` (folders: every `*suffix` in them), path and content."""
-    digest = hashlib.sha256()
-    for entry in entries:
-        path = ROOT / entry
-        for file in sorted(path.rglob(f"*{suffix}")) if path.is_dir() else [path]:
-            digest.update(file.relative_to(ROOT).as_posix().encode() + file.read_bytes())
-    return digest.hexdigest()
 
 
 def code_digest() -> str:

@@ -8,7 +8,7 @@ import duckdb
 from prefect import task
 
 from tasks import atomic, warehouse
-from tasks.layout import REPO_ROOT
+from tasks.layout import digest_files
 from tasks.prepare.versions import current_version
 
 
@@ -34,7 +34,6 @@ create table if not exists report_builds (
 """
 
 
-REPO = REPO_ROOT
 REPORT_CODE = (
     "reports/templates",
     "sql/marts",
@@ -51,12 +50,7 @@ REPORT_CODE = (
 
 def report_code_digest() -> str:
     """Hash of the code that turns evaluated runs into a report: a change there means a new one."""
-    digest = hashlib.sha256()
-    for entry in REPORT_CODE:
-        path = REPO / entry
-        for file in sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]:
-            digest.update(file.relative_to(REPO).as_posix().encode() + file.read_bytes())
-    return digest.hexdigest()
+    return digest_files(REPORT_CODE)
 
 
 def _evaluated(con: duckdb.DuckDBPyConnection) -> str:

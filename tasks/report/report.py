@@ -22,8 +22,7 @@ from tasks.report.verdict import interval, physics_sentence, physics_verdicts, v
 from tasks.train.comparison_mart import build_comparisons
 from tasks.train.comparisons import LOW_POWER_VESSELS
 
-REPO = REPO_ROOT
-TEMPLATES = REPO / "reports" / "templates"
+TEMPLATES = REPO_ROOT / "reports" / "templates"
 ORDER_NAMES = {0: "No PINN", 1: "First order", 2: "Second order"}
 REPORT_TABLES = (
     "report_window_errors",
@@ -43,7 +42,7 @@ def _git_commit() -> str:
     try:
         out = subprocess.run(
             ["git", "rev-parse", "--short", "HEAD"],
-            cwd=REPO,
+            cwd=REPO_ROOT,
             capture_output=True,
             text=True,
             timeout=5,

@@ -7,7 +7,7 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 from tasks.config import Config, EncodingConfig, PhysicsConfig, TrainConfig
-from tasks.prepare.versions import digest_files
+from tasks.layout import digest_files
 from tasks.train.specs import RunSpec
 
 TRAINING_CODE = (
