@@ -27,12 +27,18 @@ class TrainConfig(Section):
     grad_clip_norm: float = Field(1.0, ge=0.0)  # 0 turns clipping off
     max_train_windows: int | None = Field(None, ge=1)
     max_validation_windows: int | None = Field(None, ge=1)
+    epoch_windows: int | None = Field(None, ge=1)  # a fresh seeded draw of the pool each epoch
     device: Literal["cpu", "cuda"] = "cpu"
     threads: int = Field(1, ge=1)
 
     def result_settings(self) -> dict[str, Any]:
         """The settings that change a trained model (device and threads change only its speed)."""
-        return self.model_dump(mode="json", exclude={"device", "threads"})
+        unset = {"epoch_windows"} if self.epoch_windows is None else set()  # ids stay as before
+        return self.model_dump(mode="json", exclude={"device", "threads"} | unset)
+
+    def validation_limit(self) -> int | None:
+        """The fixed seeded validation sample: `max_validation_windows`, else `epoch_windows`."""
+        return self.max_validation_windows or self.epoch_windows
 
 
 class EncodingConfig(Section):

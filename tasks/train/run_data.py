@@ -80,6 +80,15 @@ def load_split(
     return RunSplit(data, rows, targets, encoded)
 
 
+def epoch_order(pool: int, epoch_windows: int | None, generator: torch.Generator) -> torch.Tensor:
+    """One epoch's rows of the pool: a fresh seeded draw of `epoch_windows`, without replacement.
+
+    The whole permutation is drawn either way, so the generator advances alike with or without
+    a draw, and a run without `epoch_windows` trains exactly as before.
+    """
+    return torch.randperm(pool, generator=generator)[:epoch_windows]
+
+
 CHUNK_BATCHES = 64  # gather this many batches at once: fewer, larger copies than per batch
 
 

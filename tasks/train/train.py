@@ -17,7 +17,7 @@ from models.physics import PhysicsTargets, physics_loss
 from models.registry import ModelShape, zero_head
 from tasks import atomic, progress
 from tasks.config import TrainConfig
-from tasks.train.run_data import RunSplit, batches, encoding_for, load_split
+from tasks.train.run_data import RunSplit, batches, encoding_for, epoch_order, load_split
 from tasks.train.specs import PreparedWindows, RunSpec, TrainResult
 from tasks.train.targets import Encoding
 
@@ -74,7 +74,7 @@ def _train_epoch(
 ) -> tuple[float, float]:
     model.train()
     config, gain = fit.config, fit.encoding.gain
-    order = torch.randperm(len(split.rows), generator=generator)
+    order = epoch_order(len(split.rows), config.epoch_windows, generator)
     data_sum = physics_sum = torch.zeros((), device=config.device)
     for x, y, _, targets in batches(split, order, config.batch_size, fit.encoding, config.device):
         fitted, physics, _ = _losses(model, x, y, targets, gain, config.loss)
@@ -200,9 +200,7 @@ def train_one(
     _deterministic(spec.seed, config.threads)
     fit = _Fit(spec, config, encoding_for(windows, spec))
     train = load_split(windows, "train", spec, config.max_train_windows, fit.encoding)
-    validation = load_split(
-        windows, "validation", spec, config.max_validation_windows, fit.encoding
-    )
+    validation = load_split(windows, "validation", spec, config.validation_limit(), fit.encoding)
     test = load_split(windows, "test", spec, None, fit.encoding)
     model = new_model(spec, fit.encoding).to(config.device)
     history, best_epoch = _fit(model, train, validation, fit)

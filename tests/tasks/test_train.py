@@ -6,6 +6,7 @@ import torch
 
 from models import architectures
 from tasks.config import TrainConfig
+from tasks.train.run_data import epoch_order
 from tasks.train.specs import RunSpec
 from tasks.train.train import train_one
 
@@ -80,3 +81,28 @@ def test_two_epochs_lower_the_training_loss(ny_windows, tmp_path, name):
 def test_a_horizon_without_windows_fails_clearly(ny_windows, tmp_path):
     with pytest.raises(ValueError, match="no train windows of horizon 7"):
         train_one(RunSpec("lstm", "basic", 0, 0.0, 7, seed=0), ny_windows, SMALL, tmp_path / "x")
+
+
+def test_epoch_draws_are_fresh_seeded_and_cover_the_pool():
+    generator = torch.Generator().manual_seed(5)
+    draws = [epoch_order(1000, 100, generator) for _ in range(30)]
+    again = torch.Generator().manual_seed(5)
+    assert all(torch.equal(d, epoch_order(1000, 100, again)) for d in draws)
+    assert all(len(d) == len(set(d.tolist())) == 100 for d in draws)  # without replacement
+    assert not torch.equal(draws[0], draws[1])  # a fresh draw each epoch
+    assert len(set(torch.cat(draws).tolist())) > 900  # 30 epochs see nearly the whole pool
+    whole, plain = (torch.Generator().manual_seed(5) for _ in range(2))
+    assert torch.equal(epoch_order(1000, None, whole), torch.randperm(1000, generator=plain))
+
+
+def test_sampled_epochs_train_on_the_draw_and_validate_on_a_fixed_sample(ny_windows, tmp_path):
+    sampled = TrainConfig(epochs=2, max_train_windows=1500, epoch_windows=300, patience=5)
+    spec = RunSpec("lstm", "basic", 0, 0.0, 10, seed=2)
+    first = train_one(spec, ny_windows, sampled, tmp_path / "a")
+    second = train_one(spec, ny_windows, sampled, tmp_path / "b")
+    whole = train_one(spec, ny_windows, SMALL, tmp_path / "c")
+    assert (first.val_loss, first.val_ade_m) == (second.val_loss, second.val_ade_m)
+    assert first.val_loss != whole.val_loss
+    assert sampled.validation_limit() == 300
+    assert "epoch_windows" not in SMALL.result_settings()  # unset: run ids stay as they were
+    assert sampled.result_settings()["epoch_windows"] == 300
