@@ -10,7 +10,7 @@ deployments:
     entrypoint: flows/deploy.py:monthly_flow
     parameters:
       files: []
-      config_path: flows/configs/default.toml
+      config_path: flows/configs/monthly.toml
       data_dir: data
       build_dir: reports/build
     schedules:

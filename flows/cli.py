@@ -135,6 +135,8 @@ def run(
         f"{summary['data_version']} {summary['prepared']}; "
         f"{summary['runs']} runs, {summary['trained']} trained now"
     )
+    if summary["trips"]:
+        typer.echo(console.trip_points_line(summary["trips"]))
     console.print_headline(data_dir)
     typer.echo(f"report: {summary['report']}")
     typer.echo(f"wall time: {time.perf_counter() - started:,.0f} s")

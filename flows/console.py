@@ -24,11 +24,21 @@ def print_counts(data_dir: Path) -> None:
         typer.echo(f"  {name:<{width}}  {rows:>12,}")
 
 
+def trip_points_line(trips: dict[str, int]) -> str:
+    """How many trips this prepare interpolated, and how many it took unchanged from the cache."""
+    return (
+        f"trip points: {trips['interpolated']:,} trips interpolated, {trips['cached']:,} "
+        "unchanged since an earlier prepare (taken from the cache)"
+    )
+
+
 def print_prepared(outcome: dict) -> None:
     """The data version, whether work was done, and each stage's removals."""
     typer.echo(f"data version {outcome['data_version']}: {outcome['status']}")
     if outcome["status"] == "up to date":
         typer.echo("nothing changed since it was prepared: no work done")
+    if trips := outcome.get("trips"):
+        typer.echo(trip_points_line(trips))
     for stage in outcome["stages"]:
         removed = ", ".join(f"{k} {v:,}" for k, v in stage.removed.items() if v) or "none"
         typer.echo(

@@ -36,4 +36,5 @@ def pipeline_flow(files: list[str], config: Config, data_dir: Path, build_dir: P
     idle = existing is not None  # a report of exactly these data and runs exists
     report = existing if idle else report_flow(config, data_dir, build_dir)
     summary = {"ingested": new, "skipped": len(results) - new, "prepared": prepared["status"]}
+    summary["trips"] = prepared.get("trips")
     return summary | trained | {"report": report, "nothing_to_do": idle}

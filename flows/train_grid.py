@@ -1,15 +1,14 @@
 """The training grid flow: plan runs, fan them out to workers, record each, then evaluate."""
 
 from pathlib import Path
-from typing import Any
 
 from prefect import flow, unmapped
 from prefect.artifacts import create_progress_artifact, update_progress_artifact
 from prefect.futures import as_completed
-from prefect.task_runners import ProcessPoolTaskRunner
 
+from flows.runners import task_runner
 from tasks import progress
-from tasks.config import Config, ExecutorConfig, TrainConfig
+from tasks.config import Config, TrainConfig
 from tasks.train.evaluate import evaluate_task
 from tasks.train.grid import PlannedRun, expand_grid
 from tasks.train.runs import (
@@ -23,21 +22,6 @@ from tasks.train.runs import (
 )
 from tasks.train.specs import PreparedWindows
 from tasks.train.train import init_worker, train_run_task
-
-
-def task_runner(executor: ExecutorConfig) -> Any:
-    """Local worker processes (one torch thread each), or a Dask cluster."""
-    if executor.kind == "dask":
-        from prefect_dask import DaskTaskRunner
-
-        if executor.address:
-            return DaskTaskRunner(address=executor.address)
-        return DaskTaskRunner(
-            cluster_kwargs={"n_workers": executor.workers, "threads_per_worker": 1}
-        )
-    return ProcessPoolTaskRunner(
-        max_workers=executor.workers, initializer=init_worker, initargs=(1,)
-    )
 
 
 @flow(name="grid", log_prints=False)
@@ -87,7 +71,7 @@ def train_flow(config: Config, data_dir: Path, plan_only: bool = False) -> dict:
             record_task(data_dir, run, version, done[run.run_id], None)
     todo = [r for r in runs if r.run_id not in done]
     failed = (
-        grid_flow.with_options(task_runner=task_runner(config.executor))(
+        grid_flow.with_options(task_runner=task_runner(config.executor, init_worker))(
             todo, windows, config.train, data_dir, version
         )
         if todo

@@ -112,11 +112,15 @@ class SegmentsConfig(Section):
 
 
 class SplitConfig(Section):
-    """Rule 12: vessels, not windows, go to test, then train/validation."""
+    """Rule 12 by vessel (the paper), or by time: train on earlier months, test on the newest."""
 
+    kind: Literal["vessel", "time"] = "vessel"
     test_fraction: float = Field(0.10, gt=0.0, lt=1.0)
     validation_fraction: float = Field(0.20, gt=0.0, lt=1.0)
     seed: int = 42
+    test_months: int = Field(1, ge=1)  # kind "time": the newest months are the test split
+    validation_months: int = Field(0, ge=0)  # 0: validation is vessels of the training months
+    train_months: int | None = Field(None, ge=1)  # a rolling window of months before those
 
 
 class WindowsConfig(Section):

@@ -89,11 +89,12 @@ class ReportConfig(Section):
 
 
 class ExecutorConfig(Section):
-    """Where the grid runs: local worker processes, or a Dask cluster (local or at `address`)."""
+    """Where the grid and trip points run: local worker processes, or a Dask cluster."""
 
     kind: Literal["process", "dask"] = "process"
     workers: int = Field(2, ge=1)
     address: str | None = None
+    prepare_buckets: int = Field(8, ge=1)  # trip points are built in this many vessel buckets
 
 
 class WarehouseConfig(Section):

@@ -10,7 +10,7 @@ import pandas as pd
 from prefect import task
 
 from tasks import progress, warehouse
-from tasks.config import Config, QualityConfig, WarehouseConfig
+from tasks.config import Config, QualityConfig, SplitConfig, WarehouseConfig
 from tasks.layout import SEGMENTS_FILE, TRIP_POINTS_FILE, WINDOWS_FILE, scaled_file
 from tasks.prepare.kinematics import FEATURES
 from tasks.prepare.quality import (
@@ -37,6 +37,20 @@ def gate_params(config: Config) -> dict[str, Any]:
         "max_cog_rate_dps": config.segments.max_cog_rate_dps,
         "plausible_fraction": config.segments.plausible_fraction,
         "input_steps": config.windows.input_steps,
+        **split_gate_params(config.split),
+    }
+
+
+def split_gate_params(split: SplitConfig) -> dict[str, Any]:
+    """Which splits must not share vessels, and which must follow one another in time."""
+    by_time = split.kind == "time"
+    own_months = by_time and split.validation_months > 0
+    return {
+        "vessel_splits": []
+        if own_months
+        else ["train", "validation"] + ([] if by_time else ["test"]),
+        "time_split": by_time,
+        "validation_rank": 1 if own_months else 0,
     }
 
 
@@ -155,6 +169,7 @@ def fct_windows(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> GateSpec:
     exact = [
         ("check_missing_splits", p),
         ("check_vessels_in_two_splits", p),
+        ("check_splits_overlap_in_time", p),
         ("check_window_counts", p),
     ]
     return GateSpec("fct_windows", "train_features_scaled", expectations, exact)

@@ -1,19 +1,14 @@
 """Rule 12: vessels, stratified by ship type, go to test, then train or validation; never two."""
 
-from pathlib import Path
-
 import numpy as np
 import polars as pl
-from prefect import task
 
-from tasks import atomic
 from tasks.config import SplitConfig
-from tasks.layout import SEGMENTS_FILE, UNSPLIT_SEGMENTS_FILE
 
 SPLITS = ("train", "validation", "test")
 
 
-def _stratified_order(strata: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+def stratified_order(strata: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     """An order of vessels in which every stratum is spread evenly from first to last."""
     position = np.empty(len(strata))
     for stratum in np.unique(strata):
@@ -36,23 +31,9 @@ def split_vessels(vessels: pl.DataFrame, config: SplitConfig) -> pl.DataFrame:
     """`mmsi, split` for every vessel, deterministic from the seed (strata: AIS type decade)."""
     ordered = vessels.select("mmsi", "ship_type").unique("mmsi").sort("mmsi")
     strata = (ordered["ship_type"].fill_null(-10) // 10).to_numpy()
-    order = _stratified_order(strata, np.random.default_rng(config.seed))
+    order = stratified_order(strata, np.random.default_rng(config.seed))
     n_test, n_validation = split_counts(len(ordered), config)
     labels = np.full(len(ordered), "train", dtype=object)
     labels[order[:n_test]] = "test"
     labels[order[n_test : n_test + n_validation]] = "validation"
     return ordered.select("mmsi").with_columns(pl.Series("split", labels, dtype=pl.String))
-
-
-@task(task_run_name="split")
-def split_task(staging: str, config: SplitConfig) -> dict[str, int]:
-    """Add the `split` column to the staged segments; vessels per split."""
-    unsplit = Path(staging) / UNSPLIT_SEGMENTS_FILE
-    path = Path(staging) / SEGMENTS_FILE
-    segments = pl.read_parquet(unsplit)
-    splits = split_vessels(segments.select("mmsi", "ship_type"), config)
-    with atomic.replacing(path) as staged:
-        segments.join(splits, on="mmsi").sort("segment_id").write_parquet(staged)
-    unsplit.unlink()
-    counts = splits.group_by("split").len()
-    return {row["split"]: row["len"] for row in counts.iter_rows(named=True)}

@@ -1,15 +1,10 @@
 """The trip-points stage: int_trips → 2-minute grid → features → segments of at least 3 hours."""
 
-from pathlib import Path
-
 import duckdb
 import numpy as np
 import polars as pl
-from prefect import task
 
-from tasks import progress, warehouse
-from tasks.config import InterpolateConfig, SegmentsConfig, WarehouseConfig
-from tasks.layout import TRIP_POINTS_FILE, UNSPLIT_SEGMENTS_FILE
+from tasks.config import InterpolateConfig, SegmentsConfig
 from tasks.prepare.interpolate import Tracks, interpolate_parallel, trip_bounds
 from tasks.prepare.kinematics import add_features
 
@@ -93,28 +88,3 @@ def summarise_segments(points: pl.DataFrame, vessels: pl.DataFrame) -> pl.DataFr
         .select("segment_id", "mmsi", "ship_type", "start_ts", "end_ts", "points")
         .sort("segment_id")
     )
-
-
-@task(task_run_name="trip-points")
-def trip_points_task(
-    data_dir: Path,
-    staging: str,
-    interpolate: InterpolateConfig,
-    segments: SegmentsConfig,
-    settings: WarehouseConfig,
-) -> dict[str, int]:
-    """Read int_trips, write trip points and segments as Parquet in `staging`; drops per reason."""
-    with warehouse.connect(Path(data_dir), read_only=True, settings=settings) as con:
-        tracks, trips = read_tracks(con)
-        vessels = pl.from_arrow(con.sql("select mmsi, ship_type from int_tracks").to_arrow_table())
-        trips_in = len(trips)
-    progress.report(f"prepare: interpolating {len(trips):,} trips ({len(tracks):,} points)")
-    frame, dropped = build_trip_points(tracks, trips, interpolate, segments)
-    if frame.height == 0:
-        raise warehouse.StageError(
-            f"no trip lasts {segments.min_duration_h:g} h after interpolation ({trips_in:,} trips "
-            "in); ingest more data or lower segments.min_duration_h"
-        )
-    frame.write_parquet(Path(staging) / TRIP_POINTS_FILE, compression="zstd")
-    summarise_segments(frame, vessels).write_parquet(Path(staging) / UNSPLIT_SEGMENTS_FILE)
-    return {"trips_in": trips_in, **dropped}

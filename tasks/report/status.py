@@ -14,19 +14,32 @@ from tasks.train.runs import finished_on_disk
 GRAINS = {"int_tracks": "vessels", "fct_trips": "trips", "fct_segments": "segments"}
 MONTHS_SQL = """
 with
-files as (select unnest(months) as month, count(*) as files from ingest_manifest group by 1),
+files as (
+    select unnest(months) as month, count(*) as files, max(ingested_at) as last_ingested
+    from ingest_manifest group by 1
+),
 positions as (select month, count(*) as positions from stg_positions group by 1)
-select month, files, coalesce(positions, 0) from files left join positions using (month)
+select month, files, coalesce(positions, 0), last_ingested
+from files left join positions using (month)
 order by month
 """
+PREPARED_AT_SQL = "select prepared_at from data_versions where is_current"
+
+
+def _month_state(last_ingested: object, prepared_at: object) -> str:
+    if prepared_at is None:
+        return "not prepared"
+    return "stale: ingested after the last prepare" if last_ingested > prepared_at else "prepared"
 
 
 def _months(con: duckdb.DuckDBPyConnection) -> list[str]:
     if not warehouse.has_relation(con, "stg_positions"):
         return ["  (nothing ingested yet)"]
+    prepared = warehouse.has_relation(con, "data_versions")
+    prepared_at = (con.execute(PREPARED_AT_SQL).fetchall() or [[None]])[0][0] if prepared else None
     return [
-        f"  {month}: {files} file(s), {rows:,} positions"
-        for month, files, rows in con.execute(MONTHS_SQL).fetchall()
+        f"  {month}: {files} file(s), {rows:,} positions, {_month_state(last, prepared_at)}"
+        for month, files, rows, last in con.execute(MONTHS_SQL).fetchall()
     ]
 
 

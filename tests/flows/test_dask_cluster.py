@@ -8,6 +8,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import polars as pl
 import pytest
 from prefect.settings import get_current_settings
@@ -90,8 +91,16 @@ def cluster(tmp_path):
                 proc.kill()
 
 
+def prepared_contents(data: Path) -> dict:
+    """Every table and array of the current data version, read back."""
+    (folder,) = (data / "prepared").glob("[0-9a-f]*")
+    tables = {p.name: pl.read_parquet(p) for p in folder.glob("*.parquet")}
+    return tables | {p.name: np.load(p) for p in folder.glob("*.npy")}
+
+
 def smoke_metrics(tmp_path: Path, name: str, executor: dict) -> tuple[list[tuple], dict]:
-    """The smoke grid trained on `executor`: its metrics, and each run's test predictions."""
+    """The smoke grid prepared and trained on `executor`: its metrics, each run's test
+    predictions, and the prepared data (under the key `prepared`)."""
     config = tmp_path / f"{name}.toml"
     edited_config(CONFIGS / "smoke.toml", config, {"executor": executor})
     data = tmp_path / name
@@ -108,15 +117,23 @@ def smoke_metrics(tmp_path: Path, name: str, executor: dict) -> tuple[list[tuple
     predictions = {
         path.parent.name: pl.read_parquet(path) for path in data.glob("runs/*/predictions.parquet")
     }
-    return metrics, predictions
+    return metrics, predictions | {"prepared": prepared_contents(data)}
 
 
-def test_grid_on_a_dask_cluster_matches_the_process_pool(cluster, tmp_path):
+def test_prepare_and_grid_on_a_dask_cluster_match_the_process_pool(cluster, tmp_path):
     assert shutil.which(str(DASK))
     on_dask, dask_predictions = smoke_metrics(
-        tmp_path, "dask", {"kind": "dask", "address": cluster}
+        tmp_path, "dask", {"kind": "dask", "address": cluster, "prepare_buckets": 3}
     )
     on_pool, pool_predictions = smoke_metrics(tmp_path, "pool", {"kind": "process", "workers": 2})
+    dask_prepared, pool_prepared = (
+        dask_predictions.pop("prepared"),
+        pool_predictions.pop("prepared"),
+    )
+    assert sorted(dask_prepared) == sorted(pool_prepared) and len(pool_prepared) >= 9
+    for name, table in pool_prepared.items():  # 3 buckets on Dask, 8 in the pool: the same data
+        same = np.array_equal if name.endswith(".npy") else pl.DataFrame.equals
+        assert same(table, dask_prepared[name]), name
     assert on_dask == on_pool and len(on_dask) == 2 * (20 + 3)
     assert sorted(dask_predictions) == sorted(pool_predictions) and len(pool_predictions) == 23
     for run_id, frame in pool_predictions.items():  # the trained models agree to the bit

@@ -81,6 +81,7 @@ def test_status_counts_finished_runs_and_finds_the_report(trained, report):
     finally:
         con.close()
     assert "2020-12: 1 file(s)" in text
+    assert [line for line in text.splitlines() if "2020-12" in line][0].endswith("prepared")
     assert f"data version: {outcome['data_version']}" in text
     assert "20 runs — 20 finished, 0 failed, 0 missing" in text
     assert str(report.resolve()) in text

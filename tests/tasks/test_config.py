@@ -7,7 +7,7 @@ from tests.conftest import CONFIGS
 
 
 @pytest.mark.parametrize(
-    "name", ["default", "paper", "demo", "smoke", "gulf", "salish", "georgia", "arctic"]
+    "name", ["default", "monthly", "paper", "demo", "smoke", "gulf", "salish", "georgia", "arctic"]
 )
 def test_shipped_configs_load(name):
     config = load_config(CONFIGS / f"{name}.toml")

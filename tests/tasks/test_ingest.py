@@ -240,4 +240,5 @@ def test_status_counts_positions_per_month_for_a_file_spanning_three_months(dma_
     months = [line for line in text.splitlines() if "file(s)" in line]
     counts = [int(line.split(", ")[1].split()[0].replace(",", "")) for line in months]
     assert len(months) == 3 and len(set(counts)) == 3
+    assert all(line.endswith("positions, not prepared") for line in months)
     assert sum(counts) == result.rows_written == frame.height

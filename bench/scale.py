@@ -1,0 +1,114 @@
+"""Benchmark ingest + prepare at 6, 12, 25 and 50 M rows of the Gulf day tiled into months.
+
+The MarineCadastre Gulf of Mexico day (../shared/data/marinecadastre/AIS_2020_01_01_gulf.zip)
+is copied over the days of a month with remapped MMSIs into a MarineCadastre-layout CSV zip of
+each size, streamed one copy at a time. Each size is ingested and prepared by the real CLI in a
+fresh data dir; every stage prints its wall time, rows/s, the peak RSS of its largest process
+and of its whole process tree (sampled), and the disk it leaves. Then the slope: time(50 M) over
+time(6 M), against 50/6 for linear. Prints figures; asserts nothing.
+"""
+
+import argparse
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+GULF = REPO.parent / "shared" / "data" / "marinecadastre" / "AIS_2020_01_01_gulf.zip"
+CLI = Path(sys.executable).with_name("vessel-pinn")
+CONFIG = REPO / "flows" / "configs" / "gulf.toml"
+
+
+def folder_bytes(path: Path) -> int:
+    return sum(p.stat().st_size for p in Path(path).rglob("*") if p.is_file())
+
+
+def tree_peak(proc, stop: threading.Event, peak: list[int]) -> None:
+    """Sample the summed RSS of `proc` and its descendants until `stop`."""
+    import psutil
+
+    root = psutil.Process(proc.pid)
+    while not stop.is_set():
+        try:
+            members = [root, *root.children(recursive=True)]
+            peak[0] = max(peak[0], sum(m.memory_info().rss for m in members))
+        except psutil.Error:
+            pass
+        stop.wait(0.2)
+
+
+def run_stage(args: list[str]) -> tuple[float, int]:
+    """Seconds and peak tree RSS (bytes) of one CLI command; stops the bench if it fails."""
+    started, stop, peak = time.perf_counter(), threading.Event(), [0]
+    proc = subprocess.Popen([str(CLI), *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    sampler = threading.Thread(target=tree_peak, args=(proc, stop, peak), daemon=True)
+    sampler.start()
+    _, err = proc.communicate()
+    stop.set()
+    sampler.join()
+    if proc.returncode:
+        sys.exit(f"{' '.join(args[:2])} failed:\n{err.decode()[-2000:]}")
+    return time.perf_counter() - started, peak[0]
+
+
+def measure(zip_path: Path, rows: int, data: Path) -> float:
+    """Ingest and prepare one file; print each stage; the total seconds."""
+    common = ["--config", str(CONFIG), "--data-dir", str(data), "--quiet"]
+    total = 0.0
+    for stage, args, folder in (
+        ("ingest", ["ingest", str(zip_path), *common], data / "archive"),
+        ("prepare", ["prepare", *common], data / "prepared"),
+    ):
+        seconds, peak = run_stage(args)
+        total += seconds
+        disk = folder_bytes(folder) / 1e9
+        print(
+            f"  {stage:<8} {seconds:7.1f} s  {rows / seconds / 1e6:5.2f} M rows/s  "
+            f"peak tree RSS {peak / 1e9:5.2f} GB  disk {disk:5.2f} GB"
+        )
+    warehouse = (data / "warehouse.duckdb").stat().st_size / 1e9
+    rate = rows / total / 1e6
+    print(f"  total    {total:7.1f} s  ({rate:.2f} M rows/s); warehouse {warehouse:.2f} GB")
+    return total
+
+
+def main() -> None:
+    from tests.tiling import read_noaa, write_month
+
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--sizes", default="6,12,25,50", help="millions of rows, comma-separated")
+    parser.add_argument("--workdir", type=Path, default=None)
+    args = parser.parse_args()
+    if not GULF.exists():
+        sys.exit(f"{GULF} is missing: this bench needs the shared MarineCadastre day")
+    sizes = [int(float(s) * 1e6) for s in args.sizes.split(",")]
+    day = read_noaa(GULF)
+    print(
+        f"Gulf day: {day.height:,} rows, {day['MMSI'].n_unique():,} vessels; config {CONFIG.name}"
+    )
+    with tempfile.TemporaryDirectory(dir=args.workdir) as tmp:
+        totals = {}
+        for rows in sizes:
+            zip_path = Path(tmp) / f"gulf-{rows // 1_000_000}M.zip"
+            started = time.perf_counter()
+            write_month(day, zip_path, "2020-03", rows)
+            print(
+                f"\n{rows / 1e6:g} M rows: tiled in {time.perf_counter() - started:.1f} s "
+                f"({zip_path.stat().st_size / 1e9:.2f} GB zip)"
+            )
+            totals[rows] = measure(zip_path, rows, Path(tmp) / f"data-{rows}")
+            zip_path.unlink()
+        small, large = min(totals), max(totals)
+        if small != large:
+            print(
+                f"\nslope: time({large / 1e6:g} M) / time({small / 1e6:g} M) = "
+                f"{totals[large] / totals[small]:.2f} (linear: {large / small:.2f}; target ≤ 9)"
+            )
+
+
+if __name__ == "__main__":
+    main()

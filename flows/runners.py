@@ -1,0 +1,25 @@
+"""The task runner of the fanned-out stages: local worker processes, or a Dask cluster."""
+
+from collections.abc import Callable
+from typing import Any
+
+from prefect.task_runners import ProcessPoolTaskRunner
+
+from tasks.config import ExecutorConfig
+
+
+def task_runner(executor: ExecutorConfig, initializer: Callable[..., None] | None = None) -> Any:
+    """Local worker processes (each set up by `initializer(1)`), or a Dask cluster."""
+    if executor.kind == "dask":
+        from prefect_dask import DaskTaskRunner
+
+        if executor.address:
+            return DaskTaskRunner(address=executor.address)
+        return DaskTaskRunner(
+            cluster_kwargs={"n_workers": executor.workers, "threads_per_worker": 1}
+        )
+    if initializer is None:
+        return ProcessPoolTaskRunner(max_workers=executor.workers)
+    return ProcessPoolTaskRunner(
+        max_workers=executor.workers, initializer=initializer, initargs=(1,)
+    )

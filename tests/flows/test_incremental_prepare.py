@@ -1,0 +1,73 @@
+"""Three months prepared one at a time give exactly what one prepare of all three gives."""
+
+from datetime import datetime
+
+import numpy as np
+import polars as pl
+import pytest
+
+from flows.ingest import ingest_flow
+from flows.prepare import prepare_flow
+from tasks.config import load_config
+from tasks.samples import bundled_sample_path
+from tests.conftest import CONFIGS
+from tests.flows.smoke import query
+from tests.tiling import archive_as_noaa, shifted, write_shifted
+
+SMOKE = CONFIGS / "smoke.toml"
+# The NY week (Dec 1–7) moved to Oct 25–31, and moved to Nov 28 – Dec 4 and cut at midnight
+# into a November and a December file: the trips under way at the cut cross into the last month.
+DECEMBER = datetime(2020, 12, 1)
+MONTHS = {
+    "2020-10": (-37, pl.lit(True)),
+    "2020-11": (-3, pl.col("BaseDateTime") < DECEMBER),
+    "2020-12": (-3, pl.col("BaseDateTime") >= DECEMBER),
+}
+FCT_TABLES = ("fct_trips", "fct_segments", "fct_windows", "fct_split_summary")
+
+
+@pytest.fixture(scope="module")
+def months(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("three-months")
+    ingest_flow([str(bundled_sample_path())], load_config(SMOKE), folder / "scratch")
+    week = archive_as_noaa(folder / "scratch")
+    files = []
+    for month, (days, keep) in MONTHS.items():
+        part = shifted(week, days, 0).filter(keep)
+        files.append(write_shifted(part, folder / f"{month}.zip", 0))
+    return files
+
+
+def prepared_contents(data, version):
+    folder = data / "prepared" / version
+    tables = {p.name: pl.read_parquet(p) for p in folder.glob("*.parquet")}
+    return tables | {p.name: np.load(p) for p in folder.glob("*.npy")}
+
+
+def fct_rows(data):
+    return {name: query(data, f"select * from {name} order by all") for name in FCT_TABLES}
+
+
+def test_three_months_one_at_a_time_equal_one_prepare_of_all(months, tmp_path):
+    config = load_config(SMOKE)
+    one_by_one, at_once = tmp_path / "one-by-one", tmp_path / "at-once"
+    outcomes = []
+    for month in months:
+        ingest_flow([str(month)], config, one_by_one)
+        outcomes.append(prepare_flow(config, one_by_one))
+    ingest_flow([str(m) for m in months], config, at_once)
+    full = prepare_flow(config, at_once)
+    first, second, third = (o["trips"] for o in outcomes)
+    assert first["cached"] == 0 and second["cached"] == first["interpolated"] > 0
+    crossing = second["interpolated"] + second["cached"] - third["cached"]
+    assert 0 < crossing < third["interpolated"] < full["trips"]["interpolated"]
+    assert full["trips"]["cached"] == 0
+    assert outcomes[-1]["data_version"] == full["data_version"]
+    incremental = prepared_contents(one_by_one, full["data_version"])
+    complete = prepared_contents(at_once, full["data_version"])
+    assert sorted(incremental) == sorted(complete) and len(complete) >= 9
+    for name, table in complete.items():
+        same = np.array_equal if name.endswith(".npy") else pl.DataFrame.equals
+        assert same(table, incremental[name]), name
+    assert fct_rows(one_by_one) == fct_rows(at_once)
+    assert [s.removed for s in outcomes[-1]["stages"]] == [s.removed for s in full["stages"]]
