@@ -24,11 +24,15 @@ def print_counts(data_dir: Path) -> None:
         typer.echo(f"  {name:<{width}}  {rows:>12,}")
 
 
-def trip_points_line(trips: dict[str, int]) -> str:
-    """How many trips this prepare interpolated, and how many it took unchanged from the cache."""
+def trip_points_line(trips: dict) -> str:
+    """What this prepare cleaned, and how many trips it interpolated or took from the cache."""
+    months = trips.get("cleaned_months")
+    cleaned = (
+        "every month" if months is None else f"only the new months {', '.join(months) or '(none)'}"
+    )
     return (
-        f"trip points: {trips['interpolated']:,} trips interpolated, {trips['cached']:,} "
-        "unchanged since an earlier prepare (taken from the cache)"
+        f"cleaned {cleaned}; trip points: {trips['interpolated']:,} trips interpolated, "
+        f"{trips['cached']:,} unchanged since an earlier prepare (taken from the cache)"
     )
 
 

@@ -1,5 +1,6 @@
 """The prepare flow: SQL stages to trips, then trip points, split and windows, gated throughout."""
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, Literal
 
@@ -10,6 +11,7 @@ from tasks.config import Config
 from tasks.prepare.buckets import bucket_task, combine_task, export_buckets_task, segment_counts
 from tasks.prepare.gates import gate_params, gate_task
 from tasks.prepare.prepared import describe_task
+from tasks.prepare.quality import StageCounts
 from tasks.prepare.split_stage import split_task
 from tasks.prepare.sql_stages import build_clean_task, build_trips_task
 from tasks.prepare.trip_cache import cache_dir
@@ -33,6 +35,22 @@ def trip_points_flow(config: Config, data_dir: Path, staging: str) -> dict[str, 
     return combine_task(data_dir, staging, cache, built, config.segments, config.warehouse)
 
 
+def _sql_stages(
+    config: Config, data_dir: Path, until: Until, gate: Callable[[str], Any]
+) -> tuple[list[StageCounts], list[str] | None]:
+    """The SQL stages up to `until`, each gated; their counts, and the months cleaned."""
+    gate("stg_positions")
+    clean, cleaned = build_clean_task(
+        data_dir, config.clean, dict(config.sources), config.warehouse
+    )
+    gate("int_positions_clean")
+    if until == "clean":
+        return [clean], cleaned
+    trips = build_trips_task(data_dir, config.clean, config.warehouse)
+    gate("int_trips")
+    return [clean, *trips], cleaned
+
+
 @flow(name="prepare", log_prints=False)
 def prepare_flow(config: Config, data_dir: Path, until: Until = "windows") -> dict[str, Any]:
     """Build every stage in order; a failed gate stops the flow before the next stage."""
@@ -40,35 +58,28 @@ def prepare_flow(config: Config, data_dir: Path, until: Until = "windows") -> di
     version, published = plan_version_task(data_dir, settings, config.warehouse)
     if published and until == "windows":
         return {"data_version": version, "status": "up to date", "stages": []}
-    params, resources = (
-        gate_params(config),
-        {"quality": config.quality, "settings": config.warehouse},
-    )
-    gate_task(data_dir, "stg_positions", params, **resources)
-    stages = [build_clean_task(data_dir, config.clean, dict(config.sources), config.warehouse)]
-    gate_task(data_dir, "int_positions_clean", params, **resources)
-    if until != "clean":
-        stages += build_trips_task(data_dir, config.clean, config.warehouse)
-        gate_task(data_dir, "int_trips", params, **resources)
+    params = gate_params(config)
+    resources = {"quality": config.quality, "settings": config.warehouse}
+
+    def gate(stage: str, extra: dict | None = None) -> None:
+        gate_task(data_dir, stage, params | (extra or {}), **resources)
+
+    stages, cleaned = _sql_stages(config, data_dir, until, gate)
     if until != "windows":
         return {"data_version": version, "status": f"built until {until}", "stages": stages}
     staging = staging_task(data_dir, version)
-    staged = params | {"staging": staging}
     runner = task_runner(config.executor)
     dropped = trip_points_flow.with_options(task_runner=runner)(config, data_dir, staging)
-    gate_task(data_dir, "fct_trip_points", staged, **resources)
+    gate("fct_trip_points", {"staging": staging})
     vessels, cut = split_task(staging, config.split, config.segments.min_duration_h)
     windows = windows_task(staging, config.windows, config.interpolate.step_s)
-    gate_task(data_dir, "fct_windows", staged, **resources)
+    gate("fct_windows", {"staging": staging})
     segments, trips = segment_counts(dropped, cut)
     counts = {"vessels": vessels, "windows": windows}
     describe_task(staging, version, settings)
     publish_task(data_dir, staging, version, segments, counts, config.warehouse)
-    stages.append(segments)
-    return {
-        "data_version": version,
-        "status": "prepared",
-        "stages": stages,
-        "trips": trips,
+    work = trips | {"cleaned_months": cleaned}
+    return {"data_version": version, "status": "prepared", "stages": [*stages, segments]} | {
+        "trips": work,
         **counts,
     }

@@ -110,7 +110,8 @@ def compiled_sql(stem: str) -> str:
     return "with\n" + ",\n".join(inlined) + f"\nselect * from (\n{body}\n)"
 
 
-def _bind(stem: str, sql: str, params: Mapping[str, Any]) -> dict[str, Any]:
+def bind_params(stem: str, sql: str, params: Mapping[str, Any]) -> dict[str, Any]:
+    """The parameters `sql` names, from `params`; a clear error naming any that is missing."""
     needed = set(_PARAM.findall(sql))
     missing = sorted(needed - set(params))
     if missing:
@@ -121,14 +122,14 @@ def _bind(stem: str, sql: str, params: Mapping[str, Any]) -> dict[str, Any]:
 def _build_table(con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any]) -> int:
     """Create or replace table `stem` from its SQL file; returns its row count."""
     sql = compiled_sql(stem)
-    con.execute(f"create or replace table {stem} as\n{sql}", _bind(stem, sql, params))
+    con.execute(f"create or replace table {stem} as\n{sql}", bind_params(stem, sql, params))
     return scalar(con, f"select count(*) from {stem}")
 
 
 def run_query(con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any]) -> pa.Table:
     """Run a `query` stage and return its rows."""
     sql = compiled_sql(stem)
-    return con.sql(sql, params=_bind(stem, sql, params)).to_arrow_table()
+    return con.sql(sql, params=bind_params(stem, sql, params)).to_arrow_table()
 
 
 def scalar(
@@ -151,12 +152,16 @@ def sql_literal(value: Any) -> str:
     raise TypeError(f"cannot render {type(value).__name__} as a SQL literal")
 
 
+def rendered_sql(stem: str, params: Mapping[str, Any]) -> str:
+    """The stage's compiled select with its parameters as escaped literals, for a view."""
+    sql = compiled_sql(stem)
+    bound = bind_params(stem, sql, params)
+    return _PARAM.sub(lambda m: sql_literal(bound[m.group(1)]), sql)
+
+
 def _build_view(con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any]) -> None:
     """Create or replace view `stem`; its parameters are rendered as escaped literals."""
-    sql = compiled_sql(stem)
-    bound = _bind(stem, sql, params)
-    rendered = _PARAM.sub(lambda m: sql_literal(bound[m.group(1)]), sql)
-    con.execute(f"create or replace view {stem} as\n{rendered}")
+    con.execute(f"create or replace view {stem} as\n{rendered_sql(stem, params)}")
 
 
 def build(con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any]) -> int | None:
@@ -176,7 +181,7 @@ def relation(
 ) -> duckdb.DuckDBPyRelation:
     """A `query` stage as a lazy DuckDB relation (for printing or further reading)."""
     sql = compiled_sql(stem)
-    return con.sql(sql, params=_bind(stem, sql, params))
+    return con.sql(sql, params=bind_params(stem, sql, params))
 
 
 def has_relation(con: duckdb.DuckDBPyConnection, name: str) -> bool:

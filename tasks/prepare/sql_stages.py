@@ -10,7 +10,7 @@ from prefect import task
 
 from tasks import progress, warehouse
 from tasks.config import CleanConfig, SourceMapping, WarehouseConfig
-from tasks.prepare import jumps
+from tasks.prepare import clean_increment, jumps
 from tasks.prepare.quality import StageCounts, record_counts
 from tasks.ship_types import codes_for
 
@@ -67,21 +67,40 @@ def _refuse_empty_selection(removed: dict[str, int], passed: int) -> None:
 
 def build_clean(con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]) -> StageCounts:
     """Build `int_positions_clean` (jumps removed) and its removal counts in one transaction."""
+    return build_clean_months(con, params)[0]
+
+
+def build_clean_months(
+    con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]
+) -> tuple[StageCounts, list[str] | None]:
+    """`build_clean`, cleaning only the appended months when the archive grew by later months
+    alone (which it returns; None: it cleaned every row)."""
     if not warehouse.has_relation(con, "stg_positions"):
         raise warehouse.StageError("the archive is empty: run `vessel-pinn ingest FILE` first")
     with warehouse.transaction(con):
-        reasons = warehouse.run_query(con, "int_removal_reasons", params).to_pylist()
-        rows_out = warehouse.build(con, "int_positions_clean", params)
-        removed = {r["removal_reason"]: r["rows"] for r in reasons if r["removal_reason"]}
-        passed = sum(r["rows"] for r in reasons if r["removal_reason"] is None)
-        removed["duplicate"] = passed - rows_out
-        removed["jump"] = jumps.remove_jumps(con, params)
-        rows_out -= removed["jump"]
-        _refuse_empty_selection(removed, passed)
-        rows_in = sum(r["rows"] for r in reasons)
-        counts = StageCounts("int_positions_clean", rows_in, rows_out, removed)
+        months = clean_increment.appended_months(con, params)
+        if months is None:
+            counts = _clean_everything(con, params)
+        else:
+            progress.report(f"prepare: cleaning only the appended months {months or 'none'}")
+            counts = clean_increment.append_months(con, params, months)
         record_counts(con, counts)
-    return counts
+        clean_increment.record_state(con, params)
+    return counts, months
+
+
+def _clean_everything(con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]) -> StageCounts:
+    """`int_positions_clean` from every archived row (inside the caller's transaction)."""
+    reasons = warehouse.run_query(con, "int_removal_reasons", params).to_pylist()
+    rows_out = warehouse.build(con, "int_positions_clean", params)
+    removed = {r["removal_reason"]: r["rows"] for r in reasons if r["removal_reason"]}
+    passed = sum(r["rows"] for r in reasons if r["removal_reason"] is None)
+    removed["duplicate"] = passed - rows_out
+    removed["jump"] = jumps.remove_jumps(con, params)
+    rows_out -= removed["jump"]
+    _refuse_empty_selection(removed, passed)
+    rows_in = sum(r["rows"] for r in reasons)
+    return StageCounts("int_positions_clean", rows_in, rows_out, removed)
 
 
 def build_trips(con: duckdb.DuckDBPyConnection, config: CleanConfig) -> list[StageCounts]:
@@ -121,11 +140,11 @@ def table_counts(con: duckdb.DuckDBPyConnection) -> dict[str, int]:
 @task(task_run_name="sql-clean")
 def build_clean_task(
     data_dir: Path, config: CleanConfig, sources: dict, settings: WarehouseConfig
-) -> StageCounts:
-    """Prefect task over `build_clean`."""
+) -> tuple[StageCounts, list[str] | None]:
+    """Prefect task over `build_clean_months`."""
     progress.report("prepare: cleaning and deduplicating positions")
     with warehouse.connect(data_dir, settings=settings) as con:
-        return build_clean(con, clean_params(config, sources))
+        return build_clean_months(con, clean_params(config, sources))
 
 
 @task(task_run_name="sql-trips")

@@ -25,6 +25,8 @@ SHAPING_CODE = (
     "tasks/prepare/trip_points.py",
     "tasks/prepare/buckets.py",
     "tasks/prepare/trip_cache.py",
+    "tasks/prepare/clean_increment.py",
+    "tasks/prepare/sql_stages.py",
     "tasks/prepare/split.py",
     "tasks/prepare/split_stage.py",
     "tasks/prepare/time_split.py",

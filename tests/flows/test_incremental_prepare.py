@@ -61,7 +61,9 @@ def test_three_months_one_at_a_time_equal_one_prepare_of_all(months, tmp_path):
     assert first["cached"] == 0 and second["cached"] == first["interpolated"] > 0
     crossing = second["interpolated"] + second["cached"] - third["cached"]
     assert 0 < crossing < third["interpolated"] < full["trips"]["interpolated"]
-    assert full["trips"]["cached"] == 0
+    assert full["trips"]["cached"] == 0 and full["trips"]["cleaned_months"] is None
+    cleaned = [o["trips"]["cleaned_months"] for o in outcomes]
+    assert cleaned == [None, ["2020-11"], ["2020-12"]]  # the later months alone were cleaned
     assert outcomes[-1]["data_version"] == full["data_version"]
     incremental = prepared_contents(one_by_one, full["data_version"])
     complete = prepared_contents(at_once, full["data_version"])
