@@ -64,7 +64,10 @@ def write_month(frame: pl.DataFrame, out: Path, month: str, rows: int) -> int:
     copies, written = -(-rows // max(frame.height, 1)), 0
     name = f"AIS_{month.replace('-', '_')}.csv"
     options = {"compression": zipfile.ZIP_DEFLATED, "compresslevel": 1}
-    with zipfile.ZipFile(out, "w", **options) as archive, archive.open(name, "w") as stream:
+    with (
+        zipfile.ZipFile(out, "w", **options) as archive,
+        archive.open(name, "w", force_zip64=True) as stream,
+    ):
         for copy in range(copies):
             offset = (first + timedelta(days=copy % days) - day).days
             part = shifted(frame.head(rows - written), offset, copy).select(NOAA_COLUMNS)
