@@ -45,13 +45,11 @@ def split_gate_params(split: SplitConfig) -> dict[str, Any]:
     """Which splits must not share vessels, and which must follow one another in time."""
     by_time = split.kind == "time"
     own_months = by_time and split.validation_months > 0
-    return {
-        "vessel_splits": []
-        if own_months
-        else ["train", "validation"] + ([] if by_time else ["test"]),
-        "time_split": by_time,
-        "validation_rank": 1 if own_months else 0,
-    }
+    if not by_time:
+        apart = ["train", "validation", "test"]
+    else:  # past vessels may sail in the test months; validation shares train's months or not
+        apart = [] if own_months else ["train", "validation"]
+    return {"vessel_splits": apart, "time_split": by_time, "validation_rank": int(own_months)}
 
 
 def _gx() -> Any:
