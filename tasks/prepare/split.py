@@ -27,11 +27,16 @@ def split_counts(n_vessels: int, config: SplitConfig) -> tuple[int, int]:
     return n_test, n_validation
 
 
-def split_vessels(vessels: pl.DataFrame, config: SplitConfig) -> pl.DataFrame:
-    """`mmsi, split` for every vessel, deterministic from the seed (strata: AIS type decade)."""
+def vessel_order(vessels: pl.DataFrame, seed: int) -> tuple[pl.DataFrame, np.ndarray]:
+    """The distinct vessels by MMSI, and a seeded order of them stratified by AIS type decade."""
     ordered = vessels.select("mmsi", "ship_type").unique("mmsi").sort("mmsi")
     strata = (ordered["ship_type"].fill_null(-10) // 10).to_numpy()
-    order = stratified_order(strata, np.random.default_rng(config.seed))
+    return ordered, stratified_order(strata, np.random.default_rng(seed))
+
+
+def split_vessels(vessels: pl.DataFrame, config: SplitConfig) -> pl.DataFrame:
+    """`mmsi, split` for every vessel, deterministic from the seed (strata: AIS type decade)."""
+    ordered, order = vessel_order(vessels, config.seed)
     n_test, n_validation = split_counts(len(ordered), config)
     labels = np.full(len(ordered), "train", dtype=object)
     labels[order[:n_test]] = "test"

@@ -5,7 +5,7 @@ import polars as pl
 
 from tasks import warehouse
 from tasks.config import SplitConfig
-from tasks.prepare.split import SPLITS, stratified_order
+from tasks.prepare.split import SPLITS, vessel_order
 
 RANK = {"train": 0, "validation": 1, "test": 2}
 
@@ -49,9 +49,7 @@ def label_by_month(segments: pl.DataFrame, periods: dict[str, list[str]]) -> pl.
 
 def validation_vessels(segments: pl.DataFrame, config: SplitConfig) -> pl.DataFrame:
     """With no validation months: a seeded, ship-type-stratified share of the training vessels."""
-    vessels = segments.select("mmsi", "ship_type").unique("mmsi").sort("mmsi")
-    strata = (vessels["ship_type"].fill_null(-10) // 10).to_numpy()
-    order = stratified_order(strata, np.random.default_rng(config.seed))
+    vessels, order = vessel_order(segments, config.seed)
     n = round(config.validation_fraction * len(vessels))
     n = max(n, 1) if len(vessels) >= 2 else 0
     return vessels[np.sort(order[:n])].select("mmsi")
