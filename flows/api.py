@@ -1,11 +1,13 @@
 """One Prefect API for a flow and its worker processes, so no worker starts its own server."""
 
 import ctypes
+import importlib
 import logging
 import os
 import signal
 import subprocess
 import sys
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
@@ -56,14 +58,26 @@ class OwnedServer(SubprocessASGIServer):
         )
 
 
+def _import_quietly(modules: tuple[str, ...]) -> None:
+    for name in modules:
+        try:
+            importlib.import_module(name)
+        except ImportError:  # the flow's own import says what is wrong
+            return
+
+
 @contextmanager
-def shared_api() -> Iterator[str | None]:
-    """Use the configured API if there is one; else start one local server for everything."""
+def shared_api(preload: tuple[str, ...] = ()) -> Iterator[str | None]:
+    """Use the configured API if there is one; else start one local server for everything,
+    importing the `preload` modules meanwhile (the server starts in its own process)."""
     if get_current_settings().api.url:
         yield get_current_settings().api.url
         return
     server = OwnedServer()
+    importing = threading.Thread(target=_import_quietly, args=(preload,), daemon=True)
+    importing.start()
     server.start(timeout=60)
+    importing.join()
     os.environ["PREFECT_API_URL"] = server.api_url  # inherited by spawned workers
     try:
         with temporary_settings(updates={PREFECT_API_URL: server.api_url}):

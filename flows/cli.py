@@ -40,12 +40,17 @@ def _config(path: Path | None) -> "Config":
     return guarded(lambda: read_config(path))
 
 
+GATED_FLOWS = ("prepare", "pipeline")  # their gates import Great Expectations (seconds)
+
+
 def _run_flow(flow: Callable[..., T], *args: object) -> T:
     """Run `flow(*args)` under one Prefect API (started here if none is configured)."""
     from flows.api import shared_api
 
+    preload = ("great_expectations",) if getattr(flow, "name", "") in GATED_FLOWS else ()
+
     def call() -> T:
-        with shared_api():
+        with shared_api(preload):
             return flow(*args)
 
     return guarded(call)

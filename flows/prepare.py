@@ -55,7 +55,7 @@ def _sql_stages(
 def prepare_flow(config: Config, data_dir: Path, until: Until = "windows") -> dict[str, Any]:
     """Build every stage in order; a failed gate stops the flow before the next stage."""
     settings = shaping_settings(config)
-    version, published = plan_version_task(data_dir, settings, config.warehouse)
+    version, months, published = plan_version_task(data_dir, settings, config.warehouse)
     if published and until == "windows":
         return {"data_version": version, "status": "up to date", "stages": []}
     params = gate_params(config)
@@ -77,7 +77,7 @@ def prepare_flow(config: Config, data_dir: Path, until: Until = "windows") -> di
     segments, trips = segment_counts(dropped, cut)
     counts = {"vessels": vessels, "windows": windows}
     describe_task(staging, version, settings)
-    publish_task(data_dir, staging, version, segments, counts, config.warehouse)
+    publish_task(data_dir, staging, version, segments, counts, months, config.warehouse)
     work = trips | {"cleaned_months": cleaned}
     return {"data_version": version, "status": "prepared", "stages": [*stages, segments]} | {
         "trips": work,

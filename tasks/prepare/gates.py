@@ -149,16 +149,16 @@ def fct_trip_points(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> GateSp
         ),
     ]
     exact = [("check_non_finite_points", p), ("check_uniform_steps", p)]
-    return GateSpec("fct_trip_points", "fct_trip_points", expectations, exact)
+    keys = ("segment_id", "ts")
+    return GateSpec("fct_trip_points", "fct_trip_points", expectations, exact, keys)
 
 
 def fct_windows(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> GateSpec:
     """Windows: every split present, train features in [0, 1], no leakage, exact counts."""
     staging = Path(p["staging"])
     _stage_views(con, staging, {"fct_segments": SEGMENTS_FILE, "fct_windows": WINDOWS_FILE})
-    train = pd.DataFrame(
-        np.load(staging / scaled_file("train"), mmap_mode="r"), columns=list(FEATURES)
-    )
+    features = np.load(staging / scaled_file("train"), mmap_mode="r")
+    train = pd.DataFrame(features, columns=list(FEATURES)).assign(row=np.arange(len(features)))
     con.register("train_features_scaled", train)
     gxe = _gx()
     expectations = [
@@ -170,7 +170,7 @@ def fct_windows(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> GateSpec:
         ("check_splits_overlap_in_time", p),
         ("check_window_counts", p),
     ]
-    return GateSpec("fct_windows", "train_features_scaled", expectations, exact)
+    return GateSpec("fct_windows", "train_features_scaled", expectations, exact, ("row",))
 
 
 GATES: dict[str, Callable[[duckdb.DuckDBPyConnection, dict[str, Any]], GateSpec]] = {

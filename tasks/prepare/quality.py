@@ -80,6 +80,7 @@ class GateSpec:
     relation: str
     expectations: list[Any]
     exact: list[tuple[str, dict[str, Any]]] = field(default_factory=list)
+    sample_keys: tuple[str, ...] = ("mmsi", "ts")  # what the sample hashes: unique per row
 
 
 @dataclass(frozen=True)
@@ -111,14 +112,28 @@ class GateResult:
 
 
 def sample_frame(
-    con: duckdb.DuckDBPyConnection, relation: str, quality: QualityConfig
+    con: duckdb.DuckDBPyConnection,
+    relation: str,
+    quality: QualityConfig,
+    keys: tuple[str, ...] = ("mmsi", "ts"),
 ) -> tuple[pd.DataFrame, int, bool]:
-    """The whole relation as pandas if it fits `max_rows`, else a deterministic sample of it."""
+    """The whole relation as pandas if it fits `max_rows`, else a deterministic sample of it:
+    the `max_rows` rows of lowest seeded hash of `keys`, found in one filtering scan."""
     total = warehouse.scalar(con, f"select count(*) from {relation}")
     if total <= quality.max_rows:
         return con.sql(f"select * from {relation}").df(), total, False
-    sql = f"select * from {relation} order by hash(columns(*), $seed::bigint) limit $n"
-    return con.sql(sql, params={"seed": quality.seed, "n": quality.max_rows}).df(), total, True
+    for cut in (min(total, quality.max_rows * 11 // 10 + 1000), total):
+        params = {"seed": quality.seed, "total": total, "cut": cut, "n": quality.max_rows}
+        frame = con.sql(_sample_sql(relation, ", ".join(keys)), params=params).df()
+        if len(frame) == quality.max_rows:
+            break
+    return frame, total, True
+
+
+def _sample_sql(relation: str, keys: str) -> str:
+    """Rows ranked by a seeded hash of their keys; the filter keeps the sort small."""
+    rank = f"hash({keys}, $seed::bigint) % $total::ubigint"
+    return f"select * from {relation} where {rank} < $cut::ubigint order by {rank}, {keys} limit $n"
 
 
 def _run_suite(gate: str, frame: pd.DataFrame, expectations: list[Any]) -> list[Check]:
@@ -156,7 +171,7 @@ def _check_of(result: Any) -> Check:
 
 def validate(con: duckdb.DuckDBPyConnection, spec: GateSpec, quality: QualityConfig) -> GateResult:
     """Run a gate: its GX suite on the (sampled) relation, then its exact DuckDB checks."""
-    frame, total, sampled = sample_frame(con, spec.relation, quality)
+    frame, total, sampled = sample_frame(con, spec.relation, quality, spec.sample_keys)
     checks = _run_suite(spec.name, frame, spec.expectations)
     for stem, params in spec.exact:
         value = warehouse.run_query(con, stem, params).to_pylist()[0]["value"]

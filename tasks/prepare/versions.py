@@ -1,4 +1,4 @@
-"""Data versions: a content hash of the inputs, the shaping config and code; publishing outputs."""
+"""Data versions: per-month hashes of the inputs, the shaping config and code; publishing."""
 
 import hashlib
 import json
@@ -46,6 +46,11 @@ create table if not exists data_versions (
     counts json not null
 )
 """
+MONTHS_DDL = "alter table data_versions add column if not exists months json"
+MONTH_FILES = """
+with files as (select sha256, unnest(months) as month from ingest_manifest)
+select month, list(sha256 order by sha256) from files group by month order by month
+"""
 
 
 def code_digest() -> str:
@@ -59,11 +64,34 @@ def shaping_settings(config: Config) -> dict[str, Any]:
     return {name: dumped[name] for name in SHAPING_SECTIONS}
 
 
+def month_versions(con: duckdb.DuckDBPyConnection) -> dict[str, str]:
+    """Each ingested month's version: 16 hex digits of the files that hold its rows."""
+    return {
+        month: hashlib.sha256(json.dumps(shas).encode()).hexdigest()[:16]
+        for month, shas in con.execute(MONTH_FILES).fetchall()
+    }
+
+
 def data_version(con: duckdb.DuckDBPyConnection, settings: dict[str, Any]) -> str:
-    """16 hex digits naming exactly which inputs, shaping settings and code made the data."""
-    shas = [r[0] for r in con.execute("select sha256 from ingest_manifest order by 1").fetchall()]
-    blob = json.dumps({"inputs": shas, "config": settings, "code": code_digest()}, sort_keys=True)
+    """16 hex digits naming exactly which months (by version), shaping settings and code made
+    the data."""
+    months = month_versions(con)
+    blob = json.dumps({"months": months, "config": settings, "code": code_digest()}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def prepared_months(con: duckdb.DuckDBPyConnection) -> dict[str, str] | None:
+    """The month versions the current data version was prepared from (None: none recorded)."""
+    if not warehouse.has_relation(con, "data_versions"):
+        return None
+    columns = {
+        name
+        for (name,) in con.execute("select name from pragma_table_info('data_versions')").fetchall()
+    }
+    if "months" not in columns:
+        return None
+    rows = con.execute("select months from data_versions where is_current").fetchall()
+    return json.loads(rows[0][0]) if rows and rows[0][0] else None
 
 
 def prepared_dir(data_dir: Path, version: str) -> Path:
@@ -95,6 +123,7 @@ def publish(
     version: str,
     segments_counts: StageCounts,
     counts: dict[str, Any],
+    months: dict[str, str] | None = None,
 ) -> Path:
     """Move the staged version into place; swap views, tables and the current version at once."""
     final = prepared_dir(data_dir, version)
@@ -107,18 +136,21 @@ def publish(
     }
     with warehouse.transaction(con):
         con.execute(VERSIONS_DDL)
+        con.execute(MONTHS_DDL)
         for stem in ("fct_trip_points", "fct_segments", "fct_windows", "fct_split_summary"):
             warehouse.build(con, stem, files)
         record_counts(con, segments_counts)
         con.execute("update data_versions set is_current = false")
         con.execute("delete from data_versions where data_version = $v", {"v": version})
         con.execute(
-            "insert into data_versions values ($v, $t, $f, true, $c)",
+            "insert into data_versions by name select $v as data_version, $t as prepared_at, "
+            "$f as folder, true as is_current, $c as counts, $m as months",
             {
                 "v": version,
                 "t": datetime.now(UTC).replace(tzinfo=None),
                 "f": str(final),
                 "c": json.dumps(counts),
+                "m": json.dumps(months or {}),
             },
         )
     return final
@@ -127,14 +159,15 @@ def publish(
 @task(task_run_name="plan-data-version")
 def plan_version_task(
     data_dir: Path, settings: dict[str, Any], resources: WarehouseConfig
-) -> tuple[str, bool]:
-    """The data version the settings and archive call for, and whether it is already published."""
+) -> tuple[str, dict[str, str], bool]:
+    """The data version the settings and archive call for, its month versions, and whether it
+    is already published."""
     with warehouse.connect(Path(data_dir), settings=resources) as con:
         if not warehouse.has_relation(con, "ingest_manifest"):
             raise warehouse.StageError("the archive is empty: run `vessel-pinn ingest FILE` first")
         version = data_version(con, settings)
         done = current_version(con) == version and prepared_dir(Path(data_dir), version).is_dir()
-        return version, done
+        return version, month_versions(con), done
 
 
 @task(task_run_name="staging-{version}")
@@ -150,8 +183,12 @@ def publish_task(
     version: str,
     segments_counts: StageCounts,
     counts: dict[str, Any],
+    months: dict[str, str],
     settings: WarehouseConfig,
 ) -> str:
     """Prefect task over `publish`."""
     with warehouse.connect(Path(data_dir), settings=settings) as con:
-        return str(publish(con, Path(data_dir), Path(staging), version, segments_counts, counts))
+        final = publish(
+            con, Path(data_dir), Path(staging), version, segments_counts, counts, months
+        )
+        return str(final)

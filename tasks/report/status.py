@@ -7,7 +7,13 @@ import duckdb
 from tasks import warehouse
 from tasks.config import Config
 from tasks.prepare import sql_stages
-from tasks.prepare.versions import current_version, data_version, shaping_settings
+from tasks.prepare.versions import (
+    current_version,
+    data_version,
+    month_versions,
+    prepared_months,
+    shaping_settings,
+)
 from tasks.train.grid import expand_grid
 from tasks.train.runs import finished_on_disk
 
@@ -23,23 +29,24 @@ select month, files, coalesce(positions, 0), last_ingested
 from files left join positions using (month)
 order by month
 """
-PREPARED_AT_SQL = "select prepared_at from data_versions where is_current"
 
 
-def _month_state(last_ingested: object, prepared_at: object) -> str:
-    if prepared_at is None:
+def _month_state(month: str, now: dict[str, str], prepared: dict[str, str]) -> str:
+    """prepared (its files are those of the current data version), stale, or not prepared."""
+    if month not in prepared:
         return "not prepared"
-    return "stale: ingested after the last prepare" if last_ingested > prepared_at else "prepared"
+    if prepared[month] != now.get(month):
+        return "stale: its files changed since the last prepare"
+    return "prepared"
 
 
 def _months(con: duckdb.DuckDBPyConnection) -> list[str]:
     if not warehouse.has_relation(con, "stg_positions"):
         return ["  (nothing ingested yet)"]
-    prepared = warehouse.has_relation(con, "data_versions")
-    prepared_at = (con.execute(PREPARED_AT_SQL).fetchall() or [[None]])[0][0] if prepared else None
+    now, prepared = month_versions(con), prepared_months(con) or {}
     return [
-        f"  {month}: {files} file(s), {rows:,} positions, {_month_state(last, prepared_at)}"
-        for month, files, rows, last in con.execute(MONTHS_SQL).fetchall()
+        f"  {month}: {files} file(s), {rows:,} positions, {_month_state(month, now, prepared)}"
+        for month, files, rows, _ in con.execute(MONTHS_SQL).fetchall()
     ]
 
 

@@ -8,11 +8,14 @@ import pytest
 
 from flows.ingest import ingest_flow
 from flows.prepare import prepare_flow
+from tasks import warehouse
 from tasks.config import load_config
+from tasks.prepare.versions import data_version, month_versions, shaping_settings
+from tasks.report.status import describe_status
 from tasks.samples import bundled_sample_path
 from tests.conftest import CONFIGS
 from tests.flows.smoke import query
-from tests.tiling import archive_as_noaa, shifted, write_shifted
+from tests.tiling import archive_as_noaa, read_noaa, shifted, write_shifted
 
 SMOKE = CONFIGS / "smoke.toml"
 # The NY week (Dec 1–7) moved to Oct 25–31, and moved to Nov 28 – Dec 4 and cut at midnight
@@ -48,13 +51,23 @@ def fct_rows(data):
     return {name: query(data, f"select * from {name} order by all") for name in FCT_TABLES}
 
 
+def month_states(data, config):
+    with warehouse.connect(data, read_only=True) as con:
+        text = describe_status(con, data, config, data / "build")
+    lines = [line.strip() for line in text.splitlines() if "file(s)" in line]
+    return {line.split(":")[0]: line.rsplit(", ", 1)[1] for line in lines}
+
+
 def test_three_months_one_at_a_time_equal_one_prepare_of_all(months, tmp_path):
     config = load_config(SMOKE)
     one_by_one, at_once = tmp_path / "one-by-one", tmp_path / "at-once"
-    outcomes = []
+    outcomes, states = [], []
     for month in months:
         ingest_flow([str(month)], config, one_by_one)
+        states.append(month_states(one_by_one, config))
         outcomes.append(prepare_flow(config, one_by_one))
+    assert states[-1] == {"2020-10": "prepared", "2020-11": "prepared", "2020-12": "not prepared"}
+    assert set(month_states(one_by_one, config).values()) == {"prepared"}
     ingest_flow([str(m) for m in months], config, at_once)
     full = prepare_flow(config, at_once)
     first, second, third = (o["trips"] for o in outcomes)
@@ -73,3 +86,22 @@ def test_three_months_one_at_a_time_equal_one_prepare_of_all(months, tmp_path):
         assert same(table, incremental[name]), name
     assert fct_rows(one_by_one) == fct_rows(at_once)
     assert [s.removed for s in outcomes[-1]["stages"]] == [s.removed for s in full["stages"]]
+
+
+def test_a_second_file_of_a_month_makes_that_month_stale_and_the_version_new(months, tmp_path):
+    config, data = load_config(SMOKE), tmp_path / "data"
+    ingest_flow([str(m) for m in months[:2]], config, data)
+    before = prepare_flow(config, data)
+    with warehouse.connect(data, read_only=True) as con:
+        old = month_versions(con)
+    other_ships = shifted(read_noaa(months[1]).head(2_000), 0, 1)  # the same days, new MMSIs
+    ingest_flow([str(write_shifted(other_ships, tmp_path / "extra.zip", 0))], config, data)
+    with warehouse.connect(data, read_only=True) as con:
+        new = month_versions(con)
+        version = data_version(con, shaping_settings(config))
+    assert new["2020-10"] == old["2020-10"] and new["2020-11"] != old["2020-11"]
+    assert version != before["data_version"]
+    assert month_states(data, config) == {
+        "2020-10": "prepared",
+        "2020-11": "stale: its files changed since the last prepare",
+    }
