@@ -13,7 +13,7 @@ from tasks.prepare.gates import gate_params, gate_task
 from tasks.prepare.prepared import describe_task
 from tasks.prepare.quality import StageCounts
 from tasks.prepare.split_stage import split_task
-from tasks.prepare.sql_stages import build_clean_task, build_trips_task
+from tasks.prepare.sql_stages import build_clean_task, build_trips_task, plan_clean_task
 from tasks.prepare.trip_cache import cache_dir
 from tasks.prepare.versions import plan_version_task, publish_task, shaping_settings, staging_task
 from tasks.prepare.windows import windows_task
@@ -39,11 +39,13 @@ def _sql_stages(
     config: Config, data_dir: Path, until: Until, gate: Callable[[str], Any]
 ) -> tuple[list[StageCounts], list[str] | None]:
     """The SQL stages up to `until`, each gated; their counts, and the months cleaned."""
-    gate("stg_positions")
-    clean, cleaned = build_clean_task(
-        data_dir, config.clean, dict(config.sources), config.warehouse
+    sources = dict(config.sources)
+    gate(
+        "stg_positions",
+        {"months": plan_clean_task(data_dir, config.clean, sources, config.warehouse)},
     )
-    gate("int_positions_clean")
+    clean, cleaned = build_clean_task(data_dir, config.clean, sources, config.warehouse)
+    gate("int_positions_clean", {"months": cleaned})
     if until == "clean":
         return [clean], cleaned
     trips = build_trips_task(data_dir, config.clean, config.warehouse)

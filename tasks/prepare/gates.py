@@ -14,6 +14,7 @@ from tasks.config import Config, QualityConfig, SplitConfig, WarehouseConfig
 from tasks.layout import SEGMENTS_FILE, TRIP_POINTS_FILE, WINDOWS_FILE, scaled_file
 from tasks.prepare.kinematics import FEATURES
 from tasks.prepare.quality import (
+    ALL_ROWS,
     GateFailed,
     GateSpec,
     describe_failure,
@@ -23,6 +24,8 @@ from tasks.prepare.quality import (
 )
 
 TIMESTAMP_TYPES = ["datetime64[us]", "datetime64[ns]"]
+MONTH_OF = {"stg_positions": "month", "int_positions_clean": "strftime(ts, '%Y-%m')"}
+MONTHS_TABLE = "create or replace temp table gate_months as select unnest($m::varchar[]) as month"
 
 
 def gate_params(config: Config) -> dict[str, Any]:
@@ -71,6 +74,19 @@ def _positions(gxe: Any) -> list[Any]:
     ]
 
 
+def _scope_to_months(con: duckdb.DuckDBPyConnection, relation: str, months: list | None) -> str:
+    """Shadow `relation` with a temp view of the rows of `months` alone, when this prepare
+    cleans only those (the earlier rows are as they were when they passed this gate)."""
+    if months is None:
+        return ALL_ROWS
+    con.execute(MONTHS_TABLE, {"m": months})
+    con.execute(
+        f"create or replace temp view {relation} as select * from warehouse.main.{relation} "
+        f"where {MONTH_OF[relation]} in (select month from temp.gate_months)"
+    )
+    return f"the months cleaned now: {', '.join(months) or 'none'}"
+
+
 def stg_positions(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> GateSpec:
     """Raw archive rows: columns, types and parseable keys."""
     gxe = _gx()
@@ -84,7 +100,8 @@ def stg_positions(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> GateSpec
         gxe.ExpectColumnToExist(column="source"),
         gxe.ExpectColumnToExist(column="source_file"),
     ]
-    return GateSpec("stg_positions", "stg_positions", expectations)
+    scope = _scope_to_months(con, "stg_positions", p.get("months"))
+    return GateSpec("stg_positions", "stg_positions", expectations, scope=scope)
 
 
 def int_positions_clean(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> GateSpec:
@@ -97,12 +114,9 @@ def int_positions_clean(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> Ga
         column="implied_kn", min_value=0, max_value=p["max_sog_kn"]
     )
     expectations = [*_keys(gxe), *_positions(gxe), sog, implied]
-    return GateSpec(
-        "int_positions_clean",
-        "int_positions_clean",
-        expectations,
-        [("check_duplicate_positions", p)],
-    )
+    scope = _scope_to_months(con, "int_positions_clean", p.get("months"))
+    exact = [("check_duplicate_positions", p)]
+    return GateSpec("int_positions_clean", "int_positions_clean", expectations, exact, scope=scope)
 
 
 def int_trips(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> GateSpec:
@@ -191,9 +205,9 @@ def gate_task(
     with warehouse.connect(Path(data_dir), settings=settings) as con:
         result = validate(con, GATES[gate](con, params), quality)
         store_result(con, result, Path(data_dir))
-    progress.report(
-        f"gate {gate}: {'passed' if result.success else 'FAILED'} ({len(result.checks)} checks)"
-    )
+    scope = "" if result.scope == ALL_ROWS else f" on {result.scope}"
+    verdict = "passed" if result.success else "FAILED"
+    progress.report(f"gate {gate}: {verdict} ({len(result.checks)} checks{scope})")
     if not result.success:
         raise GateFailed(describe_failure(result))
     return dict(summary(result))

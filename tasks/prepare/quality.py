@@ -39,6 +39,8 @@ create table if not exists quality_results (
     unexpected_count bigint
 )
 """
+SCOPE_DDL = "alter table quality_results add column if not exists scope varchar"
+ALL_ROWS = "all rows"
 
 
 @dataclass(frozen=True)
@@ -81,6 +83,7 @@ class GateSpec:
     expectations: list[Any]
     exact: list[tuple[str, dict[str, Any]]] = field(default_factory=list)
     sample_keys: tuple[str, ...] = ("mmsi", "ts")  # what the sample hashes: unique per row
+    scope: str = ALL_ROWS  # which rows of the relation the gate sees
 
 
 @dataclass(frozen=True)
@@ -104,6 +107,7 @@ class GateResult:
     rows_validated: int
     sampled: bool
     checks: list[Check] = field(default_factory=list)
+    scope: str = ALL_ROWS
     checked_at: datetime = field(default_factory=lambda: datetime.now(UTC).replace(tzinfo=None))
 
     def failures(self) -> list[Check]:
@@ -177,7 +181,7 @@ def validate(con: duckdb.DuckDBPyConnection, spec: GateSpec, quality: QualityCon
         value = warehouse.run_query(con, stem, params).to_pylist()[0]["value"]
         checks.append(Check(stem, None, value == 0, str(value), int(value)))
     success = all(c.success for c in checks)
-    return GateResult(spec.name, success, total, len(frame), sampled, checks)
+    return GateResult(spec.name, success, total, len(frame), sampled, checks, spec.scope)
 
 
 def store_result(con: duckdb.DuckDBPyConnection, result: GateResult, data_dir: Path) -> Path:
@@ -188,12 +192,16 @@ def store_result(con: duckdb.DuckDBPyConnection, result: GateResult, data_dir: P
     with atomic.replacing(target) as staged, warehouse.transaction(con):
         staged.write_text(json.dumps(asdict(result), default=str, indent=1))
         con.execute(RESULTS_DDL)
+        con.execute(SCOPE_DDL)
         con.execute("delete from quality_results where gate = $gate", {"gate": result.gate})
         for check in result.checks:
             con.execute(
-                "insert into quality_results values "
-                "($g, $t, $gs, $rt, $rv, $s, $e, $c, $ok, $obs, $n)",
+                "insert into quality_results by name select $g as gate, $t as checked_at, "
+                "$gs as gate_success, $rt as rows_total, $rv as rows_validated, $s as sampled, "
+                '$e as expectation, $c as "column", $ok as success, $obs as observed, '
+                "$n as unexpected_count, $scope as scope",
                 {
+                    "scope": result.scope,
                     "g": result.gate,
                     "t": result.checked_at,
                     "gs": result.success,
@@ -229,4 +237,5 @@ def summary(result: GateResult) -> Mapping[str, Any]:
         "failed": len(result.failures()),
         "rows_validated": result.rows_validated,
         "sampled": result.sampled,
+        "scope": result.scope,
     }

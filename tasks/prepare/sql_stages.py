@@ -137,6 +137,15 @@ def table_counts(con: duckdb.DuckDBPyConnection) -> dict[str, int]:
     return {name: _count(con, name) for name in names if warehouse.has_relation(con, name)}
 
 
+@task(task_run_name="plan-clean")
+def plan_clean_task(
+    data_dir: Path, config: CleanConfig, sources: dict, settings: WarehouseConfig
+) -> list[str] | None:
+    """The months the cleaning stage will clean alone (None: every row), for the gate before."""
+    with warehouse.connect(data_dir, read_only=True, settings=settings) as con:
+        return clean_increment.appended_months(con, clean_params(config, sources))
+
+
 @task(task_run_name="sql-clean")
 def build_clean_task(
     data_dir: Path, config: CleanConfig, sources: dict, settings: WarehouseConfig

@@ -51,6 +51,14 @@ def fct_rows(data):
     return {name: query(data, f"select * from {name} order by all") for name in FCT_TABLES}
 
 
+GATED = ("stg_positions", "int_positions_clean", "int_trips")
+
+
+def gate_scopes(data):
+    rows = query(data, "select distinct gate, scope, rows_total from quality_results")
+    return {gate: (scope, total) for gate, scope, total in rows if gate in GATED}
+
+
 def month_states(data, config):
     with warehouse.connect(data, read_only=True) as con:
         text = describe_status(con, data, config, data / "build")
@@ -85,6 +93,14 @@ def test_three_months_one_at_a_time_equal_one_prepare_of_all(months, tmp_path):
         same = np.array_equal if name.endswith(".npy") else pl.DataFrame.equals
         assert same(table, incremental[name]), name
     assert fct_rows(one_by_one) == fct_rows(at_once)
+    assert {gate: scope for gate, (scope, _) in gate_scopes(at_once).items()} == dict.fromkeys(
+        GATED, "all rows"
+    )
+    scoped = gate_scopes(one_by_one)  # the earlier months passed these gates before
+    december = query(one_by_one, "select count(*) from stg_positions where month = '2020-12'")
+    assert scoped["stg_positions"] == ("the months cleaned now: 2020-12", december[0][0])
+    assert scoped["int_positions_clean"][0] == "the months cleaned now: 2020-12"
+    assert scoped["int_trips"][0] == "all rows"
     assert [s.removed for s in outcomes[-1]["stages"]] == [s.removed for s in full["stages"]]
 
 
@@ -92,6 +108,10 @@ def test_a_second_file_of_a_month_makes_that_month_stale_and_the_version_new(mon
     config, data = load_config(SMOKE), tmp_path / "data"
     ingest_flow([str(m) for m in months[:2]], config, data)
     before = prepare_flow(config, data)
+    longer = config.windows.model_copy(update={"input_steps": config.windows.input_steps + 1})
+    again = prepare_flow(config.model_copy(update={"windows": longer}), data)
+    assert again["trips"]["cleaned_months"] == [] and again["trips"]["interpolated"] == 0
+    assert gate_scopes(data)["stg_positions"] == ("the months cleaned now: none", 0)
     with warehouse.connect(data, read_only=True) as con:
         old = month_versions(con)
     other_ships = shifted(read_noaa(months[1]).head(2_000), 0, 1)  # the same days, new MMSIs
