@@ -2,8 +2,9 @@
 
 LSTM basic with no physics, order 1 and order 2, for the paper's absolute targets and for
 offset targets, in the same run on one thread (targets: each order ≤ 1.10× the no-physics epoch
-of the same target), then samples/s of every architecture × size. Prints figures; asserts
-nothing.
+of the same target), then samples/s of every architecture × size, then samples/s of epochs
+drawn from the whole pool (`[train] epoch_windows`) against a pool capped to the same count
+(`max_train_windows`). Prints figures; asserts nothing.
 """
 
 import argparse
@@ -71,6 +72,33 @@ def _throughput(windows: object, horizon: int, work: Path) -> None:
             print(f"  {name:<12} {size:<8} {4000 / seconds:8,.0f}")
 
 
+def _sampled_epochs(windows: object, horizon: int, repeats: int, work: Path) -> None:
+    """Samples/s when each epoch draws N windows of the pool, against a pool of N."""
+    from tasks.config import TrainConfig
+    from tasks.train.specs import RunSpec
+    from tasks.train.train import train_one
+
+    n, common = 8000, {"epochs": 4, "patience": 5, "max_validation_windows": 1000}
+    configs = {
+        "pool capped at 8,000 (max_train_windows)": TrainConfig(max_train_windows=n, **common),
+        "8,000 drawn per epoch (epoch_windows)": TrainConfig(epoch_windows=n, **common),
+    }
+    rates: dict[str, list[float]] = {name: [] for name in configs}
+    spec = RunSpec("lstm", "basic", 1, 0.1, horizon, seed=0)
+    for repeat in range(repeats):  # interleaved
+        for k, (name, config) in enumerate(configs.items()):
+            seconds = epoch_seconds(
+                train_one, spec, windows, config, work / f"sampled-{k}-{repeat}"
+            )
+            rates[name].append(n / seconds)
+    print(f"\nsamples/s, LSTM basic order 1, median of {repeats} interleaved runs × 3 epochs:")
+    medians = {name: statistics.median(values) for name, values in rates.items()}
+    for name, rate in medians.items():
+        print(f"  {name:<44} {rate:8,.0f}")
+    capped, drawn = medians.values()
+    print(f"  drawn / capped: {capped and drawn / capped:.3f}x (target: unchanged, ~1.00)")
+
+
 def main() -> None:
     from tests.prepared import prepare_ny_week
 
@@ -78,12 +106,18 @@ def main() -> None:
     parser.add_argument("--epochs", type=int, default=4)
     parser.add_argument("--horizon", type=int, default=10)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--parts", default="physics,throughput,sampled")
     args = parser.parse_args()
+    parts = set(args.parts.split(","))
     with tempfile.TemporaryDirectory(prefix="vessel-pinn-bench-") as tmp:
         work = Path(tmp)
         windows = prepare_ny_week(work / "data")
-        _physics_cost(windows, args, work)
-        _throughput(windows, args.horizon, work)
+        if "physics" in parts:
+            _physics_cost(windows, args, work)
+        if "throughput" in parts:
+            _throughput(windows, args.horizon, work)
+        if "sampled" in parts:
+            _sampled_epochs(windows, args.horizon, args.repeats, work)
 
 
 if __name__ == "__main__":
