@@ -2,22 +2,24 @@
 
 import ctypes
 import importlib
+import importlib.util
 import logging
 import os
 import signal
+import socket
 import subprocess
 import sys
-import threading
+import time
+import urllib.error
+import urllib.request
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import closing, contextmanager
+from pathlib import Path
 from typing import Any
-
-import prefect
-from prefect.server.api.server import SubprocessASGIServer
-from prefect.settings import PREFECT_API_URL, get_current_settings, temporary_settings
 
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
 SERVER_FACTORY = "prefect.server.api.server:create_app"
+PORT_IN_USE = 3  # uvicorn's exit status when it cannot bind
 EPHEMERAL_ENV = {
     "PREFECT_UI_ENABLED": "0",
     "PREFECT__SERVER_EPHEMERAL": "1",
@@ -35,27 +37,69 @@ def _die_with_parent(parent: int) -> None:
         os._exit(1)
 
 
-class OwnedServer(SubprocessASGIServer):
-    """Prefect's local server as a child that dies with this process and holds no caller pipe."""
+def _free_port() -> int:
+    with closing(socket.socket(socket.AF_INET, socket.SOCK_STREAM)) as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
 
-    def _run_uvicorn_command(self) -> subprocess.Popen[Any]:
-        # Prefect 3's own command and environment, plus the parent-death signal and no pipes.
-        app = ("--app-dir", str(prefect.__module_path__.parent), "--factory", SERVER_FACTORY)
-        address = ("--host", "127.0.0.1", "--port", str(self.port))
+
+class LocalServer:
+    """Prefect 3's local server (its own uvicorn command and environment) as a child process
+    that is launched before Prefect is imported here, dies with this process, holds no pipe."""
+
+    def __init__(self) -> None:
+        self.port = _free_port()
+        self.process = self._launch()
+
+    @property
+    def api_url(self) -> str:
+        """The API address workers and clients use."""
+        return f"http://127.0.0.1:{self.port}/api"
+
+    def _launch(self) -> subprocess.Popen[Any]:
+        spec = importlib.util.find_spec("prefect")  # finds the package without importing it
+        app_dir = Path(spec.origin).parent.parent if spec and spec.origin else Path.cwd()
+        command = [sys.executable, "-m", "uvicorn", "--app-dir", str(app_dir)]
+        command += ["--factory", SERVER_FACTORY, "--host", "127.0.0.1", "--port", str(self.port)]
         parent = os.getpid()
         return subprocess.Popen(
-            [sys.executable, "-m", "uvicorn", *app, *address, "--log-level", "error"]
-            + ["--lifespan", "on"],
-            env={
-                **os.environ,
-                **EPHEMERAL_ENV,
-                **get_current_settings().to_environment_variables(exclude_unset=True),
-            },
+            [*command, "--log-level", "error", "--lifespan", "on"],
+            env={**os.environ, **EPHEMERAL_ENV},
             stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
             preexec_fn=lambda: _die_with_parent(parent),
         )
+
+    def wait_ready(self, timeout_s: float) -> None:
+        """Block until the API answers its health check (a busy port gets another one)."""
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if self.process.poll() == PORT_IN_USE:
+                self.port = _free_port()
+                self.process = self._launch()
+            elif self.process.poll() is not None:
+                break
+            try:
+                with urllib.request.urlopen(f"{self.api_url}/health", timeout=2) as answer:
+                    if answer.status == 200:
+                        return
+            except (urllib.error.URLError, ConnectionError, TimeoutError):
+                pass
+            time.sleep(0.1)
+        status = self.process.poll()
+        exited = f" (it exited with status {status})" if status is not None else ""
+        self.stop()
+        raise RuntimeError(f"the local Prefect server did not start in {timeout_s:g} s{exited}")
+
+    def stop(self) -> None:
+        """Terminate the server, killing it after 5 s."""
+        self.process.terminate()
+        try:
+            self.process.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            self.process.wait()
 
 
 def _import_quietly(modules: tuple[str, ...]) -> None:
@@ -66,25 +110,42 @@ def _import_quietly(modules: tuple[str, ...]) -> None:
             return
 
 
+def _api_known() -> bool:
+    """Whether an API is configured, as far as can be told without importing Prefect."""
+    if os.environ.get("PREFECT_API_URL"):
+        return True
+    if "prefect.settings" not in sys.modules:  # a profile may name one: checked once imported
+        return False
+    from prefect.settings import get_current_settings
+
+    return bool(get_current_settings().api.url)
+
+
 @contextmanager
 def shared_api(preload: tuple[str, ...] = ()) -> Iterator[str | None]:
     """Use the configured API if there is one; else start one local server for everything,
-    importing the `preload` modules meanwhile (the server starts in its own process)."""
-    if get_current_settings().api.url:
-        yield get_current_settings().api.url
+    importing Prefect and the `preload` modules while it boots in its own process."""
+    server = None if _api_known() else LocalServer()
+    from prefect.context import refresh_global_settings_context
+    from prefect.settings import get_current_settings
+
+    configured = get_current_settings().api.url
+    if server is not None and configured:  # a Prefect profile names an API
+        server.stop()
+        server = None
+    _import_quietly(preload)
+    if server is None:
+        yield configured
         return
-    server = OwnedServer()
-    importing = threading.Thread(target=_import_quietly, args=(preload,), daemon=True)
-    importing.start()
-    server.start(timeout=60)
-    importing.join()
+    server.wait_ready(float(os.environ.get("PREFECT_SERVER_EPHEMERAL_STARTUP_TIMEOUT_SECONDS", 60)))
     os.environ["PREFECT_API_URL"] = server.api_url  # inherited by spawned workers
+    refresh_global_settings_context()  # and seen by Prefect's own threads
     try:
-        with temporary_settings(updates={PREFECT_API_URL: server.api_url}):
-            yield server.api_url
+        yield server.api_url
     finally:
         _drain_clients()
         os.environ.pop("PREFECT_API_URL", None)
+        refresh_global_settings_context()
         server.stop()
 
 

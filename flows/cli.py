@@ -1,9 +1,9 @@
 """The `vessel-pinn` command line: ingest, prepare, run, and read-only SQL on the warehouse."""
 
+import importlib
 import os
-from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, TypeVar
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
@@ -12,8 +12,6 @@ from flows.edge import GuardedApp, fail, guarded, setup_output
 
 if TYPE_CHECKING:
     from tasks.config import Config
-
-T = TypeVar("T")
 
 
 app = GuardedApp(
@@ -40,18 +38,20 @@ def _config(path: Path | None) -> "Config":
     return guarded(lambda: read_config(path))
 
 
-GATED_FLOWS = ("prepare", "pipeline")  # their gates import Great Expectations (seconds)
+GATED_FLOWS = ("flows.prepare", "flows.pipeline")  # their gates import Great Expectations
 
 
-def _run_flow(flow: Callable[..., T], *args: object) -> T:
-    """Run `flow(*args)` under one Prefect API (started here if none is configured)."""
+def _run_flow(target: str, *args: object) -> Any:
+    """Run the flow `module:name` on `args` under one Prefect API (started here if none is
+    configured); the flow's module and Great Expectations are imported while it starts."""
     from flows.api import shared_api
 
-    preload = ("great_expectations",) if getattr(flow, "name", "") in GATED_FLOWS else ()
+    module, name = target.split(":")
+    preload = (module, "great_expectations") if module in GATED_FLOWS else (module,)
 
-    def call() -> T:
+    def call() -> Any:
         with shared_api(preload):
-            return flow(*args)
+            return getattr(importlib.import_module(module), name)(*args)
 
     return guarded(call)
 
@@ -82,10 +82,10 @@ def ingest(
 ) -> None:
     """Ingest raw dump files into the canonical Parquet archive (idempotent by content)."""
     setup_output(verbose, quiet)
-    from flows.ingest import ingest_flow
-
     paths = [str(f) for f in files]
-    results = _run_flow(ingest_flow, paths, _config(config), _dir(data_dir), source, replace)
+    results = _run_flow(
+        "flows.ingest:ingest_flow", paths, _config(config), _dir(data_dir), source, replace
+    )
     for r in results:
         detail = f" ({r.detail})" if r.detail else f" [{r.source}] → {', '.join(r.months)}"
         typer.echo(f"{r.status:>9}  {r.input_path}: {r.rows_written:,} rows{detail}")
@@ -107,9 +107,7 @@ def prepare(
     setup_output(verbose, quiet)
     if until not in ("clean", "trips", "windows"):
         fail(ValueError(f"--until must be clean, trips or windows, not {until!r}"))
-    from flows.prepare import prepare_flow
-
-    outcome = _run_flow(prepare_flow, _config(config), _dir(data_dir), until)
+    outcome = _run_flow("flows.prepare:prepare_flow", _config(config), _dir(data_dir), until)
     console.print_prepared(outcome)
     console.print_counts(data_dir)
 
@@ -127,11 +125,11 @@ def run(
     setup_output(verbose, quiet)
     import time
 
-    from flows.pipeline import pipeline_flow
-
     started = time.perf_counter()
     inputs = [str(f) for f in files or []]
-    summary = _run_flow(pipeline_flow, inputs, _config(config), _dir(data_dir), _dir(build_dir))
+    summary = _run_flow(
+        "flows.pipeline:pipeline_flow", inputs, _config(config), _dir(data_dir), _dir(build_dir)
+    )
     if summary["nothing_to_do"]:
         typer.echo("nothing to do: no new files, data and runs up to date")
     console.print_counts(data_dir)
@@ -157,9 +155,7 @@ def report(
 ) -> None:
     """Render the self-contained HTML comparison report and print its path."""
     setup_output(verbose, quiet)
-    from flows.report import report_flow
-
-    path = _run_flow(report_flow, _config(config), _dir(data_dir), _dir(build_dir))
+    path = _run_flow("flows.report:report_flow", _config(config), _dir(data_dir), _dir(build_dir))
     console.print_headline(data_dir)
     typer.echo(f"report: {path}")
 
@@ -174,9 +170,7 @@ def train(
 ) -> None:
     """Train the config's grid on the prepared windows (finished runs are not trained again)."""
     setup_output(verbose, quiet)
-    from flows.train_grid import train_flow
-
-    outcome = _run_flow(train_flow, _config(config), _dir(data_dir), plan)
+    outcome = _run_flow("flows.train_grid:train_flow", _config(config), _dir(data_dir), plan)
     if plan:
         typer.echo(outcome["plan"])
     else:

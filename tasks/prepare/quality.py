@@ -140,6 +140,16 @@ def _sample_sql(relation: str, keys: str) -> str:
     return f"select * from {relation} where {rank} < $cut::ubigint order by {rank}, {keys} limit $n"
 
 
+def _widened(frame: pd.DataFrame, expectations: list[Any]) -> pd.DataFrame:
+    """float32 columns as float64, which GX checks vectorised rather than value by value in
+    Python (10x faster); a column whose type an expectation checks keeps its own."""
+    import great_expectations.expectations as gxe
+
+    typed = {e.column for e in expectations if isinstance(e, gxe.ExpectColumnValuesToBeInTypeList)}
+    narrow = [c for c, t in frame.dtypes.items() if t == "float32" and c not in typed]
+    return frame.astype(dict.fromkeys(narrow, "float64")) if narrow else frame
+
+
 def _run_suite(gate: str, frame: pd.DataFrame, expectations: list[Any]) -> list[Check]:
     import great_expectations as gx
     from great_expectations.data_context.types.base import ProgressBarsConfig
@@ -157,7 +167,7 @@ def _run_suite(gate: str, frame: pd.DataFrame, expectations: list[Any]) -> list[
     validation = context.validation_definitions.add(
         gx.ValidationDefinition(name=f"{gate}_gate", data=batch, suite=suite)
     )
-    outcome = validation.run(batch_parameters={"dataframe": frame})
+    outcome = validation.run(batch_parameters={"dataframe": _widened(frame, expectations)})
     return [_check_of(result) for result in outcome.results]
 
 

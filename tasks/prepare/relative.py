@@ -80,12 +80,16 @@ def cv_offsets_m(origin: np.ndarray, horizon: int, step_s: float) -> np.ndarray:
     return local_m(track.numpy(), origin)
 
 
-def relative_inputs(raw_in: np.ndarray, frame: str) -> np.ndarray:
-    """Every relative input feature (B, W_in, 11 or 13) of raw input steps (B, W_in, 6)."""
+def relative_inputs(
+    raw_in: np.ndarray, frame: str, north_east: np.ndarray | None = None
+) -> np.ndarray:
+    """Every relative input feature (B, W_in, 11 or 13) of raw input steps (B, W_in, 6);
+    `north_east` is `local_m(raw_in, raw_in[:, -1])` when the caller already has it."""
     origin = raw_in[:, -1]
     cog = np.radians(raw_in[..., COG])
     turned = cog - np.radians(origin[:, None, COG]) if frame == "course" else cog
-    positions = to_frame(local_m(raw_in, origin), origin[:, COG], frame)  # (B, W_in, 2)
+    north_east = local_m(raw_in, origin) if north_east is None else north_east
+    positions = to_frame(north_east, origin[:, COG], frame)  # (B, W_in, 2)
     columns = [
         positions,
         raw_in[..., SOG : SOG + 1],
@@ -102,8 +106,10 @@ def relative_inputs(raw_in: np.ndarray, frame: str) -> np.ndarray:
 
 def target_m(target: str, raw: np.ndarray, input_steps: int, step_s: float) -> np.ndarray:
     """The `offset` or `residual` target in north/east metres (B, H, 2) of raw windows."""
-    origin = raw[:, input_steps - 1]
-    future = local_m(raw[:, input_steps:], origin)
-    if target == "residual":
-        future = future - cv_offsets_m(origin, raw.shape[1] - input_steps, step_s)
-    return future
+    offset = local_m(raw[:, input_steps:], raw[:, input_steps - 1])
+    return offset if target == "offset" else residual_m(offset, raw, input_steps, step_s)
+
+
+def residual_m(offset: np.ndarray, raw: np.ndarray, input_steps: int, step_s: float) -> np.ndarray:
+    """The residual target (B, H, 2) from the offset one: what constant velocity leaves."""
+    return offset - cv_offsets_m(raw[:, input_steps - 1], offset.shape[1], step_s)

@@ -8,7 +8,15 @@ import numpy as np
 
 from tasks import atomic
 from tasks.layout import TARGET_STATS_FILE
-from tasks.prepare.relative import FRAMES, SOG, all_features, relative_inputs, target_m
+from tasks.prepare.relative import (
+    FRAMES,
+    SOG,
+    all_features,
+    local_m,
+    relative_inputs,
+    residual_m,
+    target_m,
+)
 
 STATS_SAMPLE = 100_000  # training windows per horizon the statistics are taken from, at most
 
@@ -47,17 +55,19 @@ def fit_target_stats(
     if len(shortest) == 0:
         raise ValueError("no training windows to compute the target statistics from")
     raw_in = train_raw[shortest[:, None] + np.arange(input_steps)]
+    north_east = local_m(raw_in, raw_in[:, -1])  # (B, W_in, 2), shared by both frames
     features, mean, std = {}, {}, {}
     for frame in FRAMES:
-        flat = relative_inputs(raw_in, frame).reshape(-1, len(all_features(frame)))
+        flat = relative_inputs(raw_in, frame, north_east).reshape(-1, len(all_features(frame)))
         features[frame] = list(all_features(frame))
         mean[frame], std[frame] = [float(v) for v in flat.mean(axis=0)], _positive(flat.std(0))
     scales = {}
     for h, rows in picked.items():
         raw = train_raw[rows[:, None] + np.arange(input_steps + h)]
-        for target in ("offset", "residual"):
-            rms = np.sqrt(np.mean(target_m(target, raw, input_steps, step_s) ** 2))
-            scales[f"{target}-h{h}"] = _positive(np.array([rms]))[0]
+        offset = target_m("offset", raw, input_steps, step_s)
+        targets = {"offset": offset, "residual": residual_m(offset, raw, input_steps, step_s)}
+        for target, metres in targets.items():
+            scales[f"{target}-h{h}"] = _positive(np.array([np.sqrt(np.mean(metres**2))]))[0]
     step = np.sqrt(np.mean((train_raw[:, SOG] * step_s) ** 2))
     return TargetStats(
         input_steps,

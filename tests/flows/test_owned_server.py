@@ -51,3 +51,53 @@ def test_a_killed_command_takes_its_api_server_with_it(tmp_path):
     while alive(servers[0]) and time.monotonic() < deadline:
         time.sleep(0.1)
     assert not alive(servers[0]), "the API server outlived its command"
+
+
+SHARED_API_PROBE = """
+import json, os, sys, threading
+sys.path.insert(0, sys.argv[1])
+import tasks
+from flows.api import shared_api
+from tests.flows.test_owned_server import server_children
+
+with shared_api(("tasks.prepare.buckets",)) as url:
+    from prefect.settings import get_current_settings
+    seen = []
+    thread = threading.Thread(target=lambda: seen.append(get_current_settings().api.url))
+    thread.start()
+    thread.join()
+    inside = {"url": url, "main": get_current_settings().api.url, "thread": seen[0],
+              "env": os.environ.get("PREFECT_API_URL"), "servers": len(server_children(os.getpid())),
+              "preloaded": "tasks.prepare.buckets" in sys.modules}
+print(json.dumps(inside | {"env_after": os.environ.get("PREFECT_API_URL"),
+                           "servers_after": len(server_children(os.getpid()))}))
+"""
+
+
+def probe_shared_api(timeout_s: str = "60") -> subprocess.CompletedProcess:
+    """Run `shared_api` in a fresh interpreter with no Prefect API configured."""
+    env = {k: v for k, v in os.environ.items() if k != "PREFECT_API_URL"}
+    env["PREFECT_SERVER_EPHEMERAL_STARTUP_TIMEOUT_SECONDS"] = timeout_s
+    repo = str(Path(__file__).resolve().parents[2])
+    command = [sys.executable, "-c", SHARED_API_PROBE, repo]
+    return subprocess.run(command, env=env, capture_output=True, text=True, timeout=180)
+
+
+def test_every_thread_and_worker_of_a_command_sees_its_one_local_server():
+    import json
+
+    done = probe_shared_api()
+    assert done.returncode == 0, done.stderr[-2000:]
+    seen = json.loads(done.stdout.strip().splitlines()[-1])
+    assert seen["url"].startswith("http://127.0.0.1:") and seen["url"].endswith("/api")
+    # Prefect's own threads (the process pool's event forwarder) read the global settings:
+    # they must not start a second server of their own.
+    assert seen["main"] == seen["thread"] == seen["env"] == seen["url"]
+    assert seen["servers"] == 1 and seen["preloaded"]
+    assert seen["env_after"] is None and seen["servers_after"] == 0
+
+
+def test_a_server_that_does_not_answer_in_time_is_an_error_naming_the_limit():
+    done = probe_shared_api(timeout_s="0")
+    assert done.returncode != 0
+    assert "the local Prefect server did not start in 0 s" in done.stderr

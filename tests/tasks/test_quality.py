@@ -71,3 +71,22 @@ def test_trip_gap_check_recomputes_from_timestamps(built):
     )
     result = validate_table(built, "int_trips")
     assert [c.expectation for c in result.failures()] == ["check_trip_gaps"]
+
+
+def test_float32_columns_are_checked_as_float64_unless_their_type_is_checked():
+    import great_expectations.expectations as gxe
+    import numpy as np
+    import pandas as pd
+
+    frame = pd.DataFrame({"lat": np.float32([0.5, 1.5]), "sog": np.float32([0.25, 2.5])})
+
+    def between(column):
+        return gxe.ExpectColumnValuesToBeBetween(column=column, min_value=0, max_value=1)
+
+    typed = gxe.ExpectColumnValuesToBeInTypeList(column="lat", type_list=["float64"])
+    checks = quality._run_suite("widened", frame, [between("lat"), between("sog"), typed])
+    outcome = {(c.expectation, c.column): (c.success, c.unexpected_count) for c in checks}
+    assert outcome[("expect_column_values_to_be_between", "sog")] == (False, 1)
+    assert outcome[("expect_column_values_to_be_between", "lat")] == (False, 1)
+    assert outcome[("expect_column_values_to_be_in_type_list", "lat")][0] is False
+    assert frame.dtypes.tolist() == [np.float32, np.float32]  # the caller's frame is untouched
