@@ -90,7 +90,11 @@ class LocalServer:
         status = self.process.poll()
         exited = f" (it exited with status {status})" if status is not None else ""
         self.stop()
-        raise RuntimeError(f"the local Prefect server did not start in {timeout_s:g} s{exited}")
+        raise RuntimeError(
+            f"the local Prefect server did not start in {timeout_s:g} s{exited}; raise "
+            "PREFECT_SERVER_EPHEMERAL_STARTUP_TIMEOUT_SECONDS, or set PREFECT_API_URL to a "
+            "running server (`prefect server start`)"
+        )
 
     def stop(self) -> None:
         """Terminate the server, killing it after 5 s."""
