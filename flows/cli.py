@@ -43,7 +43,7 @@ GATED_FLOWS = ("flows.prepare", "flows.pipeline")  # their gates import Great Ex
 
 def _run_flow(target: str, *args: object) -> Any:
     """Run the flow `module:name` on `args` under one Prefect API (started here if none is
-    configured); the flow's module and Great Expectations are imported while it starts."""
+    configured); the flow's module, and GX for the gated flows, are imported while it starts."""
     from flows.api import shared_api
 
     module, name = target.split(":")
