@@ -6,8 +6,9 @@ from typing import Any, Literal
 
 from prefect import flow, unmapped
 
-from flows.runners import task_runner
-from tasks.config import Config
+from flows.runners import bucket_runner
+from tasks import progress
+from tasks.config import Config, InterpolateConfig, SegmentsConfig
 from tasks.prepare.buckets import bucket_task, combine_task, export_buckets_task, segment_counts
 from tasks.prepare.gates import gate_params, gate_task
 from tasks.prepare.prepared import describe_task
@@ -22,16 +23,24 @@ Until = Literal["clean", "trips", "windows"]
 
 
 @flow(name="trip-points", log_prints=False)
-def trip_points_flow(config: Config, data_dir: Path, staging: str) -> dict[str, int]:
-    """Interpolate the new or changed trips bucket by bucket on the flow's task runner, then
-    merge them with the cached ones."""
+def trip_points_flow(
+    staging: str, buckets: list[str], interpolate: InterpolateConfig, segments: SegmentsConfig
+) -> list[int]:
+    """Interpolate the new or changed trips bucket by bucket on the flow's task runner."""
+    futures = bucket_task.map(unmapped(staging), buckets, unmapped(interpolate), unmapped(segments))
+    return [future.result() for future in futures]
+
+
+def _trip_points(config: Config, data_dir: Path, staging: str) -> dict[str, int]:
+    """Export the trips the cache lacks, build them where they are cheapest, merge the rest."""
     cache = str(cache_dir(data_dir, config.interpolate, config.segments))
     count = config.executor.prepare_buckets
-    buckets = export_buckets_task(data_dir, staging, count, cache, config.warehouse)
-    futures = bucket_task.map(
-        unmapped(staging), buckets, unmapped(config.interpolate), unmapped(config.segments)
+    buckets, points = export_buckets_task(data_dir, staging, count, cache, config.warehouse)
+    runner, where = bucket_runner(config.executor, points)
+    progress.report(f"prepare: {points:,} points to interpolate, on {where}")
+    built = trip_points_flow.with_options(task_runner=runner)(
+        staging, buckets, config.interpolate, config.segments
     )
-    built = [future.result() for future in futures]
     return combine_task(data_dir, staging, cache, built, config.segments, config.warehouse)
 
 
@@ -45,7 +54,7 @@ def _sql_stages(
         {"months": plan_clean_task(data_dir, config.clean, sources, config.warehouse)},
     )
     clean, cleaned = build_clean_task(data_dir, config.clean, sources, config.warehouse)
-    gate("int_positions_clean", {"months": cleaned})
+    gate("int_positions_clean")
     if until == "clean":
         return [clean], cleaned
     trips = build_trips_task(data_dir, config.clean, config.warehouse)
@@ -70,8 +79,7 @@ def prepare_flow(config: Config, data_dir: Path, until: Until = "windows") -> di
     if until != "windows":
         return {"data_version": version, "status": f"built until {until}", "stages": stages}
     staging = staging_task(data_dir, version)
-    runner = task_runner(config.executor)
-    dropped = trip_points_flow.with_options(task_runner=runner)(config, data_dir, staging)
+    dropped = _trip_points(config, data_dir, staging)
     gate("fct_trip_points", {"staging": staging})
     vessels, cut = split_task(staging, config.split, config.segments.min_duration_h)
     windows = windows_task(staging, config.windows, config.interpolate.step_s)

@@ -95,6 +95,9 @@ class ExecutorConfig(Section):
     workers: int = Field(2, ge=1)
     address: str | None = None
     prepare_buckets: int = Field(8, ge=1)  # trip points are built in this many vessel buckets
+    # fewer points than this to interpolate: a "process" executor builds the buckets on threads
+    # of the flow's process, as starting its worker processes (~5 s) costs more than they save
+    pool_min_points: int = Field(8_000_000, ge=0)
 
 
 class WarehouseConfig(Section):

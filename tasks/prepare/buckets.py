@@ -22,16 +22,16 @@ TRACK_COLUMNS = ("trip_id", "t_s", "lat", "lon", "sog_kn", "cog_deg")
 
 def export_buckets(
     con: duckdb.DuckDBPyConnection, staging: Path, buckets: int, cache: Path
-) -> tuple[list[str], int]:
+) -> tuple[list[str], int, int]:
     """Write the trips the cache lacks as one Parquet folder per vessel bucket; the names of the
-    folders that hold points, and how many trips the cache already has."""
+    folders that hold points, how many trips the cache already has, and the points to build."""
     folder = Path(staging) / BUCKETS_DIR
     folder.mkdir(parents=True, exist_ok=True)
     digests = pl.from_arrow(warehouse.run_query(con, "int_trip_digests", {}))
     digests.write_parquet(folder / DIGESTS_FILE)
     reused = trip_cache.reused_trips(digests, trip_cache.read_index(cache))
-    todo = digests.join(reused, on="trip_id", how="anti").select("trip_id")
-    con.register("trips_to_build", todo.to_arrow())
+    todo = digests.join(reused, on="trip_id", how="anti").select("trip_id", "n_points")
+    con.register("trips_to_build", todo.select("trip_id").to_arrow())
     try:
         relation = warehouse.relation(con, "int_trip_buckets", {"buckets": buckets})
         relation.write_parquet(
@@ -40,7 +40,7 @@ def export_buckets(
     finally:
         con.unregister("trips_to_build")
     names = sorted(p.name for p in (folder / "tracks").glob("bucket=*") if any(p.glob("*")))
-    return names, reused.height
+    return names, reused.height, int(todo["n_points"].sum())
 
 
 def read_bucket(folder: Path) -> tuple[Tracks, pl.DataFrame]:
@@ -128,12 +128,13 @@ def segment_counts(
 @task(task_run_name="export-buckets")
 def export_buckets_task(
     data_dir: Path, staging: str, buckets: int, cache: str, settings: WarehouseConfig
-) -> list[str]:
-    """Prefect task over `export_buckets`; says how many trips the cache already holds."""
+) -> tuple[list[str], int]:
+    """Prefect task over `export_buckets`: the buckets and their points; says how many trips
+    the cache already holds."""
     with warehouse.connect(Path(data_dir), read_only=True, settings=settings) as con:
-        names, reused = export_buckets(con, Path(staging), buckets, Path(cache))
+        names, reused, points = export_buckets(con, Path(staging), buckets, Path(cache))
     progress.report(f"prepare: {reused:,} trips unchanged since the last prepare (cached)")
-    return names
+    return names, points
 
 
 @task(task_run_name="trip-points-{bucket}")

@@ -33,8 +33,13 @@ CLEAN_CODE = (
 )
 STATE_DDL = """
 create or replace table clean_state (settings varchar not null, shas varchar[] not null,
-    months varchar[] not null)
+    months varchar[] not null, unchecked varchar[])
 """
+UNCHECKED_KEPT = (
+    "select count(*) from duckdb_columns() "
+    "where table_name = 'clean_state' and column_name = 'unchecked'"
+)
+UNCHECKED_DDL = "alter table clean_state add column if not exists unchecked varchar[]"
 MANIFEST = "select sha256, months from ingest_manifest order by sha256"
 OLD_COUNTS = (
     "select reason, rows_removed, rows_in, rows_out from quality_counts "
@@ -55,18 +60,38 @@ def settings_digest(params: Mapping[str, Any]) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
-def record_state(con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]) -> None:
-    """Remember which inputs and settings int_positions_clean now reflects."""
+def record_state(
+    con: duckdb.DuckDBPyConnection, params: Mapping[str, Any], appended: list[str] | None
+) -> None:
+    """Remember which inputs and settings int_positions_clean now reflects, and which of its
+    months its gate has yet to pass: `appended` added to those (None: every row was rebuilt)."""
     if not warehouse.has_relation(con, "ingest_manifest"):  # rows loaded by hand: no inputs
         con.execute("drop table if exists clean_state")
         return
+    earlier = unchecked_months(con)
+    unchecked = None if appended is None or earlier is None else sorted({*earlier, *appended})
     rows = con.execute(MANIFEST).fetchall()
     months = sorted({m for _, ms in rows for m in ms})
     con.execute(STATE_DDL)
     con.execute(
-        "insert into clean_state values ($s, $h, $m)",
-        {"s": settings_digest(params), "h": [sha for sha, _ in rows], "m": months},
+        "insert into clean_state values ($s, $h, $m, $u)",
+        {"s": settings_digest(params), "h": [sha for sha, _ in rows], "m": months, "u": unchecked},
     )
+
+
+def unchecked_months(con: duckdb.DuckDBPyConnection) -> list[str] | None:
+    """The months of int_positions_clean its gate has not passed since they were cleaned;
+    None: every row (rebuilt, or no state kept)."""
+    if warehouse.scalar(con, UNCHECKED_KEPT) == 0:  # a state kept before: every row unchecked
+        return None
+    return con.execute("select unchecked from clean_state").fetchall()[0][0]
+
+
+def mark_checked(con: duckdb.DuckDBPyConnection) -> None:
+    """Every row of int_positions_clean has passed its gate."""
+    if warehouse.has_relation(con, "clean_state"):
+        con.execute(UNCHECKED_DDL)
+        con.execute("update clean_state set unchecked = []")
 
 
 def appended_months(con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]) -> list[str] | None:
@@ -75,7 +100,9 @@ def appended_months(con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]) -
     needed = ("clean_state", "int_positions_clean", "ingest_manifest")
     if not all(warehouse.has_relation(con, t) for t in needed):
         return None
-    settings, shas, months = con.execute("select * from clean_state").fetchall()[0]
+    settings, shas, months = con.execute(
+        "select settings, shas, months from clean_state"
+    ).fetchall()[0]
     manifest = con.execute(MANIFEST).fetchall()
     new = [ms for sha, ms in manifest if sha not in set(shas)]
     if settings != settings_digest(params) or len(manifest) - len(new) != len(shas):

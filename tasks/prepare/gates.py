@@ -12,6 +12,7 @@ from prefect import task
 from tasks import progress, warehouse
 from tasks.config import Config, QualityConfig, SplitConfig, WarehouseConfig
 from tasks.layout import SEGMENTS_FILE, TRIP_POINTS_FILE, WINDOWS_FILE, scaled_file
+from tasks.prepare import clean_increment
 from tasks.prepare.kinematics import FEATURES
 from tasks.prepare.quality import (
     ALL_ROWS,
@@ -74,9 +75,11 @@ def _positions(gxe: Any) -> list[Any]:
     ]
 
 
-def _scope_to_months(con: duckdb.DuckDBPyConnection, relation: str, months: list | None) -> str:
-    """Shadow `relation` with a temp view of the rows of `months` alone, when this prepare
-    cleans only those (the earlier rows are as they were when they passed this gate)."""
+def _scope_to_months(
+    con: duckdb.DuckDBPyConnection, relation: str, months: list | None, which: str
+) -> str:
+    """Shadow `relation` with a temp view of the rows of `months` alone, when only those are
+    new to this gate (the other rows are as they were when they passed it)."""
     if months is None:
         return ALL_ROWS
     con.execute(MONTHS_TABLE, {"m": months})
@@ -84,7 +87,7 @@ def _scope_to_months(con: duckdb.DuckDBPyConnection, relation: str, months: list
         f"create or replace temp view {relation} as select * from warehouse.main.{relation} "
         f"where {MONTH_OF[relation]} in (select month from temp.gate_months)"
     )
-    return f"the months cleaned now: {', '.join(months) or 'none'}"
+    return f"the months {which}: {', '.join(months) or 'none'}"
 
 
 def stg_positions(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> GateSpec:
@@ -100,7 +103,7 @@ def stg_positions(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> GateSpec
         gxe.ExpectColumnToExist(column="source"),
         gxe.ExpectColumnToExist(column="source_file"),
     ]
-    scope = _scope_to_months(con, "stg_positions", p.get("months"))
+    scope = _scope_to_months(con, "stg_positions", p.get("months"), "cleaned now")
     return GateSpec("stg_positions", "stg_positions", expectations, scope=scope)
 
 
@@ -114,9 +117,17 @@ def int_positions_clean(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> Ga
         column="implied_kn", min_value=0, max_value=p["max_sog_kn"]
     )
     expectations = [*_keys(gxe), *_positions(gxe), sog, implied]
-    scope = _scope_to_months(con, "int_positions_clean", p.get("months"))
+    months = clean_increment.unchecked_months(con)  # a killed prepare's months included
+    scope = _scope_to_months(con, "int_positions_clean", months, "not yet checked")
     exact = [("check_duplicate_positions", p)]
-    return GateSpec("int_positions_clean", "int_positions_clean", expectations, exact, scope=scope)
+    return GateSpec(
+        "int_positions_clean",
+        "int_positions_clean",
+        expectations,
+        exact,
+        scope=scope,
+        on_pass=clean_increment.mark_checked,
+    )
 
 
 def int_trips(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> GateSpec:
@@ -203,8 +214,11 @@ def gate_task(
 ) -> dict[str, Any]:
     """Validate, store the result, and raise `GateFailed` naming what broke."""
     with warehouse.connect(Path(data_dir), settings=settings) as con:
-        result = validate(con, GATES[gate](con, params), quality)
+        spec = GATES[gate](con, params)
+        result = validate(con, spec, quality)
         store_result(con, result, Path(data_dir))
+        if result.success and spec.on_pass is not None:
+            spec.on_pass(con)
     scope = "" if result.scope == ALL_ROWS else f" on {result.scope}"
     verdict = "passed" if result.success else "FAILED"
     progress.report(f"gate {gate}: {verdict} ({len(result.checks)} checks{scope})")

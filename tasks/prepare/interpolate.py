@@ -5,13 +5,14 @@ from dataclasses import dataclass
 from multiprocessing import get_context
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline, PchipInterpolator
 
 from models.geodesy import EARTH_RADIUS_M, KNOT_MPS
+from tasks.prepare.hermite import Knots, grid_intervals, hermite_values, pchip_slopes, secants
 
 TRACK_COLUMNS = ("lat", "lon", "sog_kn", "cog_deg")
 # Below this many points, starting worker processes costs more than it saves.
 PARALLEL_MIN_POINTS = 400_000
+CHUNK_POINTS = 100_000  # points interpolated together (whole trips)
 
 
 @dataclass(frozen=True)
@@ -53,27 +54,55 @@ def _smooth_columns(tracks: Tracks) -> np.ndarray:
     return np.column_stack([tracks.lat, tracks.lon, tracks.sog_kn, np.sin(psi), np.cos(psi)])
 
 
+def _knots(tracks: Tracks, usable: np.ndarray, starts: np.ndarray, stops: np.ndarray) -> Knots:
+    """The points of the usable trips, timed from each trip's first point."""
+    counts = (stops - starts)[usable]
+    first = np.concatenate(([0], np.cumsum(counts)[:-1])).astype(np.int64)
+    keep = np.repeat(usable, stops - starts)
+    x = tracks.t_s[keep] - np.repeat(tracks.t_s[starts[usable]], counts)
+    return Knots(x, first, counts)
+
+
+def _check_increasing(kept: Tracks, knots: Knots, dx: np.ndarray) -> None:
+    repeated = np.flatnonzero(knots.has_next() & (dx <= 0))
+    if len(repeated):
+        trip = kept.trip_id[repeated[0]]
+        raise ValueError(f"trip {trip}: its times must increase strictly ({len(repeated)} do not)")
+
+
 def interpolate_tracks(tracks: Tracks, step_s: float, method: str) -> tuple[Tracks, int]:
-    """Every trip on a grid from its first report every `step_s`; trips with < 2 times dropped."""
+    """Every trip on a grid from its first report every `step_s`; trips with < 2 times dropped.
+
+    Whole trips go in chunks of about `CHUNK_POINTS`, whose arrays stay small enough to reuse
+    freed memory rather than map fresh pages (2x faster on 5 M points).
+    """
+    parts = -(-len(tracks) // CHUNK_POINTS)
+    if parts <= 1:
+        return _interpolate_chunk(tracks, step_s, method)
+    cuts = _balanced_cuts(trip_bounds(tracks.trip_id), parts)
+    return _merged([_interpolate_chunk(tracks.slice(a, b), step_s, method) for a, b in cuts])
+
+
+def _interpolate_chunk(tracks: Tracks, step_s: float, method: str) -> tuple[Tracks, int]:
     bounds = trip_bounds(tracks.trip_id)
     starts, stops = bounds[:-1], bounds[1:]
     durations = tracks.t_s[stops - 1] - tracks.t_s[starts]
     usable = (stops - starts >= 2) & (durations > 0)
     sizes = np.where(usable, np.floor(durations / step_s + 1e-9).astype(np.int64) + 1, 0)
-    smooth = _smooth_columns(tracks)  # (n, 5)
-    kinematic = method == "kinematic"
-    slopes = kinematic_slopes(tracks.lat, tracks.sog_kn, tracks.cog_deg) if kinematic else None
-    grid = np.arange(int(sizes.max(initial=0))) * step_s
-    out = np.empty((int(sizes.sum()), 5))  # (G, 5)
-    offsets = np.concatenate(([0], np.cumsum(sizes)))
-    for i in np.flatnonzero(sizes):
-        a, b, o, size = starts[i], stops[i], offsets[i], sizes[i]
-        t = tracks.t_s[a:b] - tracks.t_s[a]
-        out[o : o + size] = PchipInterpolator(t, smooth[a:b], axis=0)(grid[:size])
-        if slopes is not None:
-            hermite = CubicHermiteSpline(t, smooth[a:b, :2], slopes[a:b], axis=0)
-            out[o : o + size, :2] = hermite(grid[:size])
-    within = np.arange(len(out)) - np.repeat(offsets[:-1], sizes)
+    keep = np.repeat(usable, stops - starts)
+    kept = Tracks(*(getattr(tracks, f)[keep] for f in Tracks.__dataclass_fields__))
+    knots = _knots(tracks, usable, starts, stops)
+    dx = knots.steps()
+    _check_increasing(kept, knots, dx)
+    smooth = _smooth_columns(kept)  # (n, 5)
+    at = grid_intervals(knots, sizes[usable], step_s)  # (G,)
+    within = np.arange(len(at)) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+    s = within * step_s - knots.x[at]
+    mk = secants(knots, smooth, dx)
+    out = hermite_values(smooth, mk, pchip_slopes(knots, mk, dx), dx, at, s)  # (G, 5)
+    if method == "kinematic":
+        slopes = kinematic_slopes(kept.lat, kept.sog_kn, kept.cog_deg)
+        out[:, :2] = hermite_values(smooth[:, :2], mk[:, :2], slopes, dx, at, s)
     cog = np.degrees(np.arctan2(out[:, 3], out[:, 4])) % 360.0
     result = Tracks(
         np.repeat(tracks.trip_id[starts], sizes),
@@ -106,7 +135,10 @@ def interpolate_parallel(
         parts = list(
             pool.map(interpolate_tracks, chunks, [step_s] * len(chunks), [method] * len(chunks))
         )
-    merged = Tracks(
-        *(np.concatenate([getattr(p, f) for p, _ in parts]) for f in Tracks.__dataclass_fields__)
-    )
+    return _merged(parts)
+
+
+def _merged(parts: list[tuple[Tracks, int]]) -> tuple[Tracks, int]:
+    fields = Tracks.__dataclass_fields__
+    merged = Tracks(*(np.concatenate([getattr(p, f) for p, _ in parts]) for f in fields))
     return merged, sum(dropped for _, dropped in parts)

@@ -2,7 +2,7 @@
 
 import json
 import logging
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -84,6 +84,7 @@ class GateSpec:
     exact: list[tuple[str, dict[str, Any]]] = field(default_factory=list)
     sample_keys: tuple[str, ...] = ("mmsi", "ts")  # what the sample hashes: unique per row
     scope: str = ALL_ROWS  # which rows of the relation the gate sees
+    on_pass: Callable[[duckdb.DuckDBPyConnection], None] | None = None  # after a pass is stored
 
 
 @dataclass(frozen=True)

@@ -85,7 +85,7 @@ def build_clean_months(
             progress.report(f"prepare: cleaning only the appended months {months or 'none'}")
             counts = clean_increment.append_months(con, params, months)
         record_counts(con, counts)
-        clean_increment.record_state(con, params)
+        clean_increment.record_state(con, params, months)
     return counts, months
 
 

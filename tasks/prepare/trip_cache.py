@@ -15,6 +15,7 @@ from tasks.prepare.interpolate import Tracks, trip_bounds
 
 CACHE_CODE = (
     "tasks/prepare/interpolate.py",
+    "tasks/prepare/hermite.py",
     "tasks/prepare/kinematics.py",
     "tasks/prepare/trip_points.py",
     "tasks/prepare/buckets.py",

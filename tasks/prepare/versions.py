@@ -21,6 +21,7 @@ SHAPING_CODE = (
     "sql/staging",
     "sql/intermediate",
     "tasks/prepare/interpolate.py",
+    "tasks/prepare/hermite.py",
     "tasks/prepare/kinematics.py",
     "tasks/prepare/trip_points.py",
     "tasks/prepare/buckets.py",

@@ -125,7 +125,9 @@ def test_prepare_and_grid_on_a_dask_cluster_match_the_process_pool(cluster, tmp_
     on_dask, dask_predictions = smoke_metrics(
         tmp_path, "dask", {"kind": "dask", "address": cluster, "prepare_buckets": 3}
     )
-    on_pool, pool_predictions = smoke_metrics(tmp_path, "pool", {"kind": "process", "workers": 2})
+    on_pool, pool_predictions = smoke_metrics(  # worker processes even for the smoke sample
+        tmp_path, "pool", {"kind": "process", "workers": 2, "pool_min_points": 0}
+    )
     dask_prepared, pool_prepared = (
         dask_predictions.pop("prepared"),
         pool_predictions.pop("prepared"),

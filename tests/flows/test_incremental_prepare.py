@@ -10,6 +10,7 @@ from flows.ingest import ingest_flow
 from flows.prepare import prepare_flow
 from tasks import warehouse
 from tasks.config import load_config
+from tasks.prepare.sql_stages import build_clean_months, clean_params
 from tasks.prepare.versions import data_version, month_versions, shaping_settings
 from tasks.report.status import describe_status
 from tasks.samples import bundled_sample_path
@@ -99,19 +100,35 @@ def test_three_months_one_at_a_time_equal_one_prepare_of_all(months, tmp_path):
     scoped = gate_scopes(one_by_one)  # the earlier months passed these gates before
     december = query(one_by_one, "select count(*) from stg_positions where month = '2020-12'")
     assert scoped["stg_positions"] == ("the months cleaned now: 2020-12", december[0][0])
-    assert scoped["int_positions_clean"][0] == "the months cleaned now: 2020-12"
+    assert scoped["int_positions_clean"][0] == "the months not yet checked: 2020-12"
     assert scoped["int_trips"][0] == "all rows"
     assert [s.removed for s in outcomes[-1]["stages"]] == [s.removed for s in full["stages"]]
 
 
-def test_a_second_file_of_a_month_makes_that_month_stale_and_the_version_new(months, tmp_path):
+def clean_rows(data, month):
+    sql = f"select count(*) from int_positions_clean where strftime(ts, '%Y-%m') = '{month}'"
+    return query(data, sql)[0][0]
+
+
+def test_a_killed_prepare_s_months_are_checked_next_and_a_second_file_makes_a_month_stale(
+    months, tmp_path
+):
     config, data = load_config(SMOKE), tmp_path / "data"
-    ingest_flow([str(m) for m in months[:2]], config, data)
+    ingest_flow([str(months[0])], config, data)
+    prepare_flow(config, data)
+    ingest_flow([str(months[1])], config, data)
+    with warehouse.connect(data) as con:  # a prepare killed between cleaning and its gate
+        _, cleaned = build_clean_months(con, clean_params(config.clean, dict(config.sources)))
+    assert cleaned == ["2020-11"]
     before = prepare_flow(config, data)
+    assert before["trips"]["cleaned_months"] == []
+    november = ("the months not yet checked: 2020-11", clean_rows(data, "2020-11"))
+    assert gate_scopes(data)["int_positions_clean"] == november and november[1] > 0
     longer = config.windows.model_copy(update={"input_steps": config.windows.input_steps + 1})
     again = prepare_flow(config.model_copy(update={"windows": longer}), data)
     assert again["trips"]["cleaned_months"] == [] and again["trips"]["interpolated"] == 0
     assert gate_scopes(data)["stg_positions"] == ("the months cleaned now: none", 0)
+    assert gate_scopes(data)["int_positions_clean"] == ("the months not yet checked: none", 0)
     with warehouse.connect(data, read_only=True) as con:
         old = month_versions(con)
     other_ships = shifted(read_noaa(months[1]).head(2_000), 0, 1)  # the same days, new MMSIs

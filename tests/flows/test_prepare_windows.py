@@ -155,3 +155,20 @@ def test_a_version_prepared_before_prepared_json_still_gives_its_window_shape(pr
     assert (facts.input_steps, facts.step_s, facts.horizons) == (15, 120.0, [10])
     config = load_config(DEMO)
     assert facts.settings is None and facts.shaped(config) is config
+
+
+def test_worker_processes_build_the_trip_points_threads_build(prepared, tmp_path):
+    data, outcome = prepared  # the bundled week is small: its buckets were built on threads
+    other = tmp_path / "on-processes"
+    shutil.copytree(data, other, ignore=shutil.ignore_patterns("prepared", "cache"))
+    config = load_config(DEMO)
+    processes = config.executor.model_copy(update={"pool_min_points": 0})
+    again = prepare_flow(config.model_copy(update={"executor": processes}), other)
+    version = outcome["data_version"]
+    assert again["data_version"] == version and again["trips"]["cached"] == 0
+    threads, pool = (d / "prepared" / version for d in (data, other))
+    names = sorted(p.name for p in threads.iterdir() if p.suffix in (".parquet", ".npy"))
+    assert names == sorted(p.name for p in pool.iterdir() if p.suffix in (".parquet", ".npy"))
+    assert len(names) >= 9
+    for name in names:
+        assert (threads / name).read_bytes() == (pool / name).read_bytes(), name
