@@ -93,7 +93,7 @@ def _interpolation(tracks: object, trips: object) -> object:
         f"({one_rate / bare_rate:.2f}x bare; target ≥ 0.8)"
     )
     print(
-        f"our stage, 2 workers         {two_rate / 1e6:6.3f} M points/s  "
+        f"our stage, 2 threads         {two_rate / 1e6:6.3f} M points/s  "
         f"({two_rate / one_rate:.2f}x 1 core; target ≥ 1.3)"
     )
     return frame

@@ -1,8 +1,7 @@
 """Resample every trip onto a uniform time grid with shape-preserving cubic Hermite interpolants."""
 
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from multiprocessing import get_context
 
 import numpy as np
 
@@ -10,8 +9,7 @@ from models.geodesy import EARTH_RADIUS_M, KNOT_MPS
 from tasks.prepare.hermite import Knots, grid_intervals, hermite_values, pchip_slopes, secants
 
 TRACK_COLUMNS = ("lat", "lon", "sog_kn", "cog_deg")
-# Below this many points, starting worker processes costs more than it saves.
-PARALLEL_MIN_POINTS = 400_000
+PARALLEL_MIN_POINTS = 400_000  # below this, one thread: there is too little to share
 CHUNK_POINTS = 100_000  # points interpolated together (whole trips)
 
 
@@ -126,16 +124,16 @@ def _balanced_cuts(bounds: np.ndarray, parts: int) -> list[tuple[int, int]]:
 def interpolate_parallel(
     tracks: Tracks, step_s: float, method: str, workers: int
 ) -> tuple[Tracks, int]:
-    """`interpolate_tracks` over `workers` processes, each given whole trips."""
+    """`interpolate_tracks` on `workers` threads, each given chunks of whole trips: the chunks'
+    numpy work releases the GIL, and threads copy no arrays (processes cost more than they saved
+    once the interpolation was whole-array)."""
     if workers <= 1 or len(tracks) < PARALLEL_MIN_POINTS:
         return interpolate_tracks(tracks, step_s, method)
-    chunks = [tracks.slice(a, b) for a, b in _balanced_cuts(trip_bounds(tracks.trip_id), workers)]
-    # spawn, not fork: the flow process runs threads (Prefect, DuckDB) that fork would copy.
-    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-        parts = list(
-            pool.map(interpolate_tracks, chunks, [step_s] * len(chunks), [method] * len(chunks))
-        )
-    return _merged(parts)
+    parts = -(-len(tracks) // CHUNK_POINTS)
+    chunks = [tracks.slice(a, b) for a, b in _balanced_cuts(trip_bounds(tracks.trip_id), parts)]
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        built = list(pool.map(lambda chunk: _interpolate_chunk(chunk, step_s, method), chunks))
+    return _merged(built)
 
 
 def _merged(parts: list[tuple[Tracks, int]]) -> tuple[Tracks, int]:
