@@ -55,7 +55,7 @@ def _smooth_columns(tracks: Tracks) -> np.ndarray:
 def _knots(tracks: Tracks, usable: np.ndarray, starts: np.ndarray, stops: np.ndarray) -> Knots:
     """The points of the usable trips, timed from each trip's first point."""
     counts = (stops - starts)[usable]
-    first = np.concatenate(([0], np.cumsum(counts)[:-1])).astype(np.int64)
+    first = (np.cumsum(counts) - counts).astype(np.int64)  # empty when no trip is usable
     keep = np.repeat(usable, stops - starts)
     x = tracks.t_s[keep] - np.repeat(tracks.t_s[starts[usable]], counts)
     return Knots(x, first, counts)

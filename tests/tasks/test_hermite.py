@@ -78,3 +78,11 @@ def test_a_trip_whose_times_do_not_increase_is_named():
     repeated = Tracks(tracks.trip_id, t_s, tracks.lat, tracks.lon, tracks.sog_kn, tracks.cog_deg)
     with pytest.raises(ValueError, match="trip 4: its times must increase strictly"):
         interpolate_tracks(repeated, STEP_S, "pchip")
+
+
+@pytest.mark.parametrize("method", ["pchip", "kinematic"])
+def test_no_usable_trip_gives_an_empty_grid(method):
+    ones = np.ones(3)
+    one_time_each = Tracks(np.array([1, 2, 2]), np.array([0.0, 5.0, 5.0]), ones, ones, ones, ones)
+    grid, dropped = interpolate_tracks(one_time_each, STEP_S, method)
+    assert dropped == 2 and len(grid) == 0 and grid.lat.shape == (0,)
