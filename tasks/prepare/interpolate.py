@@ -74,11 +74,15 @@ def interpolate_tracks(tracks: Tracks, step_s: float, method: str) -> tuple[Trac
     Whole trips go in chunks of about `CHUNK_POINTS`, whose arrays stay small enough to reuse
     freed memory rather than map fresh pages (2x faster on 5 M points).
     """
+    return _merged([_interpolate_chunk(chunk, step_s, method) for chunk in _chunks(tracks)])
+
+
+def _chunks(tracks: Tracks) -> list[Tracks]:
+    """Runs of whole trips of about `CHUNK_POINTS` points each."""
     parts = -(-len(tracks) // CHUNK_POINTS)
     if parts <= 1:
-        return _interpolate_chunk(tracks, step_s, method)
-    cuts = _balanced_cuts(trip_bounds(tracks.trip_id), parts)
-    return _merged([_interpolate_chunk(tracks.slice(a, b), step_s, method) for a, b in cuts])
+        return [tracks]
+    return [tracks.slice(a, b) for a, b in _balanced_cuts(trip_bounds(tracks.trip_id), parts)]
 
 
 def _interpolate_chunk(tracks: Tracks, step_s: float, method: str) -> tuple[Tracks, int]:
@@ -129,9 +133,8 @@ def interpolate_parallel(
     once the interpolation was whole-array)."""
     if workers <= 1 or len(tracks) < PARALLEL_MIN_POINTS:
         return interpolate_tracks(tracks, step_s, method)
-    parts = -(-len(tracks) // CHUNK_POINTS)
-    chunks = [tracks.slice(a, b) for a, b in _balanced_cuts(trip_bounds(tracks.trip_id), parts)]
     with ThreadPoolExecutor(max_workers=workers) as pool:
+        chunks = _chunks(tracks)
         built = list(pool.map(lambda chunk: _interpolate_chunk(chunk, step_s, method), chunks))
     return _merged(built)
 
