@@ -124,6 +124,9 @@ def monthly_case(day, tmp: Path, months: int, rows: int) -> None:
     _, first_s, _ = ingest_and_prepare(files[:-1], archive)
     print(f"\nmonthly: {months} months × {rows / 1e6:g} M rows prepared in {first_s:.1f} s")
     _, new_s, new_peak = ingest_and_prepare(files[-1:], archive)
+    idle_s, _ = run_stage(
+        ["prepare", "--config", str(CONFIG), "--data-dir", str(archive), "--quiet"]
+    )
     _, full_s, full_peak = ingest_and_prepare(files, fresh)
     differ = same_prepared(archive, fresh)
     same = "yes" if not differ else f"no: {', '.join(differ)}"
@@ -131,7 +134,9 @@ def monthly_case(day, tmp: Path, months: int, rows: int) -> None:
         f"  + month {names[-1]}: incremental prepare {new_s:.1f} s (peak {new_peak / 1e9:.2f} "
         f"GB); full prepare of all {months + 1} months {full_s:.1f} s (peak "
         f"{full_peak / 1e9:.2f} GB)\n  incremental / full = {new_s / full_s:.2f} (target ≤ 0.25); "
-        f"prepared files identical: {same}"
+        f"prepared files identical: {same}\n  a prepare with nothing new takes {idle_s:.1f} s "
+        "(the command's start-up, local Prefect server and exit, paid by both); without it: "
+        f"{(new_s - idle_s) / (full_s - idle_s):.2f}"
     )
 
 

@@ -18,6 +18,10 @@ SQL_DIR = REPO_ROOT / "sql"
 WAREHOUSE_FILE = "warehouse.duckdb"
 _PARAM = re.compile(r"\$([a-z_][a-z0-9_]*)")
 _MATERIALIZED = re.compile(r"^--\s*materialized:\s*(table|view|ephemeral|query)\s*$", re.M)
+TABLE_IN_MAIN = (
+    "select count(*) from duckdb_tables() where table_name = $name "
+    "and database_name = current_database() and schema_name = current_schema()"
+)
 
 
 class StageError(RuntimeError):
@@ -160,7 +164,10 @@ def rendered_sql(stem: str, params: Mapping[str, Any]) -> str:
 
 
 def _build_view(con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any]) -> None:
-    """Create or replace view `stem`; its parameters are rendered as escaped literals."""
+    """Create or replace view `stem`; its parameters are rendered as escaped literals. A table
+    of that name (a stage once stored as one, in a warehouse built before) is dropped first."""
+    if scalar(con, TABLE_IN_MAIN, {"name": stem}):
+        con.execute(f"drop table {stem}")
     con.execute(f"create or replace view {stem} as\n{rendered_sql(stem, params)}")
 
 

@@ -121,24 +121,34 @@ def sample_frame(
     relation: str,
     quality: QualityConfig,
     keys: tuple[str, ...] = ("mmsi", "ts"),
+    columns: tuple[str, ...] | None = None,
 ) -> tuple[pd.DataFrame, int, bool]:
-    """The whole relation as pandas if it fits `max_rows`, else a deterministic sample of it:
-    the `max_rows` rows of lowest seeded hash of `keys`, found in one filtering scan."""
+    """`columns` (every one by default) of the whole relation as pandas if it fits `max_rows`,
+    else of a deterministic sample: the `max_rows` rows of lowest seeded hash of `keys`."""
     total = warehouse.scalar(con, f"select count(*) from {relation}")
+    present = con.sql(f"select * from {relation} limit 0").columns  # a missing one fails in GX
+    projection = "*" if columns is None else ", ".join(f'"{c}"' for c in columns if c in present)
     if total <= quality.max_rows:
-        return con.sql(f"select * from {relation}").df(), total, False
+        return con.sql(f"select {projection} from {relation}").df(), total, False
     for cut in (min(total, quality.max_rows * 11 // 10 + 1000), total):
         params = {"seed": quality.seed, "total": total, "cut": cut, "n": quality.max_rows}
-        frame = con.sql(_sample_sql(relation, ", ".join(keys)), params=params).df()
+        frame = con.sql(_sample_sql(relation, ", ".join(keys), projection), params=params).df()
         if len(frame) == quality.max_rows:
             break
     return frame, total, True
 
 
-def _sample_sql(relation: str, keys: str) -> str:
+def _sample_sql(relation: str, keys: str, projection: str) -> str:
     """Rows ranked by a seeded hash of their keys; the filter keeps the sort small."""
     rank = f"hash({keys}, $seed::bigint) % $total::ubigint"
-    return f"select * from {relation} where {rank} < $cut::ubigint order by {rank}, {keys} limit $n"
+    ranked = f"select * from {relation} where {rank} < $cut::ubigint order by {rank}, {keys}"
+    return f"select {projection} from ({ranked} limit $n)"
+
+
+def checked_columns(expectations: list[Any], keys: tuple[str, ...]) -> tuple[str, ...]:
+    """The columns a suite names, after the sample keys: all a gate needs to read."""
+    named = [e.column for e in expectations if getattr(e, "column", None)]
+    return tuple(dict.fromkeys([*keys, *named]))
 
 
 def _widened(frame: pd.DataFrame, expectations: list[Any]) -> pd.DataFrame:
@@ -186,7 +196,8 @@ def _check_of(result: Any) -> Check:
 
 def validate(con: duckdb.DuckDBPyConnection, spec: GateSpec, quality: QualityConfig) -> GateResult:
     """Run a gate: its GX suite on the (sampled) relation, then its exact DuckDB checks."""
-    frame, total, sampled = sample_frame(con, spec.relation, quality, spec.sample_keys)
+    columns = checked_columns(spec.expectations, spec.sample_keys)
+    frame, total, sampled = sample_frame(con, spec.relation, quality, spec.sample_keys, columns)
     checks = _run_suite(spec.name, frame, spec.expectations)
     for stem, params in spec.exact:
         value = warehouse.run_query(con, stem, params).to_pylist()[0]["value"]

@@ -130,10 +130,11 @@ def publish(
     final = prepared_dir(data_dir, version)
     shutil.rmtree(final, ignore_errors=True)
     os.replace(staging, final)
+    relative = final.relative_to(Path(data_dir).resolve())
     files = {
-        "trip_points_file": str(final.relative_to(Path(data_dir).resolve()) / TRIP_POINTS_FILE),
+        "trip_points_file": str(relative / TRIP_POINTS_FILE),
         "segments_file": str(final / SEGMENTS_FILE),
-        "windows_file": str(final / WINDOWS_FILE),
+        "windows_file": str(relative / WINDOWS_FILE),
     }
     with warehouse.transaction(con):
         con.execute(VERSIONS_DDL)

@@ -62,6 +62,16 @@ def test_large_tables_are_sampled_deterministically(con):
         con, "int_positions_clean", QualityConfig(max_rows=1000, seed=4)
     )
     assert set(other["ts"]) != set(first["ts"])
+    narrow, _, _ = quality.sample_frame(con, "int_positions_clean", config, columns=("ts", "lat"))
+    assert list(narrow.columns) == ["ts", "lat"]
+    assert narrow["ts"].tolist() == first["ts"].tolist()  # the same rows, fewer columns
+
+
+def test_a_gate_reads_the_sample_keys_and_the_columns_its_suite_names(built):
+    spec = gates.GATES["int_trips"](built, PARAMS)
+    columns = quality.checked_columns(spec.expectations, spec.sample_keys)
+    assert columns[:2] == ("mmsi", "ts") and {"trip_id", "gap_s", "cog_deg"} <= set(columns)
+    assert "source_file" not in columns
 
 
 def test_trip_gap_check_recomputes_from_timestamps(built):
@@ -90,3 +100,10 @@ def test_float32_columns_are_checked_as_float64_unless_their_type_is_checked():
     assert outcome[("expect_column_values_to_be_between", "lat")] == (False, 1)
     assert outcome[("expect_column_values_to_be_in_type_list", "lat")][0] is False
     assert frame.dtypes.tolist() == [np.float32, np.float32]  # the caller's frame is untouched
+
+
+def test_a_column_the_suite_names_that_is_missing_fails_the_gate(built):
+    built.execute("alter table stg_positions drop column source_file")
+    result = validate_table(built, "stg_positions")
+    failed = [(c.expectation, c.column) for c in result.failures()]
+    assert failed == [("expect_column_to_exist", "source_file")]
