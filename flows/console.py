@@ -28,7 +28,7 @@ def trip_points_line(trips: dict) -> str:
     """What this prepare cleaned, and how many trips it interpolated or took from the cache."""
     months = trips.get("cleaned_months")
     cleaned = (
-        "every month" if months is None else f"only the new months {', '.join(months) or '(none)'}"
+        "every month" if months is None else f"only the months {', '.join(months) or '(none)'}"
     )
     return (
         f"cleaned {cleaned}; trip points: {trips['interpolated']:,} trips interpolated, "

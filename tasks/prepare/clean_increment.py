@@ -5,6 +5,10 @@ duplicate of the same time, the gap and speed from the fix before, a jump agains
 kept fix), never at later rows. So when the archive grows only by months after every month
 it held, the clean rows so far stay as they are, and the new months are cleaned with each
 vessel's last kept fix as context: its gap, trip number and jump state carry on from there.
+A file of a month already cleaned, or of one between cleaned months (a backfill), is cleaned
+the same way from the first batch it touches on: the rows of those months are deleted and
+cleaned again after the last kept fix before them. Each clean is kept as a batch of months
+with its removal counts, so the stage's counts stay exact sums of the batches kept.
 """
 
 import hashlib
@@ -14,7 +18,7 @@ from typing import Any
 
 import duckdb
 
-from tasks import warehouse
+from tasks import progress, warehouse
 from tasks.layout import digest_files
 from tasks.prepare import jumps
 from tasks.prepare.quality import StageCounts
@@ -45,6 +49,20 @@ OLD_COUNTS = (
     "select reason, rows_removed, rows_in, rows_out from quality_counts "
     "where stage = 'int_positions_clean'"
 )
+BATCHES_DDL = """
+create table if not exists clean_batches (first_month varchar not null,
+    last_month varchar not null, reason varchar not null, rows_removed bigint not null,
+    rows_in bigint not null, rows_out bigint not null)
+"""
+BATCH_HOLDING = (
+    "select max(first_month) from clean_batches where first_month <= $m and last_month >= $m"
+)
+BATCH_REMOVED = "select reason, sum(rows_removed) from clean_batches group by reason order by 1"
+BATCH_ROWS = """
+select coalesce(sum(rows_in), 0), coalesce(sum(rows_out), 0)
+from (select distinct first_month, rows_in, rows_out from clean_batches)
+"""
+DELETE_FROM = "delete from int_positions_clean where ts >= strptime($start, '%Y-%m')"
 CLEAN_TEMP = "create temp table int_positions_clean as\n"
 APPEND = """
 insert into warehouse.main.int_positions_clean by name
@@ -95,8 +113,9 @@ def mark_checked(con: duckdb.DuckDBPyConnection) -> None:
 
 
 def appended_months(con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]) -> list[str] | None:
-    """The new months when the archive grew only by later months under the same settings;
-    None when int_positions_clean must be rebuilt."""
+    """The months to clean (again) when the archive only gained files under the same settings:
+    the new ones, or every month from the first batch a backfilled file touches; None when
+    int_positions_clean must be rebuilt."""
     needed = ("clean_state", "int_positions_clean", "ingest_manifest")
     if not all(warehouse.has_relation(con, t) for t in needed):
         return None
@@ -108,28 +127,34 @@ def appended_months(con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]) -
     if settings != settings_digest(params) or len(manifest) - len(new) != len(shas):
         return None
     added = sorted({m for ms in new for m in ms})
-    if added and months and added[0] <= months[-1]:
-        return None  # a month already cleaned changed: its later rows may have moved
-    return added
+    if not added or not months or added[0] > months[-1]:
+        return added
+    start = _restart_month(con, added[0])
+    if start is None or start <= months[0]:
+        return None  # the first batch changes: cleaning everything is the same work
+    return sorted({m for _, ms in manifest for m in ms if m >= start})
 
 
-def _total(con: duckdb.DuckDBPyConnection, part: StageCounts) -> StageCounts:
-    """The stage's counts so far plus those of the appended months."""
-    old = con.execute(OLD_COUNTS).fetchall()
-    removed = {reason: rows for reason, rows, _, _ in old}
-    for reason, rows in part.removed.items():
-        removed[reason] = removed.get(reason, 0) + rows
-    rows_in, rows_out = (old[0][2], old[0][3]) if old else (0, 0)
-    return StageCounts(part.stage, rows_in + part.rows_in, rows_out + part.rows_out, removed)
+def _restart_month(con: duckdb.DuckDBPyConnection, month: str) -> str | None:
+    """Where cleaning must start again for a file of `month`: the first month of the batch that
+    holds it, or `month` between batches; None when no batches are kept."""
+    if not warehouse.has_relation(con, "clean_batches"):
+        return None
+    holding = con.execute(BATCH_HOLDING, {"m": month}).fetchall()[0][0]
+    return holding or month
 
 
 def append_months(
     con: duckdb.DuckDBPyConnection, params: Mapping[str, Any], months: list[str]
 ) -> StageCounts:
-    """Clean `months` with each vessel's last kept fix as context and append them (the caller
-    holds the transaction); the stage's counts, old and new together."""
+    """Clean `months` with each vessel's last kept fix before them as context, in place of any
+    rows they had (the caller holds the transaction); the stage's counts over every batch."""
+    _keep_batches(con)
     if not months:  # nothing new to clean: the other settings changed
-        return _total(con, StageCounts("int_positions_clean", 0, 0, {}))
+        return batch_totals(con)
+    again = con.execute(DELETE_FROM, {"start": months[0]}).fetchall()[0][0]
+    if again:
+        progress.report(f"prepare: cleaning again from {months[0]} on (a file of it arrived)")
     context = warehouse.run_query(con, "int_clean_context", {"months": months})
     con.register("context_rows", context)
     try:
@@ -144,7 +169,51 @@ def append_months(
         con.execute("drop table if exists temp.int_positions_clean")
         con.execute("drop view if exists temp.stg_positions")
         con.unregister("context_rows")
-    return _total(con, part)
+    record_batch(con, months, part)
+    return batch_totals(con)
+
+
+def _keep_batches(con: duckdb.DuckDBPyConnection) -> None:
+    """Create `clean_batches`; a warehouse cleaned before it existed is one batch so far."""
+    if warehouse.has_relation(con, "clean_batches"):
+        return
+    con.execute(BATCHES_DDL)
+    months = con.execute("select months from clean_state").fetchall()[0][0]
+    old = con.execute(OLD_COUNTS).fetchall()
+    if months and old:
+        con.executemany(
+            "insert into clean_batches values (?, ?, ?, ?, ?, ?)",
+            [(months[0], months[-1], *row) for row in old],
+        )
+
+
+def record_batch(con: duckdb.DuckDBPyConnection, months: list[str], part: StageCounts) -> None:
+    """Keep `part` as the counts of `months`, in place of every batch from their first on."""
+    con.execute(BATCHES_DDL)
+    con.execute("delete from clean_batches where last_month >= $m", {"m": months[0]})
+    rows = part.removed.items() or [("duplicate", 0)]  # a row per batch holds its rows in/out
+    con.executemany(
+        "insert into clean_batches values (?, ?, ?, ?, ?, ?)",
+        [(months[0], months[-1], r, n, part.rows_in, part.rows_out) for r, n in rows],
+    )
+
+
+def reset_batches(con: duckdb.DuckDBPyConnection, counts: StageCounts) -> None:
+    """After a full clean: one batch of every archived month (none for rows loaded by hand)."""
+    if not warehouse.has_relation(con, "ingest_manifest"):
+        con.execute("drop table if exists clean_batches")
+        return
+    months = sorted({m for _, ms in con.execute(MANIFEST).fetchall() for m in ms})
+    con.execute("drop table if exists clean_batches")
+    if months:
+        record_batch(con, months, counts)
+
+
+def batch_totals(con: duckdb.DuckDBPyConnection) -> StageCounts:
+    """The cleaning stage's counts: the sums over the batches kept."""
+    removed = dict(con.execute(BATCH_REMOVED).fetchall())
+    rows_in, rows_out = con.execute(BATCH_ROWS).fetchall()[0]
+    return StageCounts("int_positions_clean", int(rows_in), int(rows_out), removed)
 
 
 def _part_counts(

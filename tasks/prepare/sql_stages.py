@@ -73,16 +73,17 @@ def build_clean(con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]) -> St
 def build_clean_months(
     con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]
 ) -> tuple[StageCounts, list[str] | None]:
-    """`build_clean`, cleaning only the appended months when the archive grew by later months
-    alone (which it returns; None: it cleaned every row)."""
+    """`build_clean`, cleaning only the months `clean_increment.appended_months` names (which
+    it returns; None: it cleaned every row)."""
     if not warehouse.has_relation(con, "stg_positions"):
         raise warehouse.StageError("the archive is empty: run `vessel-pinn ingest FILE` first")
     with warehouse.transaction(con):
         months = clean_increment.appended_months(con, params)
         if months is None:
             counts = _clean_everything(con, params)
+            clean_increment.reset_batches(con, counts)
         else:
-            progress.report(f"prepare: cleaning only the appended months {months or 'none'}")
+            progress.report(f"prepare: cleaning only the months {months or 'none'}")
             counts = clean_increment.append_months(con, params, months)
         record_counts(con, counts)
         clean_increment.record_state(con, params, months)

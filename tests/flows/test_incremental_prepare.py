@@ -105,6 +105,33 @@ def test_three_months_one_at_a_time_equal_one_prepare_of_all(months, tmp_path):
     assert [s.removed for s in outcomes[-1]["stages"]] == [s.removed for s in full["stages"]]
 
 
+def test_a_late_month_is_cleaned_from_its_batch_on_and_equals_one_prepare_of_all(months, tmp_path):
+    config, late, at_once = load_config(SMOKE), tmp_path / "late", tmp_path / "at-once"
+    october, november, december = months
+    outcomes = []
+    for month in (october, december, november):
+        ingest_flow([str(month)], config, late)
+        outcomes.append(prepare_flow(config, late))
+        if month == october:  # as a warehouse cleaned before batches were kept
+            with warehouse.connect(late) as con:
+                con.execute("drop table clean_batches")
+    cleaned = [o["trips"]["cleaned_months"] for o in outcomes]
+    assert cleaned == [None, ["2020-12"], ["2020-11", "2020-12"]]
+    batches = "select distinct first_month, last_month from clean_batches order by all"
+    assert query(late, batches) == [("2020-10", "2020-10"), ("2020-11", "2020-12")]
+    ingest_flow([str(m) for m in months], config, at_once)
+    full = prepare_flow(config, at_once)
+    assert outcomes[-1]["data_version"] == full["data_version"]
+    clean = "select * from int_positions_clean order by mmsi, ts"
+    assert query(late, clean) == query(at_once, clean)
+    assert [s.removed for s in outcomes[-1]["stages"]] == [s.removed for s in full["stages"]]
+    assert fct_rows(late) == fct_rows(at_once)
+    incremental = prepared_contents(late, full["data_version"])
+    for name, table in prepared_contents(at_once, full["data_version"]).items():
+        same = np.array_equal if name.endswith(".npy") else pl.DataFrame.equals
+        assert same(table, incremental[name]), name
+
+
 def clean_rows(data, month):
     sql = f"select count(*) from int_positions_clean where strftime(ts, '%Y-%m') = '{month}'"
     return query(data, sql)[0][0]
@@ -142,3 +169,4 @@ def test_a_killed_prepare_s_months_are_checked_next_and_a_second_file_makes_a_mo
         "2020-10": "prepared",
         "2020-11": "stale: its files changed since the last prepare",
     }
+    assert prepare_flow(config, data)["trips"]["cleaned_months"] == ["2020-11"]  # its batch
