@@ -181,10 +181,8 @@ def _keep_batches(con: duckdb.DuckDBPyConnection) -> None:
     months = con.execute("select months from clean_state").fetchall()[0][0]
     old = con.execute(OLD_COUNTS).fetchall()
     if months and old:
-        con.executemany(
-            "insert into clean_batches values (?, ?, ?, ?, ?, ?)",
-            [(months[0], months[-1], *row) for row in old],
-        )
+        removed = {reason: rows for reason, rows, _, _ in old}
+        record_batch(con, months, StageCounts("int_positions_clean", old[0][2], old[0][3], removed))
 
 
 def record_batch(con: duckdb.DuckDBPyConnection, months: list[str], part: StageCounts) -> None:
