@@ -1,12 +1,14 @@
 """PyTorch architectures, their registry and the physics losses (DESIGN.md §5–6).
 
 `models.geodesy` needs no torch: importing it (or this package) does not load the architectures;
-the first use of `architectures`, `build_model` or `count_parameters` does.
+the first use of `architectures`, `build_model` or `count_parameters` does. `ARCHITECTURE_NAMES`
+is the registry's names without torch, for checking a config (a test holds it to the registry).
 """
 
 from typing import Any
 
 __all__ = ["architectures", "build_model", "count_parameters"]
+ARCHITECTURE_NAMES = ("lstm", "gru", "cnn", "convlstm", "tcn", "transformer")
 
 
 def __getattr__(name: str) -> Any:

@@ -2,6 +2,8 @@
 and no file or function outgrows what a reader takes in at once."""
 
 import ast
+import subprocess
+import sys
 from graphlib import CycleError, TopologicalSorter
 from pathlib import Path
 
@@ -103,3 +105,17 @@ def test_the_built_in_source_names_the_config_knows_are_the_sources_defined():
     from tasks.ingest.sources import BUILTIN_SOURCES
 
     assert tuple(BUILTIN_SOURCES) == BUILTIN_SOURCE_NAMES
+
+
+def test_preparing_imports_no_torch():
+    """The prepare flow and its config load without torch (~3 s of every prepare's start)."""
+    probe = (
+        "import sys; sys.path.insert(0, sys.argv[1]); import flows.prepare, tasks.prepare.gates;"
+        "from flows.edge import read_config; from tasks.layout import REPO_ROOT;"
+        "read_config(REPO_ROOT / 'flows' / 'configs' / 'monthly.toml');"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] == 'torch')[:3])"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", probe, str(REPO_ROOT)], capture_output=True, text=True, check=True
+    )
+    assert done.stdout.strip() == "[]", done.stdout

@@ -63,12 +63,12 @@ class GridConfig(Section):
     @field_validator("architectures")
     @classmethod
     def _registered(cls, names: list[str]) -> list[str]:
-        from models import architectures
+        from models import ARCHITECTURE_NAMES  # not the registry: it would import torch
 
-        unknown = [n for n in names if n not in architectures()]
+        unknown = [n for n in names if n not in ARCHITECTURE_NAMES]
         if unknown:
             raise ValueError(
-                f"unknown architectures {unknown}; known: {', '.join(architectures())}"
+                f"unknown architectures {unknown}; known: {', '.join(ARCHITECTURE_NAMES)}"
             )
         return names
 

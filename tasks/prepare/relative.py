@@ -1,10 +1,8 @@
 """Windows as seen from their last observed position: metres, course frames and CV offsets."""
 
 import numpy as np
-import torch
 
-from models.baselines import constant_velocity
-from models.geodesy import to_local_m
+from models.geodesy import EARTH_RADIUS_M, to_local_m
 
 LAT, LON, SOG, COG, ACCEL, COG_RATE = range(6)
 FRAMES = ("north_east", "course")
@@ -74,10 +72,27 @@ def from_frame(vectors: np.ndarray, cog_deg: np.ndarray, frame: str) -> np.ndarr
     return np.stack([a * np.cos(psi) - c * np.sin(psi), a * np.sin(psi) + c * np.cos(psi)], -1)
 
 
+def cv_positions_deg(origin: np.ndarray, horizon: int, step_s: float) -> np.ndarray:
+    """`models.baselines.constant_velocity` in numpy, so preparing needs no torch: positions
+    (B, H, 2) in degrees along the rhumb line of the last course at the last speed, in float64
+    whatever `origin` holds (in float32 the rhumb line's stretch loses most of its digits)."""
+    origin = np.asarray(origin, dtype=np.float64)
+    phi0, lmb0 = np.radians(origin[:, LAT : LAT + 1]), np.radians(origin[:, LON : LON + 1])
+    theta = np.radians(origin[:, COG : COG + 1])
+    steps = np.arange(1, horizon + 1, dtype=np.float64)
+    delta = origin[:, SOG : SOG + 1] * steps * step_s / EARTH_RADIUS_M  # (B, H) angular distance
+    phi = phi0 + delta * np.cos(theta)
+    stretch = np.log(np.tan(np.pi / 4 + phi / 2) / np.tan(np.pi / 4 + phi0 / 2))
+    flat = np.abs(stretch) < 1e-12  # due east or west: the ratio below is 0/0, its limit cos φ0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(flat, np.cos(phi0), (phi - phi0) / np.where(flat, 1.0, stretch))
+    lmb = lmb0 + delta * np.sin(theta) / ratio
+    return np.degrees(np.stack([phi, lmb], axis=-1))
+
+
 def cv_offsets_m(origin: np.ndarray, horizon: int, step_s: float) -> np.ndarray:
     """The constant-velocity extrapolation from the last state, in metres north/east: (B, H, 2)."""
-    track = constant_velocity(torch.from_numpy(np.ascontiguousarray(origin)), horizon, step_s)
-    return local_m(track.numpy(), origin)
+    return local_m(cv_positions_deg(origin, horizon, step_s), origin)
 
 
 def relative_inputs(

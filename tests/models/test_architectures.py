@@ -5,7 +5,7 @@ import re
 import pytest
 import torch
 
-from models import architectures, build_model, count_parameters
+from models import ARCHITECTURE_NAMES, architectures, build_model, count_parameters
 from models.registry import SIZES, ModelShape, zero_head
 from tests.conftest import REPO
 
@@ -21,6 +21,7 @@ def readme_counts() -> dict[tuple[str, str], list[int]]:
 
 def test_registry_lists_the_six_architectures():
     assert architectures() == ("lstm", "gru", "cnn", "convlstm", "tcn", "transformer")
+    assert architectures() == ARCHITECTURE_NAMES  # what a config is checked against, sans torch
     with pytest.raises(KeyError, match="unknown architecture 'rnn'"):
         build_model("rnn", "basic", ModelShape(15, 5, 6))
 

@@ -12,6 +12,7 @@ from models.baselines import constant_velocity
 from models.geodesy import from_local_m, haversine_m
 from models.physics import expected_displacements, physics_loss
 from tasks.config import WindowsConfig
+from tasks.prepare.relative import cv_positions_deg
 from tasks.prepare.scaling import fit_scaler
 from tasks.prepare.target_stats import fit_target_stats
 from tasks.prepare.windows import SplitArrays, build_windows
@@ -68,6 +69,20 @@ def test_every_target_round_trips_to_lat_lon_within_a_centimetre(target, frame, 
     far = haversine_m(origin[:, None, 0], origin[:, None, 1], true[..., 0], true[..., 1]).max()
     assert far > 45_000  # the windows do reach ~50 km from their last observed point
     assert haversine_m(back[..., 0], back[..., 1], true[..., 0], true[..., 1]).max() < 0.01
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_the_numpy_constant_velocity_of_the_targets_is_the_torch_baseline(dtype):
+    raw = windows_near(60.0, 5.0, 256, 15, seed=5, max_speed=25.0)
+    origin = np.ascontiguousarray(raw[:, W_IN - 1]).astype(dtype)
+    origin[:4, 3] = [90.0, 270.0, 0.0, 180.0]  # due east and west (the 0/0 limit), north, south
+    origin[4, 2] = 0.0  # standing still
+    ours = cv_positions_deg(origin, 15, STEP_S)
+    theirs = constant_velocity(torch.from_numpy(origin.astype(np.float64)), 15, STEP_S).numpy()
+    assert ours.dtype == np.float64  # float32 states too: their rhumb line needs the digits
+    assert np.isfinite(ours).all()
+    np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-12)  # degrees: rounding only
+    assert np.abs(ours[:, -1] - origin[:, None, :2][:, 0]).max() > 0.1  # it does move
 
 
 @pytest.mark.parametrize("name", architectures())
