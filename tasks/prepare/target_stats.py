@@ -1,6 +1,7 @@
 """Standardisation of the relative targets, fitted on training windows only and saved with them."""
 
 import json
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -48,26 +49,19 @@ def _positive(values: np.ndarray) -> list[float]:
 def fit_target_stats(
     train_raw: np.ndarray, starts: dict[int, np.ndarray], input_steps: int, step_s: float
 ) -> TargetStats:
-    """From training windows (`starts`: first rows per horizon) of the training split only."""
+    """From training windows (`starts`: first rows per horizon) of the training split only; the
+    input statistics and the target scales are computed side by side (numpy frees the GIL)."""
     rng = np.random.default_rng(0)
     picked = {h: _sample(s, rng) for h, s in sorted(starts.items())}
     shortest = picked[min(picked)] if picked else np.zeros(0, dtype=np.int64)
     if len(shortest) == 0:
         raise ValueError("no training windows to compute the target statistics from")
     raw_in = train_raw[shortest[:, None] + np.arange(input_steps)]
-    north_east = local_m(raw_in, raw_in[:, -1])  # (B, W_in, 2), shared by both frames
-    features, mean, std = {}, {}, {}
-    for frame in FRAMES:
-        flat = relative_inputs(raw_in, frame, north_east).reshape(-1, len(all_features(frame)))
-        features[frame] = list(all_features(frame))
-        mean[frame], std[frame] = [float(v) for v in flat.mean(axis=0)], _positive(flat.std(0))
-    scales = {}
-    for h, rows in picked.items():
-        raw = train_raw[rows[:, None] + np.arange(input_steps + h)]
-        offset = target_m("offset", raw, input_steps, step_s)
-        targets = {"offset": offset, "residual": residual_m(offset, raw, input_steps, step_s)}
-        for target, metres in targets.items():
-            scales[f"{target}-h{h}"] = _positive(np.array([np.sqrt(np.mean(metres**2))]))[0]
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        inputs = pool.submit(_input_stats, raw_in)
+        scales = pool.submit(_target_scales, train_raw, picked, input_steps, step_s)
+        features, mean, std = inputs.result()
+        output_scales = scales.result()
     step = np.sqrt(np.mean((train_raw[:, SOG] * step_s) ** 2))
     return TargetStats(
         input_steps,
@@ -75,10 +69,35 @@ def fit_target_stats(
         features,
         mean,
         std,
-        scales,
+        output_scales,
         _positive(np.array([step]))[0],
         len(shortest),
     )
+
+
+def _input_stats(raw_in: np.ndarray) -> tuple[dict, dict, dict]:
+    """Feature names, mean and std per frame of the relative inputs of windows (B, W_in, 6)."""
+    north_east = local_m(raw_in, raw_in[:, -1])  # (B, W_in, 2), shared by both frames
+    features, mean, std = {}, {}, {}
+    for frame in FRAMES:
+        flat = relative_inputs(raw_in, frame, north_east).reshape(-1, len(all_features(frame)))
+        features[frame] = list(all_features(frame))
+        mean[frame], std[frame] = [float(v) for v in flat.mean(axis=0)], _positive(flat.std(0))
+    return features, mean, std
+
+
+def _target_scales(
+    train_raw: np.ndarray, picked: dict[int, np.ndarray], input_steps: int, step_s: float
+) -> dict[str, float]:
+    """The RMS (m) of each target at each horizon, over that horizon's sampled windows."""
+    scales = {}
+    for h, rows in picked.items():
+        raw = train_raw[rows[:, None] + np.arange(input_steps + h)]
+        offset = target_m("offset", raw, input_steps, step_s)
+        targets = {"offset": offset, "residual": residual_m(offset, raw, input_steps, step_s)}
+        for target, metres in targets.items():
+            scales[f"{target}-h{h}"] = _positive(np.array([np.sqrt(np.mean(metres**2))]))[0]
+    return scales
 
 
 def save_target_stats(stats: TargetStats, folder: Path) -> Path:

@@ -1,5 +1,6 @@
 """Rule 14: stride-1 sliding windows per segment, as an index over one array per split."""
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -27,18 +28,44 @@ class SplitArrays:
 
 
 def split_arrays(points: pl.DataFrame, segments: pl.DataFrame) -> dict[str, SplitArrays]:
-    """Contiguous raw feature arrays per split, segments in id order, points in time order."""
-    joined = points.join(segments.select("segment_id", "split"), on="segment_id").sort(
-        "segment_id", "ts"
-    )
+    """Contiguous raw feature arrays per split, segments in id order, points in time order (the
+    staged trip points are in that order already; other frames are sorted first)."""
+    segment, t = points["segment_id"].to_numpy(), points["ts"].to_physical().to_numpy()
+    if not _in_segment_time_order(segment, t):
+        points = points.sort("segment_id", "ts")
+        segment = points["segment_id"].to_numpy()
+    features = points.select(FEATURES).to_numpy().astype(np.float64, copy=False)
+    split = _split_codes(segment, segments)
     out = {}
-    for split in SPLITS:
-        part = joined.filter(pl.col("split") == split)
-        ids, lengths = np.unique(part["segment_id"].to_numpy(), return_counts=True)
-        offsets = np.concatenate(([0], np.cumsum(lengths)[:-1])).astype(np.int64)
-        raw = part.select(FEATURES).to_numpy().astype(np.float64)
-        out[split] = SplitArrays(raw, ids, offsets, lengths.astype(np.int64))
+    for code, name in enumerate(SPLITS):
+        rows = np.flatnonzero(split == code)
+        ids, offsets, lengths = _runs(segment[rows])
+        out[name] = SplitArrays(features[rows], ids, offsets, lengths)
     return out
+
+
+def _in_segment_time_order(segment: np.ndarray, t: np.ndarray) -> bool:
+    step = np.diff(segment)
+    return bool(np.all((step > 0) | ((step == 0) & (np.diff(t) > 0))))
+
+
+def _split_codes(segment: np.ndarray, segments: pl.DataFrame) -> np.ndarray:
+    """Each point's split as its index in SPLITS; -1 for a segment `segments` does not keep."""
+    table = segments.select("segment_id", "split").sort("segment_id")
+    ids = table["segment_id"].to_numpy()
+    codes = table["split"].replace_strict(list(SPLITS), list(range(len(SPLITS)))).to_numpy()
+    if len(ids) == 0:
+        return np.full(len(segment), -1)
+    at = np.minimum(np.searchsorted(ids, segment), len(ids) - 1)
+    return np.where(ids[at] == segment, codes[at], -1)
+
+
+def _runs(segment: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The ids, first rows and lengths of the runs of a sorted id array (int64)."""
+    starts = np.flatnonzero(np.diff(segment, prepend=segment[:1] - 1)) if len(segment) else []
+    starts = np.asarray(starts, dtype=np.int64)
+    lengths = np.diff(np.append(starts, len(segment))).astype(np.int64)
+    return segment[starts], starts, lengths
 
 
 def window_index(arrays: SplitArrays, input_steps: int, horizon: int) -> pl.DataFrame:
@@ -48,17 +75,21 @@ def window_index(arrays: SplitArrays, input_steps: int, horizon: int) -> pl.Data
     first = np.concatenate(([0], np.cumsum(counts)[:-1]))
     within = np.arange(int(counts.sum())) - np.repeat(first, counts)
     last = counts[segment] - 1
-    position = np.full(len(within), None, dtype=object)
-    position[within == (last // 2)] = "middle"
-    position[within == last] = "end"
-    position[within == 0] = "begin"
+    within_s, last_s = pl.Series(within), pl.Series(last)
+    position = (
+        pl.when(within_s == 0)
+        .then(pl.lit("begin"))
+        .when(within_s == last_s)
+        .then(pl.lit("end"))
+        .when(within_s == last_s // 2)
+        .then(pl.lit("middle"))
+    )
     return pl.DataFrame(
         {
             "segment_id": arrays.segment_id[segment],
             "start_idx": arrays.offset[segment] + within,
-            "case2_position": pl.Series(position, dtype=pl.String),
         }
-    )
+    ).with_columns(position.cast(pl.String).alias("case2_position"))
 
 
 def build_windows(
@@ -91,10 +122,18 @@ def save_windows(
     stats: TargetStats,
     index: pl.DataFrame,
 ) -> None:
-    """Write raw and scaled arrays per split, the scaler, target statistics and window index."""
-    for split, part in arrays.items():
-        np.save(folder / raw_file(split), part.raw)
-        np.save(folder / scaled_file(split), scaler.scale(part.raw))
+    """Write raw and scaled arrays per split (two at a time: numpy and the writes free the GIL),
+    the scaler, target statistics and window index."""
+
+    def write(job: tuple[str, bool]) -> None:
+        split, scaled = job
+        raw = arrays[split].raw
+        path = folder / (scaled_file(split) if scaled else raw_file(split))
+        np.save(path, scaler.scale(raw) if scaled else raw)
+
+    jobs = [(split, scaled) for split in arrays for scaled in (False, True)]
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        list(pool.map(write, jobs))
     save_scaler(scaler, folder)
     save_target_stats(stats, folder)
     index.write_parquet(folder / WINDOWS_FILE)

@@ -48,6 +48,20 @@ def test_window_count_and_case2_positions_on_a_known_segment():
     assert seg3["start_idx"].min() == 40 + 19  # offsets run over the whole split array
 
 
+def test_split_arrays_sort_shuffled_points_and_leave_out_segments_not_kept():
+    data = points({4: 30, 1: 25, 2: 20, 3: 22})
+    kept = segments({4: "train", 1: "train", 3: "test"})  # segment 2 was cut
+    ordered = split_arrays(data, kept)
+    shuffled = split_arrays(data.sample(fraction=1.0, shuffle=True, seed=3), kept)
+    train = ordered["train"]
+    assert train.segment_id.tolist() == [1, 4] and train.length.tolist() == [25, 30]
+    assert train.offset.tolist() == [0, 25] and train.raw[25, 0] == 4000.0  # segment 4's first
+    assert ordered["test"].segment_id.tolist() == [3] and len(ordered["validation"].raw) == 0
+    for split, arrays in ordered.items():
+        for field in ("raw", "segment_id", "offset", "length"):
+            assert np.array_equal(getattr(arrays, field), getattr(shuffled[split], field)), split
+
+
 def test_scaler_is_fitted_on_train_only(tmp_path):
     data = points({1: 30, 2: 30, 3: 30})
     arrays = split_arrays(data, segments({1: "train", 2: "validation", 3: "test"}))
