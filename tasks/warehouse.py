@@ -18,6 +18,7 @@ SQL_DIR = REPO_ROOT / "sql"
 WAREHOUSE_FILE = "warehouse.duckdb"
 _PARAM = re.compile(r"\$([a-z_][a-z0-9_]*)")
 _MATERIALIZED = re.compile(r"^--\s*materialized:\s*(table|view|ephemeral|query)\s*$", re.M)
+PARQUET_OPTIONS = "format parquet, compression zstd, dictionary_size_limit 1"
 TABLE_IN_MAIN = (
     "select count(*) from duckdb_tables() where table_name = $name "
     "and database_name = current_database() and schema_name = current_schema()"
@@ -128,6 +129,23 @@ def _build_table(con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str,
     sql = compiled_sql(stem)
     con.execute(f"create or replace table {stem} as\n{sql}", bind_params(stem, sql, params))
     return scalar(con, f"select count(*) from {stem}")
+
+
+def copy_to_parquet(
+    con: duckdb.DuckDBPyConnection, select: str, params: Mapping[str, Any], path: Path
+) -> None:
+    """Write a select's rows to Parquet, zstd with plain pages: dictionary pages of float columns
+    (DuckDB's default) made the trip points twice the size and twice as slow to write."""
+    target = sql_literal(str(path))
+    con.execute(f"copy (\n{select}\n) to {target} ({PARQUET_OPTIONS})", params)
+
+
+def write_parquet(
+    con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any], path: Path
+) -> None:
+    """Write a `query` stage's rows to Parquet (as `copy_to_parquet`)."""
+    sql = compiled_sql(stem)
+    copy_to_parquet(con, sql, bind_params(stem, sql, params), path)
 
 
 def run_query(con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any]) -> pa.Table:

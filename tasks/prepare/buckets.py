@@ -75,9 +75,10 @@ def _store_new_trips(con: duckdb.DuckDBPyConnection, staging: Path, cache: Path)
     outcomes = pl.read_parquet(built / "*" / "outcomes.parquet", hive_partitioning=False)
     part = trip_cache.new_part_name()
     cache.mkdir(parents=True, exist_ok=True)
-    points = con.read_parquet(str(built / "*" / "points.parquet"), hive_partitioning=False)
+    points = "select * from read_parquet($files, hive_partitioning = false)"
     with atomic.replacing(cache / part) as staged:
-        points.write_parquet(str(staged), compression="zstd")
+        files = {"files": str(built / "*" / "points.parquet")}
+        warehouse.copy_to_parquet(con, points, files, staged)
     kept = pl.col("outcome") == trip_cache.KEPT
     return outcomes.with_columns(pl.when(kept).then(pl.lit(part)).alias("part"))
 
@@ -103,8 +104,8 @@ def _write_trip_points(
     parts = sorted(str(cache / name) for name in kept["part"].unique())
     con.register("trip_index", kept.select("trip_id", "part").to_arrow())
     try:
-        points = warehouse.relation(con, "int_cached_trip_points", {"parts": parts})
-        points.write_parquet(str(staging / TRIP_POINTS_FILE), compression="zstd")
+        params = {"parts": parts}
+        warehouse.write_parquet(con, "int_cached_trip_points", params, staging / TRIP_POINTS_FILE)
     finally:
         con.unregister("trip_index")
     segments = warehouse.relation(
