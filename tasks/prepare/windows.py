@@ -72,7 +72,7 @@ def window_index(arrays: SplitArrays, input_steps: int, horizon: int) -> pl.Data
     """`segment_id, start_idx, case2_position` of every window; `points − W_in − H + 1` each."""
     counts = np.maximum(arrays.length - input_steps - horizon + 1, 0)
     segment = np.repeat(np.arange(len(counts)), counts)
-    first = np.concatenate(([0], np.cumsum(counts)[:-1]))
+    first = np.cumsum(counts) - counts  # each segment's first window (an empty split: none)
     within = np.arange(int(counts.sum())) - np.repeat(first, counts)
     last = counts[segment] - 1
     within_s, last_s = pl.Series(within), pl.Series(last)
