@@ -11,6 +11,7 @@ from prefect import task
 from tasks import progress
 from tasks.config import WindowsConfig
 from tasks.layout import SEGMENTS_FILE, TRIP_POINTS_FILE, WINDOWS_FILE, raw_file, scaled_file
+from tasks.prepare.interpolate import trip_bounds
 from tasks.prepare.kinematics import FEATURES
 from tasks.prepare.scaling import MinMaxScaler, fit_scaler, save_scaler
 from tasks.prepare.split import SPLITS
@@ -62,10 +63,11 @@ def _split_codes(segment: np.ndarray, segments: pl.DataFrame) -> np.ndarray:
 
 def _runs(segment: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The ids, first rows and lengths of the runs of a sorted id array (int64)."""
-    starts = np.flatnonzero(np.diff(segment, prepend=segment[:1] - 1)) if len(segment) else []
-    starts = np.asarray(starts, dtype=np.int64)
-    lengths = np.diff(np.append(starts, len(segment))).astype(np.int64)
-    return segment[starts], starts, lengths
+    if len(segment) == 0:
+        none = np.zeros(0, dtype=np.int64)
+        return segment[:0], none, none
+    bounds = trip_bounds(segment)
+    return segment[bounds[:-1]], bounds[:-1], np.diff(bounds)
 
 
 def window_index(arrays: SplitArrays, input_steps: int, horizon: int) -> pl.DataFrame:
