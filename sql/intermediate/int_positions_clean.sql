@@ -1,8 +1,11 @@
 -- grain: one row per (mmsi, ts): positions that pass every rule, sentinels nulled, COG wrapped
--- into [0, 360), duplicates dropped (the first in a total row order is kept), and each point's
--- gap to the previous one, trip number and implied speed from it (great circle, R = 6 371 000 m
--- / gap, in knots), all from one sort by vessel and time. tasks/jumps.py then removes the fixes
--- whose implied speed from the previous kept fix exceeds $max_sog_kn.
+-- into [0, 360), duplicates dropped (the first in the order of the kept columns is kept), and
+-- each point's gap to the previous one, trip number and implied speed from it (great circle,
+-- R = 6 371 000 m / gap, in knots), all from one sort by vessel and time. The `source` and
+-- `source_file` strings are projected away before the sort: carried through it they cost a
+-- quarter of the stage, and nothing after it reads them (stg_positions keeps them).
+-- tasks/jumps.py then removes the fixes whose implied speed from the previous kept fix exceeds
+-- $max_sog_kn.
 -- params: $trip_gap_s (and those of int_positions_flagged)
 with
 flagged as (select * from int_positions_flagged),
@@ -18,8 +21,6 @@ cleaned as (
         case when heading_deg between 0 and 359 then heading_deg end as heading_deg,
         ship_type,
         kinematics_derived,
-        source,
-        source_file,
     from kept
 ),
 ordered as (
@@ -27,7 +28,7 @@ ordered as (
         *,
         lag(ts) over (
             partition by mmsi
-            order by ts, source_file, lat, lon, sog_kn, cog_deg, heading_deg, ship_type
+            order by ts, lat, lon, sog_kn, cog_deg, heading_deg, ship_type, kinematics_derived
         ) as previous_ts,
     from cleaned
 ),

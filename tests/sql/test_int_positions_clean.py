@@ -92,7 +92,16 @@ def test_duplicates_keep_one_row_whatever_the_input_order(con):
     first = kept(con)
     clean(con, [b, a])
     assert kept(con) == first
-    assert first[0][2] == 40.2  # the row from a.csv wins: source_file orders first
+    assert first[0][2] == 40.1  # the lower latitude wins: the kept columns order the copies
+
+
+def test_copies_from_two_files_are_one_row_without_the_file_names(con):
+    a, b = row(source="noaa", source_file="b.csv"), row(source="dma", source_file="a.csv")
+    counts = clean(con, [a, b])
+    assert counts.rows_out == 1
+    assert counts.removed["duplicate"] == 1
+    columns = {c[0] for c in con.execute("describe int_positions_clean").fetchall()}
+    assert not columns & {"source", "source_file"}  # projected away before the sort
 
 
 def test_region_time_and_ship_type_filters(con):
