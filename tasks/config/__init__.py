@@ -11,6 +11,7 @@ from tasks.config.data import (
     SourceMapping,
     SplitConfig,
     WindowsConfig,
+    utc_naive,
 )
 from tasks.config.training import (
     EncodingConfig,
@@ -48,4 +49,5 @@ __all__ = [
     "WarehouseConfig",
     "WindowsConfig",
     "load_config",
+    "utc_naive",
 ]

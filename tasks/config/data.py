@@ -1,6 +1,7 @@
 """The config sections that shape the prepared data: sources, cleaning, trips, split, windows."""
 
-from datetime import datetime
+import zoneinfo
+from datetime import UTC, datetime
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
@@ -13,7 +14,7 @@ CANONICAL_INPUT_COLUMNS = ("mmsi", "ts", "lat", "lon", "sog", "cog", "heading", 
 class Section(BaseModel):
     """A frozen config section that refuses unknown keys."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class SourceMapping(Section):
@@ -34,7 +35,37 @@ class SourceMapping(Section):
         missing = [name for name in ("mmsi", "ts", "lat", "lon") if name not in columns]
         if missing:
             raise ValueError(f"missing required columns: {', '.join(missing)}")
+        by_header: dict[str, list[str]] = {}
+        for key, header in columns.items():
+            by_header.setdefault(header.strip().lstrip("#").strip().lower(), []).append(key)
+        twice = [
+            f"{' and '.join(keys)} both read {columns[keys[0]]!r}"
+            for keys in by_header.values()
+            if len(keys) > 1
+        ]
+        if twice:
+            raise ValueError(f"one column per key: {'; '.join(twice)}")
         return columns
+
+    @field_validator("delimiter")
+    @classmethod
+    def _one_byte(cls, delimiter: str) -> str:
+        if not delimiter.isascii() or delimiter in '"\r\n':
+            raise ValueError(
+                f"one ASCII character other than a quote or line end, not {delimiter!r}"
+            )
+        return delimiter
+
+    @field_validator("timezone")
+    @classmethod
+    def _known_zone(cls, zone: str) -> str:
+        try:
+            zoneinfo.ZoneInfo(zone)
+        except (zoneinfo.ZoneInfoNotFoundError, ValueError) as exc:
+            raise ValueError(
+                f"unknown time zone {zone!r}; use an IANA name such as UTC or Europe/Copenhagen"
+            ) from exc
+        return zone
 
 
 class IngestConfig(Section):
@@ -83,15 +114,31 @@ class CleanConfig(Section):
         if unknown:
             known = ", ".join(SHIP_TYPE_CODES)
             raise ValueError(f"unknown ship types {unknown}; known: all, {known} or AIS codes")
+        codes = [v for v in value if isinstance(v, int) and not 0 <= v <= 99]
+        if codes:
+            raise ValueError(f"AIS ship-type codes are 0–99, not {codes}")
         if not value:
             raise ValueError('needs at least one ship type, or "all"')
         return value
 
     @model_validator(mode="after")
-    def _time_ordered(self) -> "CleanConfig":
-        if self.time_start and self.time_end and self.time_start >= self.time_end:
+    def _ordered(self) -> "CleanConfig":
+        start, end = utc_naive(self.time_start), utc_naive(self.time_end)
+        if start and end and start >= end:
             raise ValueError("time_start must be before time_end")
+        if self.min_sog_kn > self.max_sog_kn:
+            raise ValueError(
+                f"min_sog_kn ({self.min_sog_kn:g}) must not be above max_sog_kn "
+                f"({self.max_sog_kn:g})"
+            )
         return self
+
+
+def utc_naive(value: datetime | None) -> datetime | None:
+    """A TOML datetime as naive UTC: zone-less ones are UTC already, others are converted."""
+    if value is None or value.tzinfo is None:
+        return value
+    return value.astimezone(UTC).replace(tzinfo=None)
 
 
 class InterpolateConfig(Section):
@@ -115,6 +162,9 @@ class SplitConfig(Section):
     """Rule 12 by vessel (the paper), or by time: train on earlier months, test on the newest."""
 
     kind: Literal["vessel", "time"] = "vessel"
+    # a month with fewer positions than this share of the median month is partial (status
+    # marks it; a time split never tests on partial months alone)
+    partial_month_fraction: float = Field(0.10, ge=0.0, lt=1.0)
     test_fraction: float = Field(0.10, gt=0.0, lt=1.0)
     validation_fraction: float = Field(0.20, gt=0.0, lt=1.0)
     seed: int = 42
@@ -126,7 +176,7 @@ class SplitConfig(Section):
 class WindowsConfig(Section):
     """Rule 14: sliding windows of `input_steps` in, each horizon out, stride 1."""
 
-    input_steps: int = Field(15, ge=2)
+    input_steps: int = Field(15, ge=2, le=10_000)
     horizons: list[int] = Field([5, 10, 15], min_length=1)
 
     @field_validator("horizons")

@@ -1,5 +1,6 @@
 """The config sections of training, evaluation, reporting and resources."""
 
+import re
 from typing import Any, Literal
 
 from pydantic import Field, field_validator
@@ -52,13 +53,23 @@ class EncodingConfig(Section):
 class GridConfig(Section):
     """DESIGN.md §6: the training grid; λ applies to physics orders 1 and 2 only."""
 
-    architectures: list[str] = ["lstm", "gru", "cnn", "convlstm", "tcn", "transformer"]
-    sizes: list[Literal["basic", "complex"]] = ["basic", "complex"]
-    orders: list[Literal[0, 1, 2]] = [0, 1, 2]
-    targets: list[Literal["absolute", "offset", "residual"]] = ["residual"]
-    lambdas: list[float] = [1e-4, 1e-3, 1e-2, 1e-1, 1.0]
-    horizons: list[int] = [5, 10, 15]
-    seeds: list[int] = [0]
+    architectures: list[str] = Field(
+        ["lstm", "gru", "cnn", "convlstm", "tcn", "transformer"], min_length=1
+    )
+    sizes: list[Literal["basic", "complex"]] = Field(["basic", "complex"], min_length=1)
+    orders: list[Literal[0, 1, 2]] = Field([0, 1, 2], min_length=1)
+    targets: list[Literal["absolute", "offset", "residual"]] = Field(["residual"], min_length=1)
+    lambdas: list[float] = Field([1e-4, 1e-3, 1e-2, 1e-1, 1.0], min_length=1)
+    horizons: list[int] = Field([5, 10, 15], min_length=1)
+    seeds: list[int] = Field([0], min_length=1)
+
+    @field_validator("architectures", "sizes", "orders", "targets", "lambdas", "horizons", "seeds")
+    @classmethod
+    def _distinct(cls, values: list) -> list:
+        repeated = sorted({str(v) for v in values if values.count(v) > 1})
+        if repeated:
+            raise ValueError(f"each value once: {', '.join(repeated)} repeated")
+        return values
 
     @field_validator("architectures")
     @classmethod
@@ -100,11 +111,24 @@ class ExecutorConfig(Section):
     pool_min_points: int = Field(8_000_000, ge=0)
 
 
+MIN_MEMORY_BYTES = 100e6
+MEMORY_UNITS = {"KB": 1e3, "MB": 1e6, "GB": 1e9, "TB": 1e12}
+MEMORY_UNITS |= {"KiB": 2.0**10, "MiB": 2.0**20, "GiB": 2.0**30, "TiB": 2.0**40}
+
+
 class WarehouseConfig(Section):
     """DuckDB resources: big sorts spill to `<data-dir>/tmp` beyond the memory limit."""
 
     memory_limit: str = Field("2GB", pattern=r"^\d+(\.\d+)?\s*(KB|MB|GB|TB|KiB|MiB|GiB|TiB)$")
     threads: int | None = Field(None, ge=1)
+
+    @field_validator("memory_limit")
+    @classmethod
+    def _enough(cls, limit: str) -> str:
+        number, unit = re.fullmatch(r"([\d.]+)\s*(\w+)", limit).groups()
+        if float(number) * MEMORY_UNITS[unit] < MIN_MEMORY_BYTES:
+            raise ValueError(f"{limit!r} is below 100 MB, too little for DuckDB's sorts")
+        return limit
 
 
 class QualityConfig(Section):

@@ -98,23 +98,43 @@ def _describe(error: ValidationError) -> str:
     return "\n".join(lines)
 
 
+MAX_CONFIG_BYTES = 1 << 20  # a config is a few kB; more is not a config
+
+
+def _read_text(path: Path) -> str:
+    """The file's text: a regular file of at most MAX_CONFIG_BYTES, UTF-8, a BOM allowed."""
+    try:
+        if not path.exists():
+            raise ConfigError(f"{path}: config file not found")
+        if not path.is_file():  # a folder, a fifo, a device: never read (a fifo would hang)
+            raise ConfigError(f"{path}: not a regular file; a config is a TOML file")
+        with path.open("rb") as fh:
+            data = fh.read(MAX_CONFIG_BYTES + 1)
+    except OSError as exc:  # no permission, a name too long
+        raise ConfigError(f"{path}: cannot read the config: {exc.strerror or exc}") from exc
+    if len(data) > MAX_CONFIG_BYTES:
+        raise ConfigError(f"{path}: larger than {MAX_CONFIG_BYTES >> 20} MB; not a config")
+    try:
+        return data.decode("utf-8").removeprefix("\ufeff")  # some editors write a BOM
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path}: not UTF-8 text (byte {exc.start}): a TOML file is") from exc
+
+
 def load_config(path: Path | str | None = None) -> Config:
     """Load and validate a TOML config; errors name the file and each bad key's dotted name."""
     path = Path(path) if path else CONFIG_DIR / "default.toml"
+    text = _read_text(path)
     try:
-        text = path.read_text()
         raw = tomllib.loads(text)
-    except FileNotFoundError as exc:
-        raise ConfigError(f"{path}: config file not found") from exc
-    except UnicodeDecodeError as exc:
-        raise ConfigError(f"{path}: not UTF-8 text (byte {exc.start}): a TOML file is") from exc
-    except OSError as exc:  # a directory, no permission
-        raise ConfigError(f"{path}: cannot read the config: {exc.strerror or exc}") from exc
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: not valid TOML: {exc}") from exc
+    except RecursionError as exc:
+        raise ConfigError(f"{path}: tables or arrays nested too deeply to be a config") from exc
     try:
         config = Config.model_validate(raw)
     except ValidationError as exc:
         raise ConfigError(f"{path}: invalid configuration\n{_describe(exc)}") from exc
+    except RecursionError as exc:
+        raise ConfigError(f"{path}: tables or arrays nested too deeply to be a config") from exc
     config._source_text = text
     return config

@@ -111,7 +111,7 @@ def test_unknown_architecture_and_non_positive_lambda_fail_at_load(tmp_path):
     [
         (b"\x00\x01\xff\xfe", "not UTF-8 text"),
         (b"# a comment with \xd8 in latin-1\n[train]\nepochs = 2\n", "not UTF-8 text"),
-        (None, "cannot read the config"),  # a directory
+        (None, "not a regular file"),  # a directory
     ],
 )
 def test_unreadable_configs_are_one_config_error_naming_the_file(tmp_path, content, message):
