@@ -1,10 +1,11 @@
-"""CSV text in bounded chunks cut at line ends, its empty lines dropped and counted."""
+"""CSV text in bounded chunks cut at line ends; each line a raw row, or dropped and counted."""
 
+import csv
 import io
 import zipfile
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import BinaryIO
 
@@ -13,7 +14,10 @@ import polars as pl
 
 CHUNK_BYTES = 1 << 23  # 8 MB of text per parse: ~50,000 AIS rows
 MAX_LINE_BYTES = 1 << 26
-SHORT_LINE_BYTES = 24  # MMSI, time, lat and lon alone take more
+NEWLINE, CARRIAGE_RETURN, QUOTE = 10, 13, 34
+KEPT, EMPTY, QUOTED, RAGGED, UNBALANCED_QUOTE = 0, 1, 2, 3, 4  # what became of each line
+REASONS = {EMPTY: "empty_line", RAGGED: "ragged", UNBALANCED_QUOTE: "unbalanced_quote"}
+csv.field_size_limit(MAX_LINE_BYTES)
 
 
 class ChunkError(ValueError):
@@ -21,12 +25,21 @@ class ChunkError(ValueError):
 
 
 @dataclass(frozen=True)
+class CsvLayout:
+    """A CSV's shape from its header: fields per line, and the field index of each input."""
+
+    fields: int
+    indices: dict[str, int]  # canonical input name → 0-based field
+    delimiter: str = ","
+
+
+@dataclass(frozen=True)
 class RawBatch:
     """Raw rows of one chunk (canonical input names and `row`, the 0-based data line)."""
 
     frame: pl.DataFrame
-    empty_lines: int = 0
-    first_empty: int | None = None
+    dropped: dict[str, int] = field(default_factory=dict)  # reason → lines not made rows
+    first_dropped: dict[str, int] = field(default_factory=dict)  # reason → its first line
     lossy_rows: int = 0  # rows with bytes that are not UTF-8, decoded with replacements
 
 
@@ -41,54 +54,118 @@ def open_bytes(path: Path, member: str | None) -> Iterator[BinaryIO]:
         yield fh
 
 
+def _too_long(path: Path, line: int) -> ChunkError:
+    return ChunkError(
+        f"{path}: line {line + 1} is longer than {MAX_LINE_BYTES >> 20} MB, the longest line "
+        "ingest reads (an AIS row is under 1 kB): not a dump of AIS rows"
+    )
+
+
 def line_chunks(fh: BinaryIO, path: Path) -> Iterator[bytes]:
-    """Blocks of about CHUNK_BYTES that end at a line end (the last one may not)."""
-    rest = b""
+    """Blocks of about CHUNK_BYTES that end at a line end (the last one may not); a line
+    longer than MAX_LINE_BYTES refuses the file, naming it (1-based, header included)."""
+    rest, lines = b"", 0
     while block := fh.read(CHUNK_BYTES):
         block = rest + block
-        cut = block.rfind(b"\n") + 1
-        if cut == 0 and len(block) > MAX_LINE_BYTES:
-            raise ChunkError(f"{path}: a line longer than {MAX_LINE_BYTES >> 20} MB")
+        first_end, cut = block.find(b"\n"), block.rfind(b"\n") + 1
+        if first_end > MAX_LINE_BYTES or (cut == 0 and len(block) > MAX_LINE_BYTES):
+            raise _too_long(path, lines)
         rest = block[cut:]
         if cut:
+            lines += block.count(b"\n", 0, cut)
             yield block[:cut]
+    if len(rest) > MAX_LINE_BYTES:
+        raise _too_long(path, lines)
     if rest:
         yield rest
 
 
-def _empty_lines(chunk: bytes) -> np.ndarray:
-    """Per line of `chunk`: True where it is empty (nothing, or only a carriage return)."""
-    text = np.frombuffer(chunk, dtype=np.uint8)
-    ends = np.flatnonzero(text == 10)
-    if not chunk.endswith(b"\n"):
-        ends = np.append(ends, len(chunk))
-    starts = np.concatenate(([0], ends[:-1] + 1))
-    lengths = ends - starts
-    first = text[np.minimum(starts, len(chunk) - 1)]
-    return (lengths == 0) | ((lengths == 1) & (first == 13))
+def line_count(chunk: bytes) -> int:
+    """Lines in a chunk, the last counted whether or not it ends with a line end."""
+    return chunk.count(b"\n") + (not chunk.endswith(b"\n"))
 
 
-def _without_empty(chunk: bytes, lines: int) -> tuple[bytes, np.ndarray | None]:
-    """The chunk without its empty lines, and the indices of the kept lines (None: all kept).
+@dataclass(frozen=True)
+class _Lines:
+    """Where each line of a chunk starts, where its text stops (before CR LF) and ends."""
 
-    Only a chunk of many short lines is searched: a real AIS row is longer than
-    SHORT_LINE_BYTES, and the few empty lines of a real dump parse as unparseable rows.
-    """
-    if lines * SHORT_LINE_BYTES < len(chunk):
-        return chunk, None
-    empty = _empty_lines(chunk)
-    pieces = chunk[:-1].split(b"\n") if chunk.endswith(b"\n") else chunk.split(b"\n")
-    kept = np.flatnonzero(~empty)
-    return b"".join(pieces[i] + b"\n" for i in kept), kept
+    starts: np.ndarray
+    stops: np.ndarray
+    ends: np.ndarray
+
+    def per_line(self, positions: np.ndarray) -> np.ndarray:
+        """How many of the byte `positions` fall in each line."""
+        owner = np.searchsorted(self.ends, positions, side="right")
+        return np.bincount(owner, minlength=len(self.ends))
 
 
-def _lossy_rows(chunk: bytes) -> int:
+def _lines(text: np.ndarray) -> _Lines:
+    ends = np.flatnonzero(text == NEWLINE) + 1
+    if len(text) and text[-1] != NEWLINE:
+        ends = np.append(ends, len(text))
+    starts = np.concatenate(([0], ends[:-1])).astype(ends.dtype)
+    stops = ends - (text[ends - 1] == NEWLINE)
+    crlf = (stops > starts) & (text[np.maximum(stops - 1, 0)] == CARRIAGE_RETURN)
+    return _Lines(starts, stops - crlf, ends)
+
+
+def _plain_frame(
+    text: np.ndarray, lines: _Lines, keep: np.ndarray, layout: CsvLayout
+) -> pl.DataFrame:
+    """The kept unquoted lines, each with exactly the header's fields, as string columns."""
+    names = list(layout.indices)
+    if not keep.any():
+        return pl.DataFrame(schema=dict.fromkeys(names, pl.String))
+    kept = text if keep.all() else text[np.repeat(keep, lines.ends - lines.starts)]
+    by_index = {index: name for name, index in layout.indices.items()}
+    frame = pl.read_csv(
+        io.BytesIO(kept.tobytes()),
+        has_header=False,
+        separator=layout.delimiter,
+        quote_char=None,  # no quote on these lines: a field is its bytes between delimiters
+        infer_schema=False,
+        encoding="utf8-lossy",
+        columns=sorted(by_index),
+    )
+    frame.columns = [by_index[i] for i in sorted(by_index)]  # read in field order
+    return frame.select(names)
+
+
+def _quoted_rows(
+    chunk: bytes, lines: _Lines, rows: np.ndarray, layout: CsvLayout
+) -> tuple[pl.DataFrame, np.ndarray, np.ndarray]:
+    """Lines holding a quote, read by Python's csv: a quote opens a field only as its first
+    character. Their frame, the kept lines' numbers, and a code per line (KEPT, RAGGED or
+    UNBALANCED_QUOTE)."""
+    names, kept, codes = list(layout.indices), [], np.zeros(len(rows), dtype=np.int8)
+    for n, i in enumerate(rows):
+        line = chunk[lines.starts[i] : lines.stops[i]].decode("utf-8", errors="replace")
+        try:
+            fields = next(csv.reader([line], delimiter=layout.delimiter, strict=True))
+        except csv.Error:
+            codes[n] = UNBALANCED_QUOTE
+            continue
+        if len(fields) != layout.fields:
+            codes[n] = RAGGED
+            continue
+        kept.append([fields[layout.indices[name]] for name in names])
+    columns = list(zip(*kept, strict=True)) if kept else [()] * len(names)
+    frame = pl.DataFrame(
+        dict(zip(names, columns, strict=True)), schema=dict.fromkeys(names, pl.String)
+    )
+    return frame, rows[codes == KEPT], codes
+
+
+def _lossy_rows(chunk: bytes, lines: _Lines, kept: np.ndarray) -> int:
+    """Kept lines with bytes that are not UTF-8."""
     if chunk.isascii():
         return 0
     try:
         chunk.decode("utf-8")
     except UnicodeDecodeError:
-        return sum(1 for line in chunk.split(b"\n") if not _decodes(line))
+        return sum(
+            not _decodes(chunk[lines.starts[i] : lines.stops[i]]) for i in np.flatnonzero(kept)
+        )
     return 0
 
 
@@ -100,49 +177,42 @@ def _decodes(line: bytes) -> bool:
     return True
 
 
-def line_count(chunk: bytes) -> int:
-    """Lines in a chunk, the last counted whether or not it ends with a line end."""
-    return chunk.count(b"\n") + (not chunk.endswith(b"\n"))
+def parse_chunk(chunk: bytes, offset: int, layout: CsvLayout) -> RawBatch:
+    """One chunk as raw rows; `offset` is the number of data lines before it. Every line is a
+    row, or dropped and counted: empty, ragged (not the header's field count), or an
+    unbalanced quote."""
+    text = np.frombuffer(chunk, dtype=np.uint8)
+    lines = _lines(text)
+    fields = np.add.reduceat(text == ord(layout.delimiter), lines.starts, dtype=np.int32) + 1
+    code = np.full(len(lines.ends), KEPT, dtype=np.int8)
+    code[lines.per_line(np.flatnonzero(text == QUOTE)) > 0] = QUOTED
+    code[(code == KEPT) & (fields != layout.fields)] = RAGGED
+    code[lines.stops == lines.starts] = EMPTY
+    plain_rows, quoted_rows = np.flatnonzero(code == KEPT), np.flatnonzero(code == QUOTED)
+    plain = _plain_frame(text, lines, code == KEPT, layout)
+    quoted, quoted_kept, code[quoted_rows] = _quoted_rows(chunk, lines, quoted_rows, layout)
+    rows = np.concatenate((plain_rows, quoted_kept)) + offset
+    frame = pl.concat([plain, quoted]).with_columns(pl.Series("row", rows, dtype=pl.Int64))
+    dropped, first = {}, {}
+    for value, reason in REASONS.items():
+        where = np.flatnonzero(code == value)
+        if len(where):
+            dropped[reason], first[reason] = len(where), int(where[0]) + offset
+    frame = frame.sort("row") if len(quoted_kept) else frame
+    frame = frame.select("row", *layout.indices)
+    return RawBatch(frame, dropped, first, _lossy_rows(chunk, lines, code == KEPT))
 
 
-def parse_chunk(
-    header: bytes, chunk: bytes, lines: tuple[int, int], columns: dict[str, str], delimiter: str
-) -> RawBatch:
-    """One chunk as raw rows; `lines` is (data lines before it, lines in it)."""
-    offset, lines = lines
-    text, kept = _without_empty(chunk, lines)
-    frame = pl.read_csv(
-        io.BytesIO(header + text),
-        separator=delimiter,
-        infer_schema=False,
-        encoding="utf8-lossy",
-        columns=list(columns.values()),
-    ).select([pl.col(v).alias(k) for k, v in columns.items()])
-    if kept is None or len(kept) != frame.height:  # quoted line ends: rows are not lines
-        frame = frame.with_row_index("row", offset=offset)
-        empty, first = 0, None
-    else:
-        frame = frame.with_columns(pl.Series("row", kept + offset, dtype=pl.UInt32))
-        missing = np.setdiff1d(np.arange(lines), kept, assume_unique=True)
-        empty, first = len(missing), (int(missing[0]) + offset if len(missing) else None)
-    frame = frame.select(pl.col("row").cast(pl.Int64), *columns)
-    return RawBatch(frame, empty, first, _lossy_rows(text))
-
-
-def csv_batches(
-    path: Path, member: str | None, columns: dict[str, str], delimiter: str
-) -> Iterator[RawBatch]:
+def csv_batches(path: Path, member: str | None, layout: CsvLayout) -> Iterator[RawBatch]:
     """Every data line of a CSV (plain or a zip member) as raw rows, a chunk at a time."""
     offset = 0
     try:
         with open_bytes(path, member) as fh:
             chunks = line_chunks(fh, path)
-            header, _, first = next(chunks, b"").partition(b"\n")
-            header += b"\n"
+            _, _, first = next(chunks, b"").partition(b"\n")
             for chunk in _nonempty(first, chunks):
-                lines = line_count(chunk)
-                yield parse_chunk(header, chunk, (offset, lines), columns, delimiter)
-                offset += lines
+                yield parse_chunk(chunk, offset, layout)
+                offset += line_count(chunk)
     except (zipfile.BadZipFile, EOFError, OSError) as exc:
         what = "zip is truncated or corrupt" if member else "cannot be read"
         raise ChunkError(f"{path}: {what}: {exc}") from exc

@@ -19,10 +19,10 @@ from tasks.config import IngestConfig, SourceMapping
 from tasks.ingest import archive
 from tasks.ingest.csv_chunks import RawBatch
 from tasks.ingest.fixes import derive_kinematics
-from tasks.ingest.parsing import ParsedPositions, ParseSummary, parse_positions
+from tasks.ingest.parsing import ParsedPositions, ParseSummary, parse_positions, unmapped_warning
 from tasks.ingest.prefetch import ahead
 from tasks.ingest.readers import ReadError, check_container, raw_batches, read_csv_header
-from tasks.ingest.sources import SourceError, SourceSpec, resolve_spec
+from tasks.ingest.sources import SourceError, SourceSpec, header_key, resolve_spec
 
 PARSED = "parsed.parquet"  # an input's canonical rows, unsorted, before the month split
 DERIVED = "derived.parquet"
@@ -56,8 +56,8 @@ def declared_source(path: Path, user: Mapping[str, SourceMapping]) -> str | None
     for name, mapping in user.items():
         if mapping.format != "csv":
             continue
-        header = {h.strip().lower() for h in read_csv_header(path, mapping.delimiter)}
-        if {column.lower() for column in mapping.columns.values()} <= header:
+        header = {header_key(h) for h in read_csv_header(path, mapping.delimiter)}
+        if {header_key(column) for column in mapping.columns.values()} <= header:
             matches.append(name)
     if len(matches) > 1:
         raise SourceError(
@@ -89,6 +89,13 @@ def _where(spec: SourceSpec, row: int) -> str:
     return f"{'point' if spec.format == 'traj' else 'row'} {row + 1}"
 
 
+LINE_REASONS = {  # lines that are no row at all, as a refusal describes them
+    "empty_line": "lines are empty",
+    "ragged": "lines have another number of fields than the header",
+    "unbalanced_quote": "lines have a quoted field that does not close on its line",
+}
+
+
 def check_parsed(path: Path, spec: SourceSpec, parsed: ParseSummary, limit: float) -> None:
     """Refuse a file with no usable rows or more unparseable rows than `limit` allows."""
     bad = sum(parsed.unparseable.values())
@@ -99,9 +106,9 @@ def check_parsed(path: Path, spec: SourceSpec, parsed: ParseSummary, limit: floa
         raise IngestError(f"{path}: no rows to ingest")
     row, value = parsed.first_bad[reason]
     head = f"{path}: {bad:,} of {parsed.rows_read:,} rows cannot be parsed"
-    if reason == "empty_line":
+    if reason in LINE_REASONS:
         raise IngestError(
-            f"{head}; {parsed.unparseable[reason]:,} lines are empty, the first at "
+            f"{head}; {parsed.unparseable[reason]:,} {LINE_REASONS[reason]}, the first at "
             f"{_where(spec, row)}: not a dump of AIS rows"
         )
     column = spec.columns[reason.removeprefix("bad_")][0]
@@ -133,7 +140,9 @@ def _parse(path: Path, spec: SourceSpec, config: IngestConfig, workdir: Path) ->
             writer.close()
     check_parsed(path, spec, summary, config.max_unparseable_fraction)
     if spec.positions_only:  # derived kinematics need each vessel's whole track
-        frame = derive_kinematics(pl.read_parquet(workdir / PARSED), config.derive_max_gap_s)
+        frame = derive_kinematics(
+            pl.read_parquet(workdir / PARSED, glob=False), config.derive_max_gap_s
+        )
         frame.write_parquet(workdir / DERIVED)  # not over PARSED: the frame may map that file
         (workdir / DERIVED).replace(workdir / PARSED)
     return summary
@@ -198,19 +207,6 @@ def ingest_file(
     months = tuple(entry.months)
     return IngestResult(
         str(path), status, spec.name, entry.rows_read, entry.rows_written, months, warning=warning
-    )
-
-
-def unmapped_warning(path: Path, source: str, unmapped: Mapping[str, int]) -> str:
-    """What to say when ship-type texts were not in the source's `ship_type_map`."""
-    if not unmapped:
-        return ""
-    named = ", ".join(f"{text!r} ({rows:,})" for text, rows in list(unmapped.items())[:8])
-    more = f" and {len(unmapped) - 8} more" if len(unmapped) > 8 else ""
-    return (
-        f"{path.name}: {sum(unmapped.values()):,} rows have ship-type texts not in "
-        f"[sources.{source}] ship_type_map, stored as no ship type (a ship-type filter drops "
-        f"them): {named}{more}"
     )
 
 

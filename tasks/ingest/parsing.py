@@ -1,7 +1,9 @@
 """Type raw rows into canonical positions: numbers, times, ship types, units; count what fails."""
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from datetime import UTC, datetime, timedelta
+from pathlib import Path
 
 import polars as pl
 
@@ -51,8 +53,8 @@ class ParseSummary:
         """This summary with one more parsed batch counted in."""
         unparseable, first_bad = dict(self.unparseable), dict(self.first_bad)
         bad, firsts = dict(parsed.unparseable), dict(parsed.first_bad)
-        if batch.empty_lines:
-            bad["empty_line"], firsts["empty_line"] = batch.empty_lines, (batch.first_empty, "")
+        for reason, lines in batch.dropped.items():
+            bad[reason], firsts[reason] = lines, (batch.first_dropped[reason], None)
         for reason, count in bad.items():
             unparseable[reason] = unparseable.get(reason, 0) + count
             first_bad.setdefault(reason, firsts[reason])
@@ -60,7 +62,7 @@ class ParseSummary:
         for text, count in parsed.unmapped_ship_types.items():
             unmapped[text] = unmapped.get(text, 0) + count
         return ParseSummary(
-            self.rows_read + parsed.rows_read + batch.empty_lines,
+            self.rows_read + parsed.rows_read + sum(batch.dropped.values()),
             self.rows_written + parsed.frame.height,
             unparseable,
             first_bad,
@@ -72,9 +74,13 @@ class ParseSummary:
 def _number(frame: pl.DataFrame, name: str, dtype: pl.DataType) -> pl.Expr:
     if name not in frame.columns:
         return pl.lit(None, dtype=dtype)
-    column = pl.col(name)
-    if frame.schema[name] == pl.String:
+    column, kind = pl.col(name), frame.schema[name]
+    if kind == pl.String:
         column = column.str.strip_chars()
+    if kind.is_decimal():
+        column, kind = column.cast(pl.Float64), pl.Float64
+    if dtype.is_integer() and kind.is_float():  # 212911000.7 is no MMSI: not truncated
+        return pl.when(column == column.round()).then(column.cast(dtype, strict=False))
     return column.cast(dtype, strict=False)
 
 
@@ -196,4 +202,17 @@ def parse_positions(raw: pl.DataFrame, spec: SourceSpec, source_file: str) -> Pa
     unmapped = unmapped_ship_types(raw, spec)
     return ParsedPositions(
         frame.cast(CANONICAL_SCHEMA), raw.height, unparseable, first_bad, unmapped
+    )
+
+
+def unmapped_warning(path: Path, source: str, unmapped: Mapping[str, int]) -> str:
+    """What to say when ship-type texts were not in the source's `ship_type_map`."""
+    if not unmapped:
+        return ""
+    named = ", ".join(f"{text!r} ({rows:,})" for text, rows in list(unmapped.items())[:8])
+    more = f" and {len(unmapped) - 8} more" if len(unmapped) > 8 else ""
+    return (
+        f"{path.name}: {sum(unmapped.values()):,} rows have ship-type texts not in "
+        f"[sources.{source}] ship_type_map, stored as no ship type (a ship-type filter drops "
+        f"them): {named}{more}"
     )

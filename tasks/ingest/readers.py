@@ -1,15 +1,17 @@
 """Read one raw AIS file of any supported format, as checked containers and raw row batches."""
 
+import csv
 import zipfile
 from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import polars as pl
+import pyarrow as pa
 import pyarrow.parquet as pq
 
-from tasks.ingest.csv_chunks import ChunkError, RawBatch, csv_batches
-from tasks.ingest.sources import SourceSpec
+from tasks.ingest.csv_chunks import ChunkError, CsvLayout, RawBatch, csv_batches
+from tasks.ingest.sources import SourceSpec, header_key
 
 REQUIRED = ("mmsi", "ts", "lat", "lon")
 TRAJ_HEADER_FIELDS = 11
@@ -76,8 +78,12 @@ def read_csv_header(path: Path, delimiter: str = ",") -> list[str]:
                 raw = fh.readline(1 << 16)
     except (zipfile.BadZipFile, OSError, EOFError, RuntimeError) as exc:
         raise ReadError(f"{path}: cannot read the header: {exc}") from exc
-    line = raw.decode("utf-8-sig", errors="replace")
-    return [field.strip().strip('"') for field in line.rstrip("\r\n").split(delimiter)]
+    line = raw.decode("utf-8-sig", errors="replace").rstrip("\r\n")
+    try:
+        fields = next(csv.reader([line], delimiter=delimiter), [])
+    except csv.Error:  # an unbalanced quote in the header: its fields as they stand
+        fields = line.split(delimiter)
+    return [field.strip() for field in fields]
 
 
 def _csv_member(path: Path, archive: zipfile.ZipFile) -> str:
@@ -87,13 +93,22 @@ def _csv_member(path: Path, archive: zipfile.ZipFile) -> str:
     return members[0]
 
 
-def _header_map(path: Path, header: list[str], spec: SourceSpec) -> dict[str, str]:
-    lowered = {h.lower(): h for h in header}
-    found: dict[str, str] = {}
+def _header_map(path: Path, header: list[str], spec: SourceSpec) -> dict[str, int]:
+    """The field index of each canonical input the header holds; a required one missing, or
+    one named twice, refuses the file."""
+    keys = [header_key(name) for name in header]
+    found: dict[str, int] = {}
     for canonical, names in spec.columns.items():
-        match = next((lowered[n.lower()] for n in names if n.lower() in lowered), None)
-        if match is not None:
-            found[canonical] = match
+        wanted = {header_key(name) for name in names}
+        hits = [i for i, key in enumerate(keys) if key in wanted]
+        if len(hits) > 1:
+            named = " and ".join(f"{header[i]!r} (field {i + 1})" for i in hits)
+            raise ReadError(
+                f"{path}: the header has {named}, both read as {canonical}; which one holds "
+                "it is not known, so nothing is read: keep one"
+            )
+        if hits:
+            found[canonical] = hits[0]
         elif canonical in REQUIRED or not spec.positions_only and canonical in ("sog", "cog"):
             raise ReadError(
                 f"{path}: required column {' or '.join(names)!r} ({canonical}) is missing "
@@ -109,13 +124,14 @@ def raw_batches(path: Path, spec: SourceSpec) -> Iterator[RawBatch]:
     elif spec.format == "parquet":
         yield from _parquet_batches(path, spec)
     else:
-        columns = _header_map(path, read_csv_header(path, spec.delimiter), spec)
+        header = read_csv_header(path, spec.delimiter)
+        layout = CsvLayout(len(header), _header_map(path, header, spec), spec.delimiter)
         member = None
         if zipfile.is_zipfile(path):
             with zipfile.ZipFile(path) as archive:
                 member = _csv_member(path, archive)
         try:
-            yield from csv_batches(path, member, columns, spec.delimiter)
+            yield from csv_batches(path, member, layout)
         except ChunkError as exc:
             raise ReadError(str(exc)) from exc
 
@@ -128,8 +144,11 @@ def read_raw(path: Path, spec: SourceSpec) -> pl.DataFrame:
 def _parquet_batches(path: Path, spec: SourceSpec) -> Iterator[RawBatch]:
     offset = 0
     try:
-        parquet = pq.ParquetFile(path)
-        columns = _header_map(path, parquet.schema_arrow.names, spec)
+        parquet = pq.ParquetFile(path, page_checksum_verification=True)
+        schema = parquet.schema_arrow
+        indices = _header_map(path, schema.names, spec)
+        check_parquet_types(path, schema, indices)
+        columns = {canonical: schema.names[i] for canonical, i in indices.items()}
         for batch in parquet.iter_batches(PARQUET_BATCH_ROWS, columns=list(columns.values())):
             frame = pl.from_arrow(batch).rename({v: k for k, v in columns.items()})
             yield RawBatch(frame.with_row_index("row", offset=offset).cast({"row": pl.Int64}))
@@ -138,6 +157,29 @@ def _parquet_batches(path: Path, spec: SourceSpec) -> Iterator[RawBatch]:
         raise
     except Exception as exc:  # pyarrow raises several unrelated types for corrupt files
         raise ReadError(f"{path}: not a readable Parquet file: {exc}") from exc
+
+
+def _fits(canonical: str, kind: pa.DataType) -> bool:
+    """Whether a Parquet column of type `kind` can hold the canonical input `canonical`."""
+    if pa.types.is_dictionary(kind):
+        kind = kind.value_type
+    text = pa.types.is_string(kind) or pa.types.is_large_string(kind)
+    if canonical == "ts":
+        return text or pa.types.is_timestamp(kind)
+    number = pa.types.is_integer(kind) or pa.types.is_floating(kind)
+    return text or number or pa.types.is_decimal(kind)
+
+
+def check_parquet_types(path: Path, schema: pa.Schema, indices: dict[str, int]) -> None:
+    """Refuse, naming the column and its type, a mapped column no cast could read rightly."""
+    for canonical, i in indices.items():
+        column = schema.field(i)
+        if not _fits(canonical, column.type):
+            expected = "a timestamp or text" if canonical == "ts" else "a number or text"
+            raise ReadError(
+                f"{path}: column {column.name!r} ({canonical}) is of type {column.type}; "
+                f"expected {expected}"
+            )
 
 
 def _read_traj(path: Path) -> pl.DataFrame:

@@ -10,6 +10,12 @@ from tasks.config import BUILTIN_SOURCE_NAMES, SourceMapping
 from tasks.ship_types import DMA_SHIP_TYPE_TEXT
 
 
+def header_key(name: str) -> str:
+    """A header name as matched: case, surrounding space and a leading `#` ignored (DMA's
+    `# Timestamp` is `Timestamp` in some exports and re-saves)."""
+    return name.strip().lstrip("#").strip().lower()
+
+
 class SourceError(ValueError):
     """An input whose format cannot be recognised or does not match its source spec."""
 
@@ -71,7 +77,7 @@ DMA = SourceSpec(
     ),
     timestamp_format="%d/%m/%Y %H:%M:%S",
     ship_type_text=MappingProxyType(DMA_SHIP_TYPE_TEXT),
-    detect_header=frozenset({"# timestamp", "type of mobile", "mmsi", "latitude"}),
+    detect_header=frozenset({"timestamp", "type of mobile", "mmsi", "latitude"}),
 )
 
 TRACKTABLE = SourceSpec(
@@ -134,7 +140,7 @@ def resolve_spec(
         return TRACKTABLE
     if path.suffix.lower() == ".parquet":
         return CANONICAL_PARQUET
-    lowered = {h.strip().lower() for h in header or []}
+    lowered = {header_key(h) for h in header or []}
     for spec in (NOAA, DMA):
         if spec.detect_header <= lowered:
             return spec

@@ -16,6 +16,7 @@ import pytest
 from flows.cli import app
 from tasks import warehouse
 from tasks.samples import sample_dir
+from tests.hostile import canonical, corrupted_in_the_middle
 
 NOAA = sample_dir() / "NYHarbor_2020_06_30_first_hour.csv"
 HEADER = NOAA.read_text().splitlines()[0]
@@ -94,6 +95,16 @@ HOSTILE: dict[str, bytes] = {
     "only_newlines.csv": (HEADER + "\n").encode() + b"\n" * 200_000,
     "bomb.zip": zipped({"AIS.csv": b"\n" * 30_000_000}, compression=zipfile.ZIP_DEFLATED),
     "bad_traj_record.traj": b"*T*,x,y\n",
+    "time64_ts.parquet": parquet_bytes(canonical(ts=pa.array([0] * 200, pa.time64("us")))),
+    "struct_mmsi.parquet": parquet_bytes(canonical(mmsi=pa.array([{"a": 1}] * 200))),
+    "boolean_lat.parquet": parquet_bytes(canonical(lat=pa.array([True] * 200))),
+    "list_lon.parquet": parquet_bytes(canonical(lon=pa.array([[1.0]] * 200))),
+    "binary_sog.parquet": parquet_bytes(canonical(sog_kn=pa.array([b"5"] * 200))),
+    "map_cog.parquet": parquet_bytes(
+        canonical(cog_deg=pa.array([[("a", 1)]] * 200, pa.map_(pa.string(), pa.int64())))
+    ),
+    "fractional_mmsi.parquet": parquet_bytes(canonical(mmsi=pa.array([212911000.7] * 200))),
+    "corrupted_in_the_middle.parquet": corrupted_in_the_middle(),
 }
 PATHS = ["missing.csv", "a_folder.csv", "loop.csv", "x" * 250 + ".csv", "dangling.csv"]
 

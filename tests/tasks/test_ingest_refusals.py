@@ -139,3 +139,46 @@ def test_a_full_disk_is_one_error_naming_the_data_dir_and_stores_nothing(
     assert snapshot(tmp_path) == before
     assert not [p for p in tmp_path.glob("archive/**/*") if p.name.endswith(".tmp")]
     assert ingest(ny_week, tmp_path).status == "ingested"  # space back: it goes in whole
+
+
+def test_a_parquet_column_of_the_wrong_type_is_named_with_its_type(tmp_path):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from tasks.ingest.files import IngestError
+    from tests.hostile import canonical
+
+    path = tmp_path / "typed.parquet"
+    pq.write_table(canonical(ts=pa.array([0] * 200, pa.time64("us"))), path)
+    with pytest.raises(IngestError, match=r"column 'ts' \(ts\) is of type time64\[us\]"):
+        ingest(path, tmp_path / "data")
+    pq.write_table(canonical(lat=pa.array([True] * 200)), path)
+    with pytest.raises(IngestError, match=r"column 'lat' \(lat\) is of type bool; expected a num"):
+        ingest(path, tmp_path / "data")
+
+
+def test_a_fractional_mmsi_is_unparseable_never_truncated(tmp_path):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from tests.hostile import canonical
+
+    mmsi = [367000140.0] * 199 + [212911000.7]
+    path = tmp_path / "floats.parquet"
+    pq.write_table(canonical(mmsi=pa.array(mmsi)), path)
+    result = ingest(path, tmp_path / "data")
+    assert result.rows_written == 199
+    with warehouse.connect(tmp_path / "data", read_only=True) as con:
+        stored = con.execute("select distinct mmsi from stg_positions").fetchall()
+        unparseable = con.execute("select unparseable from ingest_manifest").fetchone()[0]
+    assert stored == [(367000140,)] and '"bad_mmsi": 1' in unparseable
+
+
+def test_a_parquet_file_whose_page_checksum_fails_is_refused(tmp_path):
+    from tasks.ingest.files import IngestError
+    from tests.hostile import corrupted_in_the_middle
+
+    path = tmp_path / "corrupt.parquet"
+    path.write_bytes(corrupted_in_the_middle())
+    with pytest.raises(IngestError, match=r"corrupt\.parquet: not a readable Parquet file.*CRC"):
+        ingest(path, tmp_path / "data")
