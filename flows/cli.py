@@ -62,6 +62,20 @@ def _dir(path: Path) -> Path:
     return absolute(path)
 
 
+def _warehouse_dir(path: Path, required: bool = True) -> Path:
+    """`path` made absolute; refused, creating nothing, when it holds no warehouse yet (unless
+    not `required`) or one that cannot be opened for writing: before Prefect starts."""
+    from tasks import warehouse
+
+    def check() -> Path:
+        if required or (Path(path) / warehouse.WAREHOUSE_FILE).exists():
+            warehouse.require(path)
+            warehouse.connect(path).close()
+        return _dir(path)
+
+    return guarded(check)
+
+
 @app.command()
 def ingest(
     files: Annotated[
@@ -83,9 +97,8 @@ def ingest(
     """Ingest raw dump files into the canonical Parquet archive (idempotent by content)."""
     setup_output(verbose, quiet)
     paths = [str(f) for f in files]
-    results = _run_flow(
-        "flows.ingest:ingest_flow", paths, _config(config), _dir(data_dir), source, replace
-    )
+    settings, folder = _config(config), _warehouse_dir(data_dir, required=False)
+    results = _run_flow("flows.ingest:ingest_flow", paths, settings, folder, source, replace)
     for r in results:
         detail = f" ({r.detail})" if r.detail else f" [{r.source}] → {', '.join(r.months)}"
         typer.echo(f"{r.status:>9}  {r.input_path}: {r.rows_written:,} rows{detail}")
@@ -107,7 +120,8 @@ def prepare(
     setup_output(verbose, quiet)
     if until not in ("clean", "trips", "windows"):
         fail(ValueError(f"--until must be clean, trips or windows, not {until!r}"))
-    outcome = _run_flow("flows.prepare:prepare_flow", _config(config), _dir(data_dir), until)
+    settings = _config(config)
+    outcome = _run_flow("flows.prepare:prepare_flow", settings, _warehouse_dir(data_dir), until)
     console.print_prepared(outcome)
     console.print_counts(data_dir)
 
@@ -155,7 +169,8 @@ def report(
 ) -> None:
     """Render the self-contained HTML comparison report and print its path."""
     setup_output(verbose, quiet)
-    path = _run_flow("flows.report:report_flow", _config(config), _dir(data_dir), _dir(build_dir))
+    settings, data = _config(config), _warehouse_dir(data_dir)
+    path = _run_flow("flows.report:report_flow", settings, data, _dir(build_dir))
     console.print_headline(data_dir)
     typer.echo(f"report: {path}")
 
@@ -170,7 +185,8 @@ def train(
 ) -> None:
     """Train the config's grid on the prepared windows (finished runs are not trained again)."""
     setup_output(verbose, quiet)
-    outcome = _run_flow("flows.train_grid:train_flow", _config(config), _dir(data_dir), plan)
+    settings = _config(config)
+    outcome = _run_flow("flows.train_grid:train_flow", settings, _warehouse_dir(data_dir), plan)
     if plan:
         typer.echo(outcome["plan"])
     else:
@@ -263,7 +279,8 @@ def sql(
     if not query.strip():
         fail(ValueError("an empty query; e.g. vessel-pinn sql 'select count(*) from runs'"))
     try:
-        con = warehouse.connect(data_dir, read_only=True)
+        warehouse.check_read_only(query)
+        con = warehouse.query_connection(data_dir)
         relation = con.sql(query)
         if relation is not None:
             console.print_relation(relation, format)

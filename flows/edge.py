@@ -1,5 +1,6 @@
 """What every entry point does once: set up output, read the config, make folders absolute."""
 
+import errno
 import os
 import sys
 from collections.abc import Callable
@@ -50,7 +51,11 @@ def crash_log() -> Path:
         Path(argv[argv.index("--data-dir") + 1]) if "--data-dir" in argv[:-1] else Path("data")
     )
     name = f"crash-{datetime.now(UTC).strftime('%Y%m%dT%H%M%S%fZ')}.log"
-    for folder in (data_dir / "logs", Path(tempfile.gettempdir())):
+    try:
+        folders = [data_dir / "logs"] if data_dir.is_dir() else []  # never creates a data dir
+    except OSError:  # a name too long, no permission
+        folders = []
+    for folder in [*folders, Path(tempfile.gettempdir())]:
         try:
             folder.mkdir(parents=True, exist_ok=True)
             (folder / name).write_text(" ".join(argv) + "\n\n" + traceback.format_exc())
@@ -88,11 +93,50 @@ def expected_errors() -> tuple[type[Exception], ...]:
     """The errors a command reports as one line; anything else is a crash with a log."""
     from tasks.config import ConfigError
     from tasks.ingest.files import IngestError
+    from tasks.outputs import OutputError
     from tasks.prepare.quality import GateFailed
     from tasks.train.runs import GridFailed
     from tasks.warehouse import StageError
 
-    return (ConfigError, IngestError, GateFailed, StageError, GridFailed)
+    return (ConfigError, IngestError, GateFailed, StageError, GridFailed, OutputError)
+
+
+# What the machine, not the input or the code, refuses: a read-only or full disk, a missing
+# permission, a name too long. Each is one line naming the path, never a crash log.
+ENVIRONMENT_ERRNOS = {
+    errno.EROFS: "is on a read-only file system",
+    errno.EACCES: "permission denied",
+    errno.EPERM: "operation not permitted",
+    errno.ENOSPC: "no space left on the device",
+    errno.EDQUOT: "disk quota exceeded",
+    errno.EFBIG: "file too large for the file system or its limit",
+    errno.ENAMETOOLONG: "the path is too long",
+}
+ENVIRONMENT_TEXTS = {
+    "Read-only file system": errno.EROFS,
+    "Permission denied": errno.EACCES,
+    "No space left on device": errno.ENOSPC,
+    "Disk quota exceeded": errno.EDQUOT,
+    "File too large": errno.EFBIG,
+    "File name too long": errno.ENAMETOOLONG,
+}
+
+
+def environment_problem(exc: BaseException) -> str | None:
+    """One line for an error the machine raised (read-only, full, no permission), else None."""
+    code = getattr(exc, "errno", None)
+    if code not in ENVIRONMENT_ERRNOS:
+        code = next((c for text, c in ENVIRONMENT_TEXTS.items() if text in str(exc)), None)
+    if code is None:
+        return None
+    where = getattr(exc, "filename", None) or _quoted_path(str(exc)) or "a path it writes"
+    return f"{str(where)[:300]}: {ENVIRONMENT_ERRNOS[code]} ({str(exc)[:300]})"
+
+
+def _quoted_path(text: str) -> str | None:
+    start = text.find('"')
+    end = text.find('"', start + 1)
+    return text[start + 1 : end] if 0 <= start < end else None
 
 
 def guarded(call: Callable[[], T]) -> T:
@@ -102,3 +146,10 @@ def guarded(call: Callable[[], T]) -> T:
     except expected_errors() as exc:
         fail(exc)
         raise  # unreachable: fail exits
+    except Exception as exc:
+        problem = environment_problem(exc)
+        if type(exc).__name__ == "OutOfMemoryException":  # DuckDB's, within its memory_limit
+            problem = f"DuckDB ran out of memory ({exc}); raise [warehouse] memory_limit"
+        if problem is None:
+            raise
+        fail(RuntimeError(problem))

@@ -38,9 +38,13 @@ def replacing(target: Path, folder: bool = False) -> Iterator[Path]:
     except BaseException:
         remove(staging)
         raise
-    if folder:
-        remove(target)  # a rename cannot replace a folder that has files
-    os.replace(staging, target)
+    try:
+        if folder:
+            remove(target)  # a rename cannot replace a folder that has files
+        os.replace(staging, target)
+    except BaseException:  # a target that cannot be replaced: nothing of ours stays beside it
+        remove(staging)
+        raise
 
 
 def write_text(target: Path, text: str) -> Path:

@@ -15,6 +15,7 @@ from tasks.config import WarehouseConfig
 from tasks.layout import REPO_ROOT
 
 SQL_DIR = REPO_ROOT / "sql"
+UNREADABLE_PATH_CHARACTERS = "?\\"  # DuckDB 2.0 misreads these in a database file's path
 WAREHOUSE_FILE = "warehouse.duckdb"
 _PARAM = re.compile(r"\$([a-z_][a-z0-9_]*)")
 _MATERIALIZED = re.compile(r"^--\s*materialized:\s*(table|view|ephemeral|query)\s*$", re.M)
@@ -29,6 +30,16 @@ class StageError(RuntimeError):
     """A SQL stage that cannot run: unknown file, missing parameter, or missing input."""
 
 
+def require(data_dir: Path) -> Path:
+    """The warehouse file of `data_dir`; a StageError, creating nothing, when there is none."""
+    path = Path(data_dir) / WAREHOUSE_FILE
+    if Path(data_dir).exists() and not Path(data_dir).is_dir():
+        raise StageError(f"{data_dir}: the data dir is a file, not a folder")
+    if not path.is_file():
+        raise StageError(f"{data_dir}: no warehouse here yet; run `vessel-pinn ingest FILE` first")
+    return path
+
+
 def connect(
     data_dir: Path, read_only: bool = False, settings: WarehouseConfig | None = None
 ) -> duckdb.DuckDBPyConnection:
@@ -36,9 +47,19 @@ def connect(
     path = Path(data_dir) / WAREHOUSE_FILE
     if Path(data_dir).exists() and not Path(data_dir).is_dir():
         raise StageError(f"{data_dir}: the data dir is a file, not a folder")
+    misread = sorted(set(UNREADABLE_PATH_CHARACTERS) & set(str(Path(data_dir).absolute())))
+    if misread:
+        raise StageError(
+            f"{data_dir}: DuckDB cannot open a database under a path with {' or '.join(misread)} "
+            "(it reads ? as the start of a URL query and \\ as a separator); choose a data dir "
+            "path without them"
+        )
     if read_only and not path.exists():
         raise StageError(f"{path}: no warehouse yet; run `vessel-pinn ingest` first")
-    path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise StageError(f"{data_dir}: cannot create the data dir: {exc.strerror or exc}") from exc
     settings = settings or WarehouseConfig()
     options = {"memory_limit": settings.memory_limit, "temp_directory": str(path.parent / "tmp")}
     if settings.threads:
@@ -59,9 +80,9 @@ def _connect_waiting(path: Path, read_only: bool, options: dict) -> duckdb.DuckD
     while True:
         try:
             return duckdb.connect(str(path), read_only=read_only, config=options)
-        except duckdb.IOException as exc:
+        except (duckdb.IOException, duckdb.PermissionException) as exc:
             if "lock" not in str(exc).lower():
-                raise
+                raise _unopenable(path, exc) from exc
             if time.monotonic() >= deadline:
                 raise StageError(
                     f"another vessel-pinn process is writing {path.parent} (waited {wait_s:g} s "
@@ -73,6 +94,55 @@ def _connect_waiting(path: Path, read_only: bool, options: dict) -> duckdb.DuckD
                 )
                 said = True
             time.sleep(0.5)
+
+
+def _unopenable(path: Path, exc: duckdb.Error) -> StageError:
+    """What to say of a warehouse file DuckDB cannot open (not another process's lock)."""
+    text = str(exc)
+    if "Read-only file system" in text:
+        return StageError(
+            f"{path.parent}: the data dir is on a read-only file system; ingest, prepare, train "
+            "and report write to it (status, sql and predict only read): use a writable copy"
+        )
+    if "Permission denied" in text:
+        return StageError(f"{path}: no permission to open the warehouse for writing")
+    return StageError(
+        f"{path}: not a readable DuckDB warehouse ({text.removeprefix('IO Error: ')}); it is "
+        "damaged or truncated: restore it from a copy, or move it aside and ingest the dumps again"
+    )
+
+
+READ_ONLY_HINT = (
+    "`vessel-pinn sql` is read-only: it runs statements that only read (select, with, from, "
+    "values, describe, show, summarize, explain)"
+)
+
+
+def check_read_only(query: str) -> None:
+    """Refuse, naming it, any statement of `query` that writes or loads anything (COPY … TO,
+    EXPORT, ATTACH, INSTALL/LOAD, SET, PRAGMA, CALL, DDL or DML): `vessel-pinn sql` only reads."""
+    try:
+        statements = duckdb.extract_statements(query)
+    except duckdb.Error as exc:
+        raise StageError(str(exc)) from exc
+    for statement in statements:
+        kind = statement.type
+        if kind == duckdb.StatementType.EXPLAIN:
+            inner = re.sub(r"^\s*explain\s+(analy[sz]e\s+)?", "", statement.query, flags=re.I)
+            check_read_only(inner)
+        elif kind != duckdb.StatementType.SELECT:
+            text = " ".join(statement.query.split())[:60]
+            raise StageError(f"refused {kind.name} statement {text!r}: {READ_ONLY_HINT}")
+
+
+def query_connection(data_dir: Path) -> duckdb.DuckDBPyConnection:
+    """The warehouse opened read-only for a user's query: no extension is installed or loaded
+    behind its back, and no setting can change."""
+    con = connect(data_dir, read_only=True)
+    con.execute("set autoinstall_known_extensions = false")
+    con.execute("set autoload_known_extensions = false")
+    con.execute("set lock_configuration = true")
+    return con
 
 
 def data_dir_of(con: duckdb.DuckDBPyConnection) -> Path:

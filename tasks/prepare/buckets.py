@@ -43,9 +43,15 @@ def export_buckets(
     return names, reused.height, int(todo["n_points"].sum())
 
 
+def _files(folder: Path, pattern: str) -> list[str]:
+    """The files under `folder` matching `pattern`, sorted: the folder's own name is never a
+    glob (a data dir may be called `runs[1]`)."""
+    return sorted(str(path) for path in folder.glob(pattern))
+
+
 def read_bucket(folder: Path) -> tuple[Tracks, pl.DataFrame]:
     """A bucket's tracks sorted by trip and time, and one row of facts per trip."""
-    rows = pl.read_parquet(Path(folder) / "*.parquet", hive_partitioning=False)
+    rows = pl.read_parquet(_files(Path(folder), "*.parquet"), hive_partitioning=False, glob=False)
     rows = rows.sort("trip_id", "t_s")
     tracks = Tracks(*(rows[c].to_numpy() for c in TRACK_COLUMNS))
     trips = rows.group_by("trip_id").agg(pl.col("mmsi").first(), pl.col("kinematics_derived").any())
@@ -72,12 +78,14 @@ def _store_new_trips(con: duckdb.DuckDBPyConnection, staging: Path, cache: Path)
     built = Path(staging) / BUCKETS_DIR / "points"
     if not any(built.glob("*/outcomes.parquet")):
         return pl.DataFrame(schema={"trip_id": pl.Int64, "outcome": pl.String, "part": pl.String})
-    outcomes = pl.read_parquet(built / "*" / "outcomes.parquet", hive_partitioning=False)
+    outcomes = pl.read_parquet(
+        _files(built, "*/outcomes.parquet"), hive_partitioning=False, glob=False
+    )
     part = trip_cache.new_part_name()
     cache.mkdir(parents=True, exist_ok=True)
     points = "select * from read_parquet($files, hive_partitioning = false)"
     with atomic.replacing(cache / part) as staged:
-        files = {"files": str(built / "*" / "points.parquet")}
+        files = {"files": _files(built, "*/points.parquet")}
         warehouse.copy_to_parquet(con, points, files, staged)
     kept = pl.col("outcome") == trip_cache.KEPT
     return outcomes.with_columns(pl.when(kept).then(pl.lit(part)).alias("part"))
@@ -85,7 +93,7 @@ def _store_new_trips(con: duckdb.DuckDBPyConnection, staging: Path, cache: Path)
 
 def combine_buckets(con: duckdb.DuckDBPyConnection, staging: Path, cache: Path) -> dict[str, int]:
     """Stage the trip points and segments of every current trip, new or cached; trip counts."""
-    digests = pl.read_parquet(Path(staging) / BUCKETS_DIR / DIGESTS_FILE)
+    digests = pl.read_parquet(Path(staging) / BUCKETS_DIR / DIGESTS_FILE, glob=False)
     reused = trip_cache.reused_trips(digests, trip_cache.read_index(cache))
     new = digests.join(_store_new_trips(con, Path(staging), cache), on="trip_id")
     index = pl.concat([reused, new.select(list(trip_cache.INDEX_SCHEMA))]).sort("trip_id")

@@ -51,7 +51,7 @@ def read_index(folder: Path) -> pl.DataFrame:
     path = Path(folder) / INDEX_FILE
     if not path.exists():
         return pl.DataFrame(schema=INDEX_SCHEMA)
-    return pl.read_parquet(path).cast(INDEX_SCHEMA)
+    return pl.read_parquet(path, glob=False).cast(INDEX_SCHEMA)
 
 
 def reused_trips(digests: pl.DataFrame, index: pl.DataFrame) -> pl.DataFrame:

@@ -146,8 +146,8 @@ def windows_task(staging: str, config: WindowsConfig, step_s: float) -> dict[str
     """Split arrays, scaler and window index from staged trip points; windows per split."""
     folder = Path(staging)
     progress.report("prepare: scaling and windows")
-    points = pl.read_parquet(folder / TRIP_POINTS_FILE)
-    segments = pl.read_parquet(folder / SEGMENTS_FILE)
+    points = pl.read_parquet(folder / TRIP_POINTS_FILE, glob=False)
+    segments = pl.read_parquet(folder / SEGMENTS_FILE, glob=False)
     arrays = split_arrays(points, segments)
     scaler, stats, index = build_windows(arrays, config, step_s)
     save_windows(folder, arrays, scaler, stats, index)

@@ -9,7 +9,21 @@ from prefect import task
 
 from tasks import atomic, warehouse
 from tasks.layout import digest_files
+from tasks.outputs import OutputError
 from tasks.prepare.versions import current_version
+
+
+def check_build_dir(build_dir: Path, data_dir: Path) -> None:
+    """Refuse a build dir in the data dir, one that is not a folder, or a `latest` in it that
+    is not the link an earlier report made (it would be replaced)."""
+    build, data = Path(build_dir).absolute(), Path(data_dir).resolve()
+    if build.resolve() == data or data in build.resolve().parents:
+        raise OutputError(f"{build}: inside the data dir {data}; write reports elsewhere")
+    if build.exists() and not build.is_dir():
+        raise OutputError(f"{build}: exists and is not a folder; reports are written into one")
+    latest = build / "latest"
+    if (latest.exists() or latest.is_symlink()) and not latest.is_symlink():
+        raise OutputError(f"{latest}: exists and is not the link an earlier report made")
 
 
 def write_report(html: str, build_dir: Path, extra: dict[str, bytes] | None = None) -> Path:

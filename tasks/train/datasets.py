@@ -18,7 +18,7 @@ class WindowDataset(Dataset):
         self, folder: Path, split: str, horizon: int, input_steps: int, limit: int | None = None
     ) -> None:
         folder = Path(folder)
-        index = pl.read_parquet(folder / WINDOWS_FILE).filter(
+        index = pl.read_parquet(folder / WINDOWS_FILE, glob=False).filter(
             (pl.col("split") == split) & (pl.col("horizon_steps") == horizon)
         )
         ids, starts = index["window_id"].to_numpy()[:limit], index["start_idx"].to_numpy()[:limit]

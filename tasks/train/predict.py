@@ -1,5 +1,6 @@
 """Using a trained run: the latest interpolated steps of each vessel in a new dump, predicted."""
 
+import math
 import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -10,12 +11,14 @@ from typing import Any
 import duckdb
 import numpy as np
 import polars as pl
+import pyarrow.parquet as pq
 import torch
 
 from models.baselines import BASELINES
 from tasks import atomic, warehouse
 from tasks.config import Config
 from tasks.ingest.files import ingest_file
+from tasks.outputs import OutputError, check_output, marker, parquet_written_by
 from tasks.prepare import sql_stages
 from tasks.prepare.interpolate import Tracks, interpolate_tracks
 from tasks.prepare.kinematics import FEATURES, add_features
@@ -31,6 +34,11 @@ from tasks.train.train import new_model
 def resolve_run(con: duckdb.DuckDBPyConnection, run: str) -> dict[str, Any]:
     """The `runs` row of RUN_ID (a model or a baseline), or of the selected model run with the
     lowest validation ADE (`best`)."""
+    needed = ("stg_runs", "fct_selected_runs") if run == "best" else ("stg_runs",)
+    if not all(warehouse.has_relation(con, name) for name in needed):
+        raise warehouse.StageError(
+            f"no completed runs to predict with ({run!r}): run `vessel-pinn train` first"
+        )
     if run == "best":
         best = {"data_version": current_version(con)}
         rows = warehouse.run_query(con, "int_best_model_run", best).to_pylist()
@@ -233,10 +241,16 @@ def write_predictions(
     source: str | None = None,
     max_age_min: float = 30.0,
 ) -> tuple[int, int]:
-    """`predict_file` written atomically to `out` (Parquet); vessels predicted and rows skipped."""
+    """`predict_file` written atomically to `out` (Parquet); vessels predicted and rows skipped.
+
+    `out` may replace only a file an earlier `predict` wrote, never one in the data dir."""
+    if not math.isfinite(max_age_min) or max_age_min <= 0:
+        raise OutputError(f"--max-age-min must be a number of minutes above 0, not {max_age_min}")
+    out = check_output(out, data_dir, parquet_written_by("predict"))
     with warehouse.connect(data_dir, read_only=True) as con:
         frame = predict_file(con, run, input_path, config, source, max_age_min)
+    table = frame.to_arrow()
     with atomic.replacing(out) as staged:
-        frame.write_parquet(staged)
+        pq.write_table(table.replace_schema_metadata(marker("predict")), staged, compression="zstd")
     predicted = frame.filter(frame["status"] == "predicted")["mmsi"].n_unique()
     return predicted, frame.filter(frame["status"] == "skipped").height

@@ -108,7 +108,7 @@ def record_run(
         con.execute(f"insert into runs ({names}) values ({', '.join(f'${k}' for k in row)})", row)
         history_file = Path(result["folder"]) / "history.parquet" if result else None
         if history_file is not None and history_file.exists():
-            history = pl.read_parquet(history_file)
+            history = pl.read_parquet(history_file, glob=False)
             con.register("new_epochs", history.with_columns(pl.lit(run.run_id).alias("run_id")))
             con.execute("insert into run_epochs by name select * from new_epochs")
             con.unregister("new_epochs")

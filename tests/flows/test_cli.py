@@ -2,6 +2,7 @@
 
 import json
 
+import pytest
 from typer.testing import CliRunner
 
 from flows.cli import app
@@ -55,6 +56,17 @@ def test_bad_config_names_the_key(tmp_path):
     bad.write_text("[clean]\nmin_pints = 3\n")
     result = invoke("prepare", "--data-dir", tmp_path, "--config", bad)
     assert result.exit_code == 1 and "clean.min_pints" in result.output
+
+
+@pytest.mark.parametrize("command", [["status"], ["train", "--plan"], ["sql", "select 1"]])
+def test_a_non_finite_setting_is_one_line_before_any_work(tmp_path, command):
+    bad = tmp_path / "nan.toml"
+    bad.write_text("[grid]\nlambdas = [0.1, nan]\n")
+    result = invoke(*command, "--data-dir", tmp_path / "data", "--config", bad)
+    lines = result.stderr.strip().splitlines()
+    assert result.exit_code == 1 and len(lines) == 1, result.output
+    assert "grid.lambdas.1: Input should be a finite number" in lines[0]
+    assert not (tmp_path / "data").exists()
 
 
 def test_truncated_zip_exits_non_zero_and_keeps_the_archive(dma_zip, tmp_path):
