@@ -55,7 +55,13 @@ def print_headline(data_dir: Path) -> None:
     import duckdb
 
     from tasks import warehouse
-    from tasks.report.verdict import physics_sentence, physics_verdicts, verdicts, warnings
+    from tasks.report.verdict import (
+        period_tested,
+        physics_sentence,
+        physics_verdicts,
+        verdicts,
+        warnings,
+    )
     from tasks.train.comparisons import LOW_POWER_VESSELS
 
     con = warehouse.connect(data_dir, read_only=True)
@@ -64,6 +70,8 @@ def print_headline(data_dir: Path) -> None:
         typer.echo("headline (Case 1, test split, λ chosen on validation; skill against the best")
         typer.echo("baseline, chosen on validation):")
         relation.show(max_rows=40, max_width=200)
+        if period := period_tested(con):
+            typer.echo(period)
         for verdict in verdicts(con):
             typer.echo(verdict["sentence"])
             if verdict["warning"]:

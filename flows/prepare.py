@@ -14,7 +14,12 @@ from tasks.prepare.gates import gate_params, gate_task
 from tasks.prepare.prepared import describe_task
 from tasks.prepare.quality import StageCounts
 from tasks.prepare.split_stage import split_task
-from tasks.prepare.sql_stages import build_clean_task, build_trips_task, plan_clean_task
+from tasks.prepare.sql_stages import (
+    build_clean_task,
+    build_trips_task,
+    month_positions_task,
+    plan_clean_task,
+)
 from tasks.prepare.trip_cache import cache_dir
 from tasks.prepare.versions import plan_version_task, publish_task, shaping_settings, staging_task
 from tasks.prepare.windows import windows_task
@@ -81,12 +86,13 @@ def prepare_flow(config: Config, data_dir: Path, until: Until = "windows") -> di
     staging = staging_task(data_dir, version)
     dropped = _trip_points(config, data_dir, staging)
     gate("fct_trip_points", {"staging": staging})
-    vessels, cut = split_task(staging, config.split, config.segments.min_duration_h)
+    positions = month_positions_task(data_dir, config.warehouse)
+    split = split_task(staging, config.split, config.segments.min_duration_h, positions)
     windows = windows_task(staging, config.windows, config.interpolate.step_s)
     gate("fct_windows", {"staging": staging})
-    segments, trips = segment_counts(dropped, cut)
-    counts = {"vessels": vessels, "windows": windows}
-    describe_task(staging, version, settings)
+    segments, trips = segment_counts(dropped, split.dropped)
+    counts = {"vessels": split.vessels, "windows": windows}
+    describe_task(staging, version, settings, split.months, split.partial)
     publish_task(data_dir, staging, version, segments, counts, months, config.warehouse)
     work = trips | {"cleaned_months": cleaned}
     return {"data_version": version, "status": "prepared", "stages": [*stages, segments]} | {

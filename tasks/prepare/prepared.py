@@ -43,6 +43,8 @@ class PreparedFacts:
     code_digest: str | None  # sha256 of the shaping code (tasks.versions.code_digest)
     config_digest: str | None  # sha256 of `settings` as sorted JSON
     files: dict[str, str]
+    split_months: dict[str, list[str]] | None = None  # a time split's months (and `left_out`)
+    partial_months: dict[str, float] | None = None  # month → its share of the median month
 
     def shaped(self, config: Config) -> Config:
         """`config` with the shaping sections this version was made with (sources stay)."""
@@ -54,10 +56,17 @@ class PreparedFacts:
         )
 
 
-def describe(folder: Path, version: str, settings: dict[str, Any]) -> Path:
+def describe(
+    folder: Path,
+    version: str,
+    settings: dict[str, Any],
+    months: dict[str, list[str]] | None = None,
+    partial: dict[str, float] | None = None,
+) -> Path:
     """Write `prepared.json` into a staged version folder (after its target statistics).
 
-    `settings` are the shaping sections the version was made with (`shaping_settings`).
+    `settings` are the shaping sections the version was made with (`shaping_settings`);
+    `months` a time split's months per split, `partial` the partial months.
     """
     stats = load_target_stats(folder)
     facts = PreparedFacts(
@@ -70,6 +79,8 @@ def describe(folder: Path, version: str, settings: dict[str, Any]) -> Path:
         code_digest=code_digest(),
         config_digest=hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest(),
         files=FILES,
+        split_months=months,
+        partial_months=partial,
     )
     target = Path(folder) / PREPARED_FILE
     return atomic.write_text(target, json.dumps(asdict(facts), indent=1))
@@ -91,6 +102,12 @@ def load_prepared(folder: Path | str) -> PreparedFacts:
 
 
 @task(task_run_name="describe-{version}")
-def describe_task(staging: str, version: str, settings: dict[str, Any]) -> str:
+def describe_task(
+    staging: str,
+    version: str,
+    settings: dict[str, Any],
+    months: dict[str, list[str]] | None = None,
+    partial: dict[str, float] | None = None,
+) -> str:
     """Prefect task over `describe`."""
-    return str(describe(Path(staging), version, settings))
+    return str(describe(Path(staging), version, settings, months, partial))

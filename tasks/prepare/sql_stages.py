@@ -1,7 +1,7 @@
 """The SQL stages from `stg_positions` to `fct_trips`, each with its removal counts."""
 
 from collections.abc import Mapping
-from datetime import UTC, datetime
+from datetime import datetime
 from pathlib import Path
 from typing import Any
 
@@ -9,7 +9,7 @@ import duckdb
 from prefect import task
 
 from tasks import progress, warehouse
-from tasks.config import CleanConfig, SourceMapping, WarehouseConfig
+from tasks.config import CleanConfig, SourceMapping, WarehouseConfig, utc_naive
 from tasks.prepare import clean_increment, jumps
 from tasks.prepare.quality import StageCounts, record_counts
 from tasks.ship_types import codes_for
@@ -17,12 +17,6 @@ from tasks.ship_types import codes_for
 # Repeated-digit and sequential fillers that transponders are shipped with; not real ships.
 JUNK_MMSI = [111111111 * d for d in range(2, 8)] + [123456789, 234567890, 345678900]
 EARLIEST, LATEST = datetime(1900, 1, 1), datetime(2200, 1, 1)
-
-
-def _utc_naive(moment: datetime | None, default: datetime) -> datetime:
-    if moment is None:
-        return default
-    return moment.astimezone(UTC).replace(tzinfo=None) if moment.tzinfo else moment
 
 
 def clean_params(config: CleanConfig, sources: Mapping[str, SourceMapping]) -> dict[str, Any]:
@@ -36,8 +30,8 @@ def clean_params(config: CleanConfig, sources: Mapping[str, SourceMapping]) -> d
         "lon_max": region.lon_max if region else 180.0,
         "lat_min": region.lat_min if region else -90.0,
         "lat_max": region.lat_max if region else 90.0,
-        "time_start": _utc_naive(config.time_start, EARLIEST),
-        "time_end": _utc_naive(config.time_end, LATEST),
+        "time_start": utc_naive(config.time_start) or EARLIEST,
+        "time_end": utc_naive(config.time_end) or LATEST,
         "all_ship_types": config.ship_types == "all",
         "ship_type_codes": [] if config.ship_types == "all" else codes_for(config.ship_types),
         "require_kinematics": config.require_kinematics,
@@ -165,3 +159,18 @@ def build_trips_task(
     progress.report("prepare: tracks and trips")
     with warehouse.connect(data_dir, settings=settings) as con:
         return build_trips(con, config)
+
+
+def month_positions(con: duckdb.DuckDBPyConnection) -> dict[str, int]:
+    """Every archive month and the reports ingested for it."""
+    if not warehouse.has_relation(con, "stg_positions"):
+        return {}
+    rows = warehouse.run_query(con, "int_month_positions", {}).to_pylist()
+    return {row["month"]: row["positions"] for row in rows}
+
+
+@task(task_run_name="month-positions")
+def month_positions_task(data_dir: Path, settings: WarehouseConfig) -> dict[str, int]:
+    """Prefect task over `month_positions`."""
+    with warehouse.connect(data_dir, read_only=True, settings=settings) as con:
+        return month_positions(con)

@@ -1,4 +1,7 @@
-"""The time split: train on earlier months, validate and test on the newest months."""
+"""The time split: train on earlier months, validate and test on the newest complete months."""
+
+import statistics
+from collections.abc import Collection, Mapping
 
 import numpy as np
 import polars as pl
@@ -10,20 +13,44 @@ from tasks.prepare.split import SPLITS, vessel_order
 RANK = {"train": 0, "validation": 1, "test": 2}
 
 
-def month_periods(months: list[str], config: SplitConfig) -> dict[str, list[str]]:
-    """The months of each split: the newest `test_months`, the `validation_months` before them."""
+def partial_months(positions: Mapping[str, int], fraction: float) -> dict[str, float]:
+    """Months holding fewer positions than `fraction` of the median month, each with its share
+    of it (a local-time dump's last hours spill into the next UTC month). The median of an
+    even count is the upper middle month: of a month and its sliver, the month."""
+    if not positions:
+        return {}
+    median = float(statistics.median_high(positions.values()))
+    return {m: n / median for m, n in sorted(positions.items()) if n < fraction * median}
+
+
+def _too_few(months: list[str], complete: list[str], held: int) -> warehouse.StageError:
+    partial = sorted(set(months) - set(complete))
+    aside = f" (and partial {', '.join(partial)}, never tested on alone)" if partial else ""
+    return warehouse.StageError(
+        f'split.kind = "time" needs more than validation_months + test_months = {held} complete '
+        f"months of segments; the data has {len(complete)}: {', '.join(complete) or 'none'}"
+        f"{aside}: ingest the next month and prepare again"
+    )
+
+
+def month_periods(
+    months: list[str], config: SplitConfig, partial: Collection[str] = ()
+) -> dict[str, list[str]]:
+    """The months of each split: the newest `test_months` complete months test, the
+    `validation_months` complete months before them validate, the earlier months train.
+    Partial months newer than the first held month are in no split (`left_out`)."""
     months = sorted(set(months))
+    complete = [m for m in months if m not in partial]
     held = config.validation_months + config.test_months
-    if len(months) <= held:
-        raise warehouse.StageError(
-            f'split.kind = "time" needs more than validation_months + test_months = {held} '
-            f"months of segments; the data has {len(months)}: {', '.join(months) or 'none'}"
-        )
-    train = months[: len(months) - held]
+    if len(complete) <= held:
+        raise _too_few(months, complete, held)
+    kept = complete[len(complete) - held :]
+    train = [m for m in months if m < kept[0]]
     return {
         "train": train[-config.train_months :] if config.train_months else train,
-        "validation": months[len(months) - held : len(months) - config.test_months],
-        "test": months[len(months) - config.test_months :],
+        "validation": kept[: config.validation_months],
+        "test": kept[config.validation_months :],
+        "left_out": [m for m in months if m > kept[0] and m not in kept],
     }
 
 
@@ -55,11 +82,27 @@ def validation_vessels(segments: pl.DataFrame, config: SplitConfig) -> pl.DataFr
     return vessels[np.sort(order[:n])].select("mmsi")
 
 
+def _validate_on_training_vessels(labelled: pl.DataFrame, config: SplitConfig) -> pl.DataFrame:
+    """The segments with a seeded share of the training months' vessels moved to validation."""
+    train = labelled.filter(pl.col("split") == "train")
+    chosen = validation_vessels(train, config)["mmsi"]
+    moved = (pl.col("split") == "train") & pl.col("mmsi").is_in(chosen.implode())
+    return labelled.with_columns(
+        pl.when(moved).then(pl.lit("validation")).otherwise("split").alias("split")
+    )
+
+
 def split_by_time(
-    points: pl.DataFrame, segments: pl.DataFrame, config: SplitConfig, min_duration_s: float
-) -> tuple[pl.DataFrame, pl.DataFrame, dict[str, int]]:
-    """Points cut at split boundaries, segments with `split`, and segments dropped per reason."""
-    periods = month_periods(segments["start_ts"].dt.strftime("%Y-%m").to_list(), config)
+    points: pl.DataFrame,
+    segments: pl.DataFrame,
+    config: SplitConfig,
+    min_duration_s: float,
+    partial: Collection[str] = (),
+) -> tuple[pl.DataFrame, pl.DataFrame, dict[str, int], dict[str, list[str]]]:
+    """Points cut at split boundaries, segments with `split`, segments dropped per reason, and
+    the months of each split."""
+    starts = segments["start_ts"].dt.strftime("%Y-%m")
+    periods = month_periods(starts.to_list(), config, partial)
     labels = label_by_month(segments, periods)
     kept = points.join(labels, on="segment_id").filter(
         pl.col("cut_ts").is_null() | (pl.col("ts") < pl.col("cut_ts"))
@@ -75,16 +118,14 @@ def split_by_time(
         .join(labels.select("segment_id", "split"), on="segment_id")
     )
     if config.validation_months == 0:
-        train = labelled.filter(pl.col("split") == "train")
-        chosen = validation_vessels(train, config)["mmsi"]
-        moved = (pl.col("split") == "train") & pl.col("mmsi").is_in(chosen.implode())
-        labelled = labelled.with_columns(
-            pl.when(moved).then(pl.lit("validation")).otherwise("split").alias("split")
-        )
+        labelled = _validate_on_training_vessels(labelled, config)
     columns = ["segment_id", "mmsi", "ship_type", "start_ts", "end_ts", "points", "split"]
     out_points = kept.join(long.select("segment_id"), on="segment_id").drop("split", "cut_ts")
+    left_out = int(starts.is_in(periods["left_out"]).sum())
     dropped = {
-        "before_train_months": segments.height - labels.height,
+        "before_train_months": segments.height - labels.height - left_out,
+        "in_partial_month_after_test": left_out,
         "cut_short_at_split_boundary": labels.height - long.height,
     }
-    return out_points.sort("segment_id", "ts"), labelled.select(columns).sort("segment_id"), dropped
+    out_segments = labelled.select(columns).sort("segment_id")
+    return out_points.sort("segment_id", "ts"), out_segments, dropped, periods

@@ -15,10 +15,17 @@ from tasks import warehouse
 from tasks.config import ReportConfig
 from tasks.layout import REPO_ROOT
 from tasks.prepare.versions import current_version, prepared_dir
-from tasks.report.builds import record_build, write_report
+from tasks.report.builds import check_build_dir, record_build, write_report
 from tasks.report.charts import gather_charts
 from tasks.report.tables import gather_data, gather_tables, rows
-from tasks.report.verdict import interval, physics_sentence, physics_verdicts, verdicts, warnings
+from tasks.report.verdict import (
+    interval,
+    period_tested,
+    physics_sentence,
+    physics_verdicts,
+    verdicts,
+    warnings,
+)
 from tasks.train.comparison_mart import build_comparisons
 from tasks.train.comparisons import LOW_POWER_VESSELS
 
@@ -70,6 +77,7 @@ def render_report(
     )
     context = {
         "verdicts": verdicts(con),
+        "period_tested": period_tested(con),
         "physics": physics_verdicts(con),
         "warnings": warnings(con, LOW_POWER_VESSELS),
         "interval": interval,
@@ -106,11 +114,16 @@ def csv_files(con: duckdb.DuckDBPyConnection) -> dict[str, bytes]:
 def report_task(data_dir: Path, settings: ReportConfig, config_text: str, build_dir: Path) -> str:
     """Render, write and record the report; publish a markdown artifact with the verdict."""
     started = time.perf_counter()
+    check_build_dir(Path(build_dir), Path(data_dir))
     with warehouse.connect(Path(data_dir)) as con:
+        if not warehouse.has_relation(con, "fct_results"):
+            raise warehouse.StageError(
+                f"{data_dir}: nothing to report yet (no evaluated runs): run `vessel-pinn train`"
+            )
         html = render_report(con, config_text, settings, started)
         headline = warehouse.run_query(con, "report_headline", {"rows": settings.headline_rows})
         headline = headline.to_pylist()
-        sentences = [v["sentence"] for v in verdicts(con)]
+        sentences = [period_tested(con) or "", *(v["sentence"] for v in verdicts(con))]
         sentences += [physics_sentence(e) for e in physics_verdicts(con)]
         sentences += [f"⚠ {w}" for w in warnings(con, LOW_POWER_VESSELS)]
         path = write_report(html, Path(build_dir), csv_files(con))

@@ -7,6 +7,7 @@ import duckdb
 from tasks import warehouse
 from tasks.config import Config
 from tasks.prepare import sql_stages
+from tasks.prepare.time_split import partial_months
 from tasks.prepare.versions import (
     current_version,
     data_version,
@@ -40,14 +41,24 @@ def _month_state(month: str, now: dict[str, str], prepared: dict[str, str]) -> s
     return "prepared"
 
 
-def _months(con: duckdb.DuckDBPyConnection) -> list[str]:
+def _months(con: duckdb.DuckDBPyConnection, config: Config) -> list[str]:
     if not warehouse.has_relation(con, "stg_positions"):
         return ["  (nothing ingested yet)"]
     now, prepared = month_versions(con), prepared_months(con) or {}
-    return [
-        f"  {month}: {files} file(s), {rows:,} positions, {_month_state(month, now, prepared)}"
-        for month, files, rows, _ in con.execute(MONTHS_SQL).fetchall()
-    ]
+    fraction = config.split.partial_month_fraction
+    partial = partial_months(sql_stages.month_positions(con), fraction)
+    lines = []
+    for month, files, rows, _ in con.execute(MONTHS_SQL).fetchall():
+        line = (
+            f"  {month}: {files} file(s), {rows:,} positions, {_month_state(month, now, prepared)}"
+        )
+        if month in partial:
+            line += (
+                f"; partial: {partial[month]:.1%} of the median month's positions (under "
+                f"split.partial_month_fraction {fraction:g}), so a time split does not test on it"
+            )
+        lines.append(line)
+    return lines
 
 
 def _runs(
@@ -72,7 +83,7 @@ def describe_status(
     lines = [
         f"data dir: {Path(data_dir).resolve()}",
         "months ingested:",
-        *_months(con),
+        *_months(con, config),
         "rows per stage:",
     ]
     lines += [

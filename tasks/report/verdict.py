@@ -32,6 +32,54 @@ order by horizon
 """
 
 
+TEST_PERIOD_SQL = """
+select min(start_ts) as first_ts, max(end_ts) as last_ts, count(distinct mmsi) as vessels,
+    count(*) as segments
+from fct_segments where split = 'test'
+"""
+
+
+def _minutes(moment: Any) -> str:
+    return moment.strftime("%Y-%m-%d %H:%M")
+
+
+def period_tested(con: duckdb.DuckDBPyConnection) -> str | None:
+    """What the test numbers are about: the test split's first and last time and its vessels,
+    and for a time split its months and the partial months it did not test on."""
+    if not warehouse.has_relation(con, "fct_segments"):
+        return None
+    period = con.sql(TEST_PERIOD_SQL).to_arrow_table().to_pylist()[0]
+    if not period["segments"]:
+        return None
+    days = (period["last_ts"] - period["first_ts"]).total_seconds() / 86400
+    text = (
+        f"Tested on {period['vessels']:,} vessels ({period['segments']:,} segments) from "
+        f"{_minutes(period['first_ts'])} to {_minutes(period['last_ts'])} UTC ({days:,.1f} days)"
+    )
+    facts = _prepared_facts(con)
+    months = facts.split_months if facts else None
+    if months:
+        text += f": the time split's test months {', '.join(months['test'])}"
+        text += f", trained on {', '.join(months['train'])}" if months["train"] else ""
+    partial = (facts.partial_months or {}) if facts else {}
+    left_out = [m for m in (months or {}).get("left_out", []) if m in partial]
+    if left_out:
+        named = ", ".join(
+            f"{m} ({partial[m]:.1%} of the median month's positions)" for m in left_out
+        )
+        text += f"; not tested on the partial month {named}"
+    return text + "."
+
+
+def _prepared_facts(con: duckdb.DuckDBPyConnection) -> Any:
+    from tasks.prepare.prepared import load_prepared
+    from tasks.prepare.versions import current_version, prepared_dir
+
+    version = current_version(con)
+    folder = prepared_dir(warehouse.data_dir_of(con), version) if version else None
+    return load_prepared(folder) if folder and folder.is_dir() else None
+
+
 def _sentence(r: dict[str, Any]) -> str:
     physics = ORDER_WORDS[r["physics_order"]] + (f" (λ {r['lam']:g})" if r["physics_order"] else "")
     baseline = BASELINE_NAMES.get(r["best_baseline"], r["best_baseline"])
