@@ -28,7 +28,7 @@ def _too_few(months: list[str], complete: list[str], held: int) -> warehouse.Sta
     aside = f" (and partial {', '.join(partial)}, never tested on alone)" if partial else ""
     return warehouse.StageError(
         f'split.kind = "time" needs more than validation_months + test_months = {held} complete '
-        f"months of segments; the data has {len(complete)}: {', '.join(complete) or 'none'}"
+        f"month(s) of segments; the data has {len(complete)}: {', '.join(complete) or 'none'}"
         f"{aside}: ingest the next month and prepare again"
     )
 
