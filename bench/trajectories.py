@@ -22,7 +22,7 @@ sys.path.insert(0, str(REPO / "bench"))
 
 def bare_loop(tracks, step_s: float) -> int:
     """The floor: PCHIP of lat, lon, SOG, sin/cos COG per trip, nothing else."""
-    from tasks.prepare.interpolate import trip_bounds
+    from tasks.trajectory.interpolate import trip_bounds
 
     bounds, produced = trip_bounds(tracks.trip_id), 0
     for start, stop in zip(bounds[:-1], bounds[1:], strict=True):
@@ -56,8 +56,8 @@ def _cleaned_tracks(rows: int) -> tuple:
 
     from tasks import warehouse
     from tasks.config import CleanConfig
-    from tasks.prepare import sql_stages
-    from tasks.prepare.trip_points import read_tracks
+    from tasks.prepare.clean import sql_stages
+    from tasks.prepare.trip_points.build import read_tracks
 
     with tempfile.TemporaryDirectory(prefix="vessel-pinn-bench-") as tmp:
         workdir = Path(tmp)
@@ -76,7 +76,7 @@ def _cleaned_tracks(rows: int) -> tuple:
 def _interpolation(tracks: object, trips: object) -> object:
     """Time the bare PCHIP loop against our stage on 1 and 2 workers; the trip points."""
     from tasks.config import InterpolateConfig, SegmentsConfig
-    from tasks.prepare.trip_points import build_trip_points
+    from tasks.prepare.trip_points.build import build_trip_points
 
     grid_points, bare_s = timed(lambda: bare_loop(tracks, 120.0))
     segments = SegmentsConfig()
@@ -104,7 +104,7 @@ def _windows(frame: object, vessels: object) -> None:
     import polars as pl
 
     from tasks.config import SplitConfig, WindowsConfig
-    from tasks.prepare.split import split_vessels
+    from tasks.prepare.split.by_vessel import split_vessels
     from tasks.prepare.windows import build_windows, save_windows, split_arrays
     from tasks.train.datasets import WindowDataset
 

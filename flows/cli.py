@@ -238,7 +238,7 @@ def predict(
     data_dir: DataDirOpt = Path("data"),
 ) -> None:
     """Predict the next positions of every vessel in a dump with a trained run."""
-    from tasks.train.predict import write_predictions
+    from tasks.predict.predict import write_predictions
 
     settings = _config(config)
     predicted, skipped = guarded(
@@ -254,7 +254,7 @@ def status(
     build_dir: BuildDirOpt = Path("reports/build"),
 ) -> None:
     """What the data dir holds: months, rows per stage, data version, runs, latest report."""
-    from tasks.report.status import status_text
+    from tasks.inspect.status import status_text
 
     settings = _config(config)
     typer.echo(guarded(lambda: status_text(data_dir, settings, build_dir)))

@@ -14,7 +14,7 @@ if TYPE_CHECKING:
 def print_counts(data_dir: Path) -> None:
     """Row counts of every stage relation in the warehouse."""
     from tasks import warehouse
-    from tasks.prepare import sql_stages
+    from tasks.prepare.clean import sql_stages
 
     with warehouse.connect(data_dir, read_only=True) as con:
         counts = sql_stages.table_counts(con)
@@ -55,35 +55,39 @@ def print_headline(data_dir: Path) -> None:
     import duckdb
 
     from tasks import warehouse
-    from tasks.report.verdict import (
-        period_tested,
-        physics_sentence,
-        physics_verdicts,
-        verdicts,
-        warnings,
-    )
-    from tasks.train.comparisons import LOW_POWER_VESSELS
+    from tasks.dataset.facts import current_facts, step_of
+    from tasks.dataset.version import current_version
 
     con = warehouse.connect(data_dir, read_only=True)
     try:
-        relation = warehouse.relation(con, "report_console_headline", {})
+        facts = current_facts(data_dir, current_version(con))
+        step = {"step_s": step_of(facts)}
+        relation = warehouse.relation(con, "report_console_headline", step)
         typer.echo("headline (Case 1, test split, λ chosen on validation; skill against the best")
         typer.echo("baseline, chosen on validation):")
         relation.show(max_rows=40, max_width=200)
-        if period := period_tested(con):
-            typer.echo(period)
-        for verdict in verdicts(con):
-            typer.echo(verdict["sentence"])
-            if verdict["warning"]:
-                typer.secho(f"warning: {verdict['warning']}", fg="yellow")
-        for entry in physics_verdicts(con):
-            typer.echo(physics_sentence(entry))
-        for warning in warnings(con, LOW_POWER_VESSELS):
-            typer.secho(f"warning: {warning}", fg="yellow")
+        _print_verdicts(con, facts)
     except duckdb.Error:
         typer.echo("(no results yet)")
     finally:
         con.close()
+
+
+def _print_verdicts(con: "duckdb.DuckDBPyConnection", facts: object) -> None:
+    from tasks.dataset.facts import step_of
+    from tasks.evaluate.comparisons import LOW_POWER_VESSELS
+    from tasks.report import verdict
+
+    if period := verdict.period_tested(con, facts):
+        typer.echo(period)
+    for found in verdict.verdicts(con, step_of(facts)):
+        typer.echo(found["sentence"])
+        if found["warning"]:
+            typer.secho(f"warning: {found['warning']}", fg="yellow")
+    for entry in verdict.physics_verdicts(con):
+        typer.echo(verdict.physics_sentence(entry))
+    for warning in verdict.warnings(con, LOW_POWER_VESSELS):
+        typer.secho(f"warning: {warning}", fg="yellow")
 
 
 NESTED = ("[]", "STRUCT", "MAP", "UNION", "[")  # DuckDB type names of nested values

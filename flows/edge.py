@@ -10,6 +10,7 @@ from typing import NoReturn, TypeVar
 import typer
 
 from tasks.config import Config, load_config
+from tasks.paths import DataDir
 
 T = TypeVar("T")
 
@@ -52,7 +53,7 @@ def crash_log() -> Path:
     )
     name = f"crash-{datetime.now(UTC).strftime('%Y%m%dT%H%M%S%fZ')}.log"
     try:
-        folders = [data_dir / "logs"] if data_dir.is_dir() else []  # never creates a data dir
+        folders = [DataDir(data_dir).logs] if data_dir.is_dir() else []  # never creates it
     except OSError:  # a name too long, no permission
         folders = []
     for folder in [*folders, Path(tempfile.gettempdir())]:
@@ -94,7 +95,7 @@ def expected_errors() -> tuple[type[Exception], ...]:
     from tasks.config import ConfigError
     from tasks.ingest.files import IngestError
     from tasks.outputs import OutputError
-    from tasks.prepare.quality import GateFailed
+    from tasks.prepare.quality.suites import GateFailed
     from tasks.train.runs import GridFailed
     from tasks.warehouse import StageError
 

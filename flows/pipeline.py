@@ -9,6 +9,7 @@ from flows.prepare import prepare_flow
 from flows.report import report_flow
 from flows.train_grid import train_flow
 from tasks.config import Config
+from tasks.paths import DataDir
 from tasks.report.builds import up_to_date_report_task
 from tasks.samples import bundled_sample_path
 
@@ -17,7 +18,7 @@ INBOX_SUFFIXES = (".csv", ".zip", ".traj", ".parquet")
 
 def inbox_files(data_dir: Path) -> list[str]:
     """Dump files waiting in `<data-dir>/inbox/`, in name order."""
-    inbox = Path(data_dir) / "inbox"
+    inbox = DataDir(data_dir).inbox
     return sorted(str(p) for p in inbox.glob("*") if p.suffix.lower() in INBOX_SUFFIXES)
 
 

@@ -9,19 +9,24 @@ from prefect import flow, unmapped
 from flows.runners import bucket_runner
 from tasks import progress
 from tasks.config import Config, InterpolateConfig, SegmentsConfig
-from tasks.prepare.buckets import bucket_task, combine_task, export_buckets_task, segment_counts
-from tasks.prepare.gates import gate_params, gate_task
-from tasks.prepare.prepared import describe_task
-from tasks.prepare.quality import StageCounts
-from tasks.prepare.split_stage import split_task
-from tasks.prepare.sql_stages import (
+from tasks.dataset.version import shaping_settings
+from tasks.prepare.clean.sql_stages import (
     build_clean_task,
     build_trips_task,
     month_positions_task,
     plan_clean_task,
 )
-from tasks.prepare.trip_cache import cache_dir
-from tasks.prepare.versions import plan_version_task, publish_task, shaping_settings, staging_task
+from tasks.prepare.publish import describe_task, plan_version_task, publish_task, staging_task
+from tasks.prepare.quality.counts import StageCounts
+from tasks.prepare.quality.gates import gate_params, gate_task
+from tasks.prepare.split.stage import split_task
+from tasks.prepare.trip_points.buckets import (
+    bucket_task,
+    combine_task,
+    export_buckets_task,
+    segment_counts,
+)
+from tasks.prepare.trip_points.trip_cache import cache_dir
 from tasks.prepare.windows import windows_task
 
 Until = Literal["clean", "trips", "windows"]

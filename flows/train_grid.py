@@ -9,7 +9,7 @@ from prefect.futures import as_completed
 from flows.runners import task_runner
 from tasks import progress
 from tasks.config import Config, TrainConfig
-from tasks.train.evaluate import evaluate_task
+from tasks.evaluate.scoring import evaluate_task
 from tasks.train.grid import PlannedRun, expand_grid
 from tasks.train.runs import (
     GridFailed,
@@ -59,7 +59,7 @@ def grid_flow(
 @flow(name="train", log_prints=False)
 def train_flow(config: Config, data_dir: Path, plan_only: bool = False) -> dict:
     """Expand the grid, train what is missing, evaluate; fail after all runs if any failed."""
-    version, windows = current_windows_task(data_dir)
+    version, windows = current_windows_task(data_dir, config.grid.horizons)
     runs = expand_grid(config, version)
     sweep_partial_runs(data_dir)
     done = {r.run_id: result for r in runs if (result := finished_on_disk(data_dir, r))}

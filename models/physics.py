@@ -144,7 +144,7 @@ def physics_loss(pred: torch.Tensor, targets: PhysicsTargets) -> torch.Tensor:
     """L_phy = mean over batch and steps of r_x² + r_y²: the function the training loop calls.
 
     `pred` (B, H, 2) and `targets` are in the same units: scaled lat/lon for the paper's
-    `absolute` target, metres / loss scale for `offset` and `residual` (tasks.train.targets).
+    `absolute` target, metres / loss scale for `offset` and `residual` (tasks.dataset.encoding).
     """
     # 2 × the mean over batch, steps and coordinates = the mean over batch and steps of r_x² + r_y²
     return 2 * F.mse_loss(displacements(pred), targets.offsets)

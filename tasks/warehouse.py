@@ -13,10 +13,11 @@ import pyarrow as pa
 
 from tasks.config import WarehouseConfig
 from tasks.layout import REPO_ROOT
+from tasks.paths import WAREHOUSE, DataDir
 
 SQL_DIR = REPO_ROOT / "sql"
 UNREADABLE_PATH_CHARACTERS = "?\\"  # DuckDB 2.0 misreads these in a database file's path
-WAREHOUSE_FILE = "warehouse.duckdb"
+WAREHOUSE_FILE = WAREHOUSE
 _PARAM = re.compile(r"\$([a-z_][a-z0-9_]*)")
 _MATERIALIZED = re.compile(r"^--\s*materialized:\s*(table|view|ephemeral|query)\s*$", re.M)
 PARQUET_OPTIONS = "format parquet, compression zstd, dictionary_size_limit 1"
@@ -61,7 +62,8 @@ def connect(
     except OSError as exc:
         raise StageError(f"{data_dir}: cannot create the data dir: {exc.strerror or exc}") from exc
     settings = settings or WarehouseConfig()
-    options = {"memory_limit": settings.memory_limit, "temp_directory": str(path.parent / "tmp")}
+    temp = str(DataDir(path.parent).tmp)
+    options = {"memory_limit": settings.memory_limit, "temp_directory": temp}
     if settings.threads:
         options["threads"] = settings.threads
     con = _connect_waiting(path, read_only, options)
@@ -145,15 +147,9 @@ def query_connection(data_dir: Path) -> duckdb.DuckDBPyConnection:
     return con
 
 
-def data_dir_of(con: duckdb.DuckDBPyConnection) -> Path:
-    """The data dir whose warehouse this connection opened."""
-    query = "select path from duckdb_databases() where database_name = current_database()"
-    return Path(scalar(con, query)).resolve().parent
-
-
 def sql_files() -> dict[str, Path]:
     """Every stage file under `sql/`, by stem (the table it creates)."""
-    return {path.stem: path for path in sorted(SQL_DIR.glob("*/*.sql"))}
+    return {path.stem: path for path in sorted(SQL_DIR.rglob("*.sql"))}
 
 
 def materialization(stem: str) -> str:

@@ -7,9 +7,9 @@ import polars as pl
 from tasks import warehouse
 from tasks.config import Config, load_config
 from tasks.ingest.files import ingest_file
-from tasks.prepare import sql_stages
-from tasks.prepare.split import split_vessels
-from tasks.prepare.trip_points import build_trip_points, read_tracks, summarise_segments
+from tasks.prepare.clean import sql_stages
+from tasks.prepare.split.by_vessel import split_vessels
+from tasks.prepare.trip_points.build import build_trip_points, read_tracks, summarise_segments
 from tasks.prepare.windows import build_windows, save_windows, split_arrays
 from tasks.samples import bundled_sample_path
 from tasks.train.specs import PreparedWindows

@@ -2,6 +2,7 @@
 and no file or function outgrows what a reader takes in at once."""
 
 import ast
+import re
 import subprocess
 import sys
 from graphlib import CycleError, TopologicalSorter
@@ -10,7 +11,17 @@ from pathlib import Path
 from tasks.layout import REPO_ROOT
 
 LAYERS = ("flows", "tasks", "models")  # each may import only those after it
-STAGES = ("ingest", "prepare", "train", "report")
+STAGES = (
+    "dataset",
+    "trajectory",
+    "ingest",
+    "prepare",
+    "train",
+    "evaluate",
+    "predict",
+    "report",
+    "inspect",
+)
 CHECKED = ("flows", "tasks", "models", "tests", "bench")
 MAX_FILE_LINES = 300
 MAX_FUNCTION_LINES = 40
@@ -72,8 +83,75 @@ def test_the_task_packages_form_no_cycle_and_the_core_imports_no_stage():
     except CycleError as exc:
         raise AssertionError(f"the tasks packages import in a cycle: {exc.args[1]}") from exc
     assert not {b for a, b in edges if a == "tasks"}, "the core must not import a stage package"
-    assert order.index("tasks") < order.index("tasks.ingest") < order.index("tasks.train")
-    assert order.index("tasks.prepare") < order.index("tasks.train") < order.index("tasks.report")
+    assert order.index("tasks") < order.index("tasks.dataset") < order.index("tasks.prepare")
+    assert order.index("tasks.train") < order.index("tasks.evaluate") < order.index("tasks.report")
+
+
+# Which package may import which, besides the core (`tasks`) and `models`, that any may: the
+# README's "Where things live" draws the same graph.
+DOCUMENTED = {
+    ("tasks.dataset", "tasks.trajectory"),
+    ("tasks.prepare", "tasks.dataset"),
+    ("tasks.prepare", "tasks.trajectory"),
+    ("tasks.train", "tasks.dataset"),
+    ("tasks.evaluate", "tasks.train"),
+    ("tasks.predict", "tasks.dataset"),
+    ("tasks.predict", "tasks.ingest"),
+    ("tasks.predict", "tasks.prepare"),
+    ("tasks.predict", "tasks.train"),
+    ("tasks.predict", "tasks.trajectory"),
+    ("tasks.report", "tasks.dataset"),
+    ("tasks.report", "tasks.evaluate"),
+    ("tasks.inspect", "tasks.dataset"),
+    ("tasks.inspect", "tasks.prepare"),
+    ("tasks.inspect", "tasks.train"),
+}
+
+
+def test_the_stage_packages_import_exactly_the_documented_edges():
+    edges = {(a, b) for a, b in import_edges() if a.startswith("tasks.") and b.startswith("tasks.")}
+    for a, b in sorted(edges):
+        print(f"{a} → {b}")
+    assert edges == DOCUMENTED, (sorted(edges - DOCUMENTED), sorted(DOCUMENTED - edges))
+    assert not {b for a, b in edges if a == "tasks.dataset"} - {"tasks.trajectory"}
+    assert ("tasks.report", "tasks.evaluate") in edges and (
+        "tasks.report",
+        "tasks.train",
+    ) not in edges
+
+
+def _code_text() -> dict[str, str]:
+    return {
+        str(p.relative_to(REPO_ROOT)): p.read_text()
+        for folder in ("flows", "tasks", "models")
+        for p in (REPO_ROOT / folder).rglob("*.py")
+    }
+
+
+DATA_DIR_NAMES = "archive|prepared|cache|runs|quality|tmp|logs|inbox|warehouse\\.duckdb"
+SPELLED_FOLDER = re.compile(rf"""/\s*["']({DATA_DIR_NAMES})["']|["']({DATA_DIR_NAMES})/""")
+
+
+def test_only_the_data_dir_contract_spells_a_data_dir_folder():
+    spelled = {
+        f"{name}:{text[: m.start()].count(chr(10)) + 1}": m.group(0)
+        for name, text in _code_text().items()
+        if name != "tasks/paths.py"
+        for m in SPELLED_FOLDER.finditer(text)
+    }
+    assert not spelled, f"data-dir folders spelled outside tasks/paths.py: {spelled}"
+
+
+CODE_FILE = re.compile(r"""["'](?:tasks|models|flows)/[\w/]+\.py["']|["']sql/[\w/]+\.sql["']""")
+
+
+def test_no_hand_kept_list_of_code_files_exists():
+    listed = {
+        name: CODE_FILE.findall(text)
+        for name, text in _code_text().items()
+        if CODE_FILE.search(text)
+    }
+    assert not listed, f"code digests name packages and folders, not files: {listed}"
 
 
 def _python_files() -> list[Path]:
@@ -110,7 +188,7 @@ def test_the_built_in_source_names_the_config_knows_are_the_sources_defined():
 def test_preparing_imports_no_torch():
     """The prepare flow and its config load without torch (~3 s of every prepare's start)."""
     probe = (
-        "import sys; sys.path.insert(0, sys.argv[1]); import flows.prepare, tasks.prepare.gates;"
+        "import sys; sys.path.insert(0, sys.argv[1]); import flows.prepare, tasks.prepare.quality.gates;"
         "from flows.edge import read_config; from tasks.layout import REPO_ROOT;"
         "read_config(REPO_ROOT / 'flows' / 'configs' / 'monthly.toml');"
         "print(sorted(m for m in sys.modules if m.split('.')[0] == 'torch')[:3])"

@@ -1,5 +1,5 @@
 -- grain: one row per trip point of the current trips: read from the cache's part files, each
--- trip from the part that `trip_index` (registered by tasks/prepare/buckets.py) names for it,
+-- trip from the part that `trip_index` (registered by tasks/prepare/trip_points/buckets.py) names for it,
 -- in segment and time order. params: $parts
 -- materialized: query
 with

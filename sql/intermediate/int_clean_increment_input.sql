@@ -1,5 +1,5 @@
 -- grain: one row per archived position of the appended $months, plus each arriving vessel's
--- context row (`context_rows`, registered by tasks/prepare/clean_increment.py): what the
+-- context row (`context_rows`, registered by tasks/prepare/clean/clean_increment.py): what the
 -- cleaning stage reads, as a temporary `stg_positions`, when it cleans only those months.
 -- params: $months
 -- materialized: query

@@ -12,6 +12,7 @@ from pathlib import Path
 import duckdb
 
 from tasks import warehouse
+from tasks.paths import ARCHIVE, DataDir
 
 MANIFEST_DDL = """
 create table if not exists ingest_manifest (
@@ -66,7 +67,7 @@ MONTH_QUERY = (  # ties in (mmsi, ts) keep the input's order, as a stable sort w
 
 def archive_dir(data_dir: Path) -> Path:
     """Where canonical Parquet lives: `<data-dir>/archive/month=YYYY-MM/`."""
-    return Path(data_dir) / "archive"
+    return DataDir(data_dir).archive
 
 
 def sha256_of(path: Path, chunk: int = 1 << 22) -> str:
@@ -81,14 +82,14 @@ def sha256_of(path: Path, chunk: int = 1 << 22) -> str:
 ARCHIVE_NAME = re.compile(r"^[0-9a-f]{20}\.parquet(\.tmp)?$")  # only what `write_months` writes
 ABSOLUTE_TO_RELATIVE = """
 update ingest_manifest
-set files = list_transform(files, lambda f: regexp_extract(f, '(archive/month=[^/]+/[^/]+)$', 1))
+set files = list_transform(files, lambda f: regexp_extract(f, $relative, 1))
 where len(list_filter(files, lambda f: f like '/%')) > 0
 """
 
 
 def relative_name(path: Path, data_dir: Path) -> str:
     """An archive file's name relative to its data dir, as the manifest and view store it."""
-    return Path(path).resolve().relative_to(Path(data_dir).resolve()).as_posix()
+    return DataDir(data_dir).relative(path)
 
 
 def ensure_manifest(con: duckdb.DuckDBPyConnection) -> None:
@@ -96,7 +97,7 @@ def ensure_manifest(con: duckdb.DuckDBPyConnection) -> None:
     con.execute(MANIFEST_DDL)
     for migration in MANIFEST_MIGRATIONS:
         con.execute(migration)
-    con.execute(ABSOLUTE_TO_RELATIVE)
+    con.execute(ABSOLUTE_TO_RELATIVE, {"relative": f"({ARCHIVE}/month=[^/]+/[^/]+)$"})
 
 
 def find_by_sha(con: duckdb.DuckDBPyConnection, sha: str) -> str | None:
@@ -134,7 +135,7 @@ def write_months(
     try:
         months = con.execute(MONTHS_QUERY, {"parsed": str(parsed)}).fetchall()
         for (month,) in months:
-            folder = archive_dir(data_dir) / f"month={month}"
+            folder = DataDir(data_dir).month(month)
             folder.mkdir(parents=True, exist_ok=True)
             final = folder / f"{sha[:20]}.parquet"
             written.append((month, final.with_name(final.name + ".tmp"), final))
@@ -210,7 +211,7 @@ def remove_orphans(con: duckdb.DuckDBPyConnection, data_dir: Path) -> list[Path]
     ]
     for path in orphans:
         path.unlink()
-    scratch = Path(data_dir) / "tmp"
+    scratch = DataDir(data_dir).tmp
     for folder in scratch.glob(f"{SCRATCH_PREFIX}*") if scratch.is_dir() else []:
         shutil.rmtree(folder, ignore_errors=True)  # an ingest killed mid-way; we hold the lock
     return orphans

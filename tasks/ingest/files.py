@@ -23,6 +23,7 @@ from tasks.ingest.parsing import ParsedPositions, ParseSummary, parse_positions,
 from tasks.ingest.prefetch import ahead
 from tasks.ingest.readers import ReadError, check_container, raw_batches, read_csv_header
 from tasks.ingest.sources import SourceError, SourceSpec, header_key, resolve_spec
+from tasks.paths import DataDir
 
 PARSED = "parsed.parquet"  # an input's canonical rows, unsorted, before the month split
 DERIVED = "derived.parquet"
@@ -246,7 +247,7 @@ def _store(
 def _stage(
     path: Path, sha: str, spec: SourceSpec, config: IngestConfig, data_dir: Path, started: float
 ) -> tuple[archive.ManifestEntry, list[tuple[str, Path, Path]]]:
-    scratch = data_dir / "tmp"
+    scratch = DataDir(data_dir).tmp
     scratch.mkdir(parents=True, exist_ok=True)
     workdir = Path(tempfile.mkdtemp(prefix=archive.SCRATCH_PREFIX, dir=scratch))
     staged: list[tuple[str, Path, Path]] = []

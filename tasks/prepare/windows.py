@@ -10,12 +10,12 @@ from prefect import task
 
 from tasks import progress
 from tasks.config import WindowsConfig
+from tasks.dataset.scaling import MinMaxScaler, fit_scaler, save_scaler
+from tasks.dataset.target_stats import TargetStats, fit_target_stats, save_target_stats
 from tasks.layout import SEGMENTS_FILE, TRIP_POINTS_FILE, WINDOWS_FILE, raw_file, scaled_file
-from tasks.prepare.interpolate import trip_bounds
-from tasks.prepare.kinematics import FEATURES
-from tasks.prepare.scaling import MinMaxScaler, fit_scaler, save_scaler
-from tasks.prepare.split import SPLITS
-from tasks.prepare.target_stats import TargetStats, fit_target_stats, save_target_stats
+from tasks.prepare.split.by_vessel import SPLITS
+from tasks.trajectory.interpolate import trip_bounds
+from tasks.trajectory.kinematics import FEATURES
 
 
 @dataclass(frozen=True)

@@ -8,9 +8,9 @@ import duckdb
 from prefect import task
 
 from tasks import atomic, warehouse
-from tasks.layout import digest_files
+from tasks.dataset.version import current_version
+from tasks.layout import digest_code
 from tasks.outputs import OutputError
-from tasks.prepare.versions import current_version
 
 
 def check_build_dir(build_dir: Path, data_dir: Path) -> None:
@@ -52,19 +52,14 @@ REPORT_CODE = (
     "reports/templates",
     "sql/marts",
     "sql/report",
-    "tasks/train/comparisons.py",
-    "tasks/train/comparison_mart.py",
-    "tasks/report/plots.py",
-    "tasks/report/report.py",
-    "tasks/report/charts.py",
-    "tasks/report/tables.py",
-    "tasks/report/verdict.py",
+    "tasks.evaluate",
+    "tasks.report",
 )
 
 
 def report_code_digest() -> str:
     """Hash of the code that turns evaluated runs into a report: a change there means a new one."""
-    return digest_files(REPORT_CODE)
+    return digest_code(*REPORT_CODE)
 
 
 def _evaluated(con: duckdb.DuckDBPyConnection) -> str:

@@ -8,12 +8,12 @@ import numpy as np
 
 from models.geodesy import to_local_m
 from tasks import warehouse
+from tasks.dataset.target_stats import load_target_stats
+from tasks.evaluate.comparison_mart import ORDER_LABELS
 from tasks.layout import TARGET_STATS_FILE, raw_file
-from tasks.prepare.target_stats import load_target_stats
 from tasks.report import plots
 from tasks.report.tables import rows
 from tasks.report.verdict import physics_verdicts
-from tasks.train.comparison_mart import ORDER_LABELS
 
 SPLIT_ORDER = ("train", "validation", "test")
 
@@ -49,12 +49,12 @@ def lambda_sweep(con: duckdb.DuckDBPyConnection) -> str:
     return plots.line_chart(title, series, "λ (log scale)", "validation ADE (m)", True, False)
 
 
-def steps(con: duckdb.DuckDBPyConnection, name: str) -> str:
+def steps(con: duckdb.DuckDBPyConnection, name: str, step_s: float) -> str:
     """Mean error by minutes ahead for the best model's physics orders and the baselines."""
     series: dict[str, tuple[list, list]] = {}
     for r in rows(con, "select * from report_step_errors"):
         xs, ys = series.setdefault(r["label"], ([], []))
-        xs.append(r["step"] * 2)
+        xs.append(r["step"] * step_s / 60.0)
         ys.append(r["error_m"])
     title = f"Error by horizon step (Case 1): {name} by physics order, and the baselines"
     return plots.line_chart(title, series, "minutes ahead", "mean error (m)")
@@ -121,7 +121,7 @@ def tracks(con: duckdb.DuckDBPyConnection, prepared: Path | None, name: str) -> 
 
 
 def gather_charts(
-    con: duckdb.DuckDBPyConnection, prepared: Path | None, map_points: int
+    con: duckdb.DuckDBPyConnection, prepared: Path | None, map_points: int, step_s: float
 ) -> dict[str, Any]:
     """Every chart of the report."""
     name = _best_name(con)
@@ -136,7 +136,7 @@ def gather_charts(
             "Training seconds per epoch by physics order", epochs, "s / epoch"
         ),
         "lambda": lambda_sweep(con),
-        "steps": steps(con, name),
+        "steps": steps(con, name, step_s),
         "forest": forest(con),
         "map": track_map(con, map_points),
         "tracks": tracks(con, prepared, name),

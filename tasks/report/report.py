@@ -13,8 +13,12 @@ from prefect import task
 
 from tasks import warehouse
 from tasks.config import ReportConfig
+from tasks.dataset.facts import current_facts, minutes_text, step_of
+from tasks.dataset.version import current_version
+from tasks.evaluate.comparison_mart import build_comparisons
+from tasks.evaluate.comparisons import LOW_POWER_VESSELS
 from tasks.layout import REPO_ROOT
-from tasks.prepare.versions import current_version, prepared_dir
+from tasks.paths import DataDir
 from tasks.report.builds import check_build_dir, record_build, write_report
 from tasks.report.charts import gather_charts
 from tasks.report.tables import gather_data, gather_tables, rows
@@ -26,8 +30,6 @@ from tasks.report.verdict import (
     verdicts,
     warnings,
 )
-from tasks.train.comparison_mart import build_comparisons
-from tasks.train.comparisons import LOW_POWER_VESSELS
 
 TEMPLATES = REPO_ROOT / "reports" / "templates"
 ORDER_NAMES = {0: "No PINN", 1: "First order", 2: "Second order"}
@@ -37,6 +39,10 @@ REPORT_TABLES = (
     "report_lambda_sweep",
     "report_step_errors",
     "report_tracks",
+)
+RUN_COUNTS_SQL = (
+    "select status, count(*) as n, sum(seconds) as seconds from runs "
+    "where data_version = $v group by 1"
 )
 CSV_SQL = {
     "results.csv": 'select * from fct_results order by "case", kind desc, ade_m',
@@ -59,15 +65,18 @@ def _git_commit() -> str:
         return "unknown"
 
 
-def _prepared_folder(con: duckdb.DuckDBPyConnection, version: str | None) -> Path | None:
-    return prepared_dir(warehouse.data_dir_of(con), version) if version else None
-
-
 def render_report(
-    con: duckdb.DuckDBPyConnection, config_text: str, settings: ReportConfig, started: float
+    con: duckdb.DuckDBPyConnection,
+    data: DataDir,
+    config_text: str,
+    settings: ReportConfig,
+    started: float,
 ) -> str:
-    """The report's HTML, self-contained (inline CSS and SVG)."""
+    """The report's HTML, self-contained (inline CSS and SVG); minutes ahead from the data
+    version's own grid step."""
     version = current_version(con)
+    facts = current_facts(data.root, version)
+    step_s = step_of(facts)
     if not warehouse.has_relation(con, "fct_comparisons"):  # evaluated by an older version
         build_comparisons(con)
     for stem in REPORT_TABLES:
@@ -76,20 +85,18 @@ def render_report(
         loader=jinja2.FileSystemLoader(TEMPLATES), autoescape=True, undefined=jinja2.StrictUndefined
     )
     context = {
-        "verdicts": verdicts(con),
-        "period_tested": period_tested(con),
+        "verdicts": verdicts(con, step_s),
+        "period_tested": period_tested(con, facts),
+        "minutes": lambda steps: minutes_text(steps, step_s),
         "physics": physics_verdicts(con),
         "warnings": warnings(con, LOW_POWER_VESSELS),
         "interval": interval,
         "tables": gather_tables(con),
         "data": gather_data(con),
-        "charts": gather_charts(con, _prepared_folder(con, version), settings.map_points),
-        "runs": rows(
-            con,
-            "select status, count(*) as n, sum(seconds) as seconds from runs "
-            "where data_version = $v group by 1",
-            {"v": version},
+        "charts": gather_charts(
+            con, data.prepared(version) if version else None, settings.map_points, step_s
         ),
+        "runs": rows(con, RUN_COUNTS_SQL, {"v": version}),
         "config_text": config_text,
         "data_version": version,
         "commit": _git_commit(),
@@ -120,10 +127,13 @@ def report_task(data_dir: Path, settings: ReportConfig, config_text: str, build_
             raise warehouse.StageError(
                 f"{data_dir}: nothing to report yet (no evaluated runs): run `vessel-pinn train`"
             )
-        html = render_report(con, config_text, settings, started)
+        html = render_report(con, DataDir(data_dir), config_text, settings, started)
         headline = warehouse.run_query(con, "report_headline", {"rows": settings.headline_rows})
         headline = headline.to_pylist()
-        sentences = [period_tested(con) or "", *(v["sentence"] for v in verdicts(con))]
+        facts = current_facts(Path(data_dir), current_version(con))
+        step_s = step_of(facts)
+        sentences = [period_tested(con, facts) or ""]
+        sentences += [v["sentence"] for v in verdicts(con, step_s)]
         sentences += [physics_sentence(e) for e in physics_verdicts(con)]
         sentences += [f"⚠ {w}" for w in warnings(con, LOW_POWER_VESSELS)]
         path = write_report(html, Path(build_dir), csv_files(con))

@@ -4,7 +4,7 @@ from typing import Any
 
 import duckdb
 
-from tasks.train.comparison_mart import ORDER_LABELS
+from tasks.evaluate.comparison_mart import ORDER_LABELS
 
 ORDER_NAMES = {0: "No PINN", 1: "First order", 2: "Second order"}
 RESULTS_SQL = (

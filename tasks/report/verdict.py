@@ -5,8 +5,9 @@ from typing import Any
 import duckdb
 
 from tasks import warehouse
-from tasks.train.comparison_mart import ORDER_LABELS
-from tasks.train.comparisons import ALPHA
+from tasks.dataset.facts import PreparedFacts, minutes_text
+from tasks.evaluate.comparison_mart import ORDER_LABELS
+from tasks.evaluate.comparisons import ALPHA
 
 BASELINE_NAMES = {
     "stationary": "stationary (the last observed position)",
@@ -43,7 +44,7 @@ def _minutes(moment: Any) -> str:
     return moment.strftime("%Y-%m-%d %H:%M")
 
 
-def period_tested(con: duckdb.DuckDBPyConnection) -> str | None:
+def period_tested(con: duckdb.DuckDBPyConnection, facts: PreparedFacts | None) -> str | None:
     """What the test numbers are about: the test split's first and last time and its vessels,
     and for a time split its months and the partial months it did not test on."""
     if not warehouse.has_relation(con, "fct_segments"):
@@ -56,7 +57,6 @@ def period_tested(con: duckdb.DuckDBPyConnection) -> str | None:
         f"Tested on {period['vessels']:,} vessels ({period['segments']:,} segments) from "
         f"{_minutes(period['first_ts'])} to {_minutes(period['last_ts'])} UTC ({days:,.1f} days)"
     )
-    facts = _prepared_facts(con)
     months = facts.split_months if facts else None
     if months:
         text += f": the time split's test months {', '.join(months['test'])}"
@@ -71,20 +71,12 @@ def period_tested(con: duckdb.DuckDBPyConnection) -> str | None:
     return text + "."
 
 
-def _prepared_facts(con: duckdb.DuckDBPyConnection) -> Any:
-    from tasks.prepare.prepared import load_prepared
-    from tasks.prepare.versions import current_version, prepared_dir
-
-    version = current_version(con)
-    folder = prepared_dir(warehouse.data_dir_of(con), version) if version else None
-    return load_prepared(folder) if folder and folder.is_dir() else None
-
-
-def _sentence(r: dict[str, Any]) -> str:
+def _sentence(r: dict[str, Any], step_s: float) -> str:
     physics = ORDER_WORDS[r["physics_order"]] + (f" (λ {r['lam']:g})" if r["physics_order"] else "")
     baseline = BASELINE_NAMES.get(r["best_baseline"], r["best_baseline"])
     return (
-        f"{r['horizon'] * 2} minutes ahead, the best model (chosen on validation) is "
+        f"{minutes_text(r['horizon'], step_s)} minutes ahead, the best model (chosen on "
+        "validation) is "
         f"{r['architecture']} {r['size']} with {r['target']} targets and {physics}: ADE "
         f"{r['ade_m']:,.0f} m, FDE {r['fde_m']:,.0f} m on {r['windows']:,} test windows; the best "
         f"baseline, {baseline}, scores ADE {r['best_baseline_ade_m']:,.0f} m, FDE "
@@ -92,11 +84,12 @@ def _sentence(r: dict[str, Any]) -> str:
     )
 
 
-def _warning(r: dict[str, Any]) -> str | None:
+def _warning(r: dict[str, Any], step_s: float) -> str | None:
     baseline = BASELINE_NAMES.get(r["best_baseline"], r["best_baseline"])
     if r["beating"] == 0:
         return (
-            f"No model beats the best baseline {r['horizon'] * 2} minutes ahead, {baseline}: "
+            f"No model beats the best baseline {minutes_text(r['horizon'], step_s)} minutes "
+            f"ahead, {baseline}: "
             "every comparison below is between models that a rule with no training outperforms."
         )
     if r["skill_pct"] <= 0:
@@ -136,12 +129,12 @@ def _against_baseline(con: duckdb.DuckDBPyConnection, r: dict[str, Any]) -> dict
     return rows[0] if rows else None
 
 
-def verdicts(con: duckdb.DuckDBPyConnection) -> list[dict[str, Any]]:
-    """Per horizon: the verdict sentence, a warning (or None), the best model's row and its
-    paired comparison with the best baseline."""
+def verdicts(con: duckdb.DuckDBPyConnection, step_s: float) -> list[dict[str, Any]]:
+    """Per horizon (of `step_s`-second steps): the verdict sentence, a warning (or None), the
+    best model's row and its paired comparison with the best baseline."""
     rows = con.sql(VERDICT_SQL).to_arrow_table().to_pylist()
     return [
-        {"sentence": _sentence(r), "warning": _warning(r), "row": r}
+        {"sentence": _sentence(r, step_s), "warning": _warning(r, step_s), "row": r}
         | {"baseline": _against_baseline(con, r)}
         for r in rows
         if r["skill_pct"] is not None

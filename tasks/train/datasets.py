@@ -7,8 +7,8 @@ import polars as pl
 import torch
 from torch.utils.data import Dataset
 
+from tasks.dataset.encoding import Encoding
 from tasks.layout import WINDOWS_FILE, raw_file, scaled_file
-from tasks.train.targets import Encoding
 
 
 class WindowDataset(Dataset):

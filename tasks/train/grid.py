@@ -7,20 +7,10 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 from tasks.config import Config, EncodingConfig, PhysicsConfig, TrainConfig
-from tasks.layout import digest_files
+from tasks.layout import digest_code
 from tasks.train.specs import RunSpec
 
-TRAINING_CODE = (
-    "models",
-    "tasks/train/train.py",
-    "tasks/train/run_data.py",
-    "tasks/train/datasets.py",
-    "tasks/prepare/scaling.py",
-    "tasks/train/targets.py",
-    "tasks/prepare/relative.py",
-    "tasks/prepare/target_stats.py",
-    "models/geodesy.py",
-)
+TRAINING_CODE = ("models", "tasks.train", "tasks.dataset")
 
 
 @dataclass(frozen=True)
@@ -36,7 +26,7 @@ class PlannedRun:
 
 def code_version() -> str:
     """Hash of the model and training code: a change there means new runs."""
-    return digest_files(TRAINING_CODE, ".py")[:12]
+    return digest_code(*TRAINING_CODE)[:12]
 
 
 def train_settings(train: TrainConfig) -> str:

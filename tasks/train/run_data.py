@@ -8,12 +8,12 @@ import numpy as np
 import torch
 
 from models.physics import PhysicsTargets
+from tasks.dataset.encoding import Encoding
+from tasks.dataset.scaling import load_scaler
+from tasks.dataset.target_stats import load_target_stats
 from tasks.layout import TARGET_STATS_FILE
-from tasks.prepare.scaling import load_scaler
-from tasks.prepare.target_stats import load_target_stats
 from tasks.train.datasets import WindowDataset
 from tasks.train.specs import PreparedWindows, RunSpec
-from tasks.train.targets import Encoding
 
 CACHE_BYTES = 1 << 30  # a split's relative inputs and targets are encoded once when they fit
 

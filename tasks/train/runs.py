@@ -12,8 +12,9 @@ import polars as pl
 from prefect import task
 
 from tasks import warehouse
-from tasks.prepare.prepared import load_prepared
-from tasks.prepare.versions import current_version, prepared_dir
+from tasks.dataset.facts import load_prepared
+from tasks.dataset.version import current_version, prepared_dir
+from tasks.paths import RUNS, DataDir
 from tasks.train.grid import PlannedRun, describe_plan, why_train
 from tasks.train.specs import PreparedWindows
 
@@ -69,7 +70,7 @@ create table if not exists run_epochs (
 
 def runs_dir(data_dir: Path) -> Path:
     """Where run folders live: `<data-dir>/runs/<run_id>/`."""
-    return Path(data_dir) / "runs"
+    return DataDir(data_dir).runs
 
 
 def sweep_partial_runs(data_dir: Path) -> int:
@@ -158,7 +159,7 @@ def refresh_predictions(con: duckdb.DuckDBPyConnection) -> None:
     """Point the `stg_predictions` view at every completed run's predictions file."""
     create_run_tables(con)
     rows = con.execute("select run_id from stg_runs order by run_id")
-    files = [f"runs/{run_id}/predictions.parquet" for (run_id,) in rows.fetchall()]
+    files = [f"{RUNS}/{run_id}/predictions.parquet" for (run_id,) in rows.fetchall()]
     if not files:
         con.execute("drop view if exists stg_predictions")
         return
@@ -181,21 +182,30 @@ class GridFailed(RuntimeError):
     """Some runs failed; the others finished and were recorded."""
 
 
-def current_windows(data_dir: Path) -> tuple[str, PreparedWindows]:
-    """The published data version and a reference to its windows, shaped as the data says."""
+def current_windows(data_dir: Path, horizons: list[int]) -> tuple[str, PreparedWindows]:
+    """The published data version and a reference to its windows, shaped as the data says;
+    refused, naming both, when the configured `horizons` are not all among the version's."""
     with warehouse.connect(Path(data_dir), read_only=True) as con:
         version = current_version(con)
     if version is None:
         raise warehouse.StageError("no prepared data: run `vessel-pinn prepare` first")
     folder = str(prepared_dir(Path(data_dir), version))
     facts = load_prepared(folder)  # the data's own window shape, whatever the config says now
-    return version, PreparedWindows(folder, facts.input_steps, facts.step_s)
+    missing = sorted(set(horizons) - set(facts.horizons))
+    if missing:
+        raise warehouse.StageError(
+            f"grid.horizons {sorted(horizons)} asks for {missing} steps, which data version "
+            f"{version} has no windows for (its prepared.json: horizons {facts.horizons}): add "
+            "them to windows.horizons and prepare again, or leave them out of grid.horizons"
+        )
+    shape = (facts.input_steps, facts.step_s, tuple(facts.horizons))
+    return version, PreparedWindows(folder, *shape)
 
 
 @task(task_run_name="current-windows")
-def current_windows_task(data_dir: Path) -> tuple[str, PreparedWindows]:
+def current_windows_task(data_dir: Path, horizons: list[int]) -> tuple[str, PreparedWindows]:
     """Prefect task over `current_windows`."""
-    return current_windows(data_dir)
+    return current_windows(data_dir, horizons)
 
 
 @task(task_run_name="record-{run.run_id}")

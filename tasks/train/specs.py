@@ -17,7 +17,7 @@ class RunSpec:
     seed: int
     earth: str = "small_angle"
     kinematics: str = "hold"
-    target: str = "absolute"  # absolute | offset | residual (tasks.train.targets)
+    target: str = "absolute"  # absolute | offset | residual (tasks.dataset.encoding)
     frame: str = "north_east"  # offset/residual: north_east | course ([encoding])
     step_inputs: bool = False  # offset/residual: each step's displacement as inputs too
     position_inputs: bool = False  # offset/residual: lat/lon of each step as inputs too
@@ -29,11 +29,13 @@ class RunSpec:
 
 @dataclass(frozen=True)
 class PreparedWindows:
-    """A reference to a published data version: its folder, window length and grid step."""
+    """A reference to a published data version: its folder, window length, grid step and the
+    horizons it has windows for."""
 
     folder: str
     input_steps: int
     step_s: float
+    horizons: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)

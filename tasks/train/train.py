@@ -17,9 +17,9 @@ from models.physics import PhysicsTargets, physics_loss
 from models.registry import ModelShape, zero_head
 from tasks import atomic, progress
 from tasks.config import TrainConfig
+from tasks.dataset.encoding import Encoding
 from tasks.train.run_data import RunSplit, batches, encoding_for, epoch_order, load_split
 from tasks.train.specs import PreparedWindows, RunSpec, TrainResult
-from tasks.train.targets import Encoding
 
 
 def _deterministic(seed: int, threads: int) -> None:

@@ -10,9 +10,9 @@ from flows.ingest import ingest_flow
 from flows.prepare import prepare_flow
 from tasks import warehouse
 from tasks.config import load_config
-from tasks.prepare.sql_stages import build_clean_months, clean_params
-from tasks.prepare.versions import data_version, month_versions, shaping_settings
-from tasks.report.status import describe_status
+from tasks.dataset.version import data_version, month_versions, shaping_settings
+from tasks.inspect.status import describe_status
+from tasks.prepare.clean.sql_stages import build_clean_months, clean_params
 from tasks.samples import bundled_sample_path
 from tests.conftest import CONFIGS
 from tests.flows.smoke import query

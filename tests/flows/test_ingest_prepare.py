@@ -7,7 +7,7 @@ from flows.ingest import ingest_flow
 from flows.prepare import prepare_flow
 from tasks import warehouse
 from tasks.config import load_config
-from tasks.prepare.quality import GateFailed
+from tasks.prepare.quality.suites import GateFailed
 from tests.conftest import CONFIGS
 
 DEMO = str(CONFIGS / "demo.toml")

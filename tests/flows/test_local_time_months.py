@@ -10,7 +10,9 @@ from flows.ingest import ingest_flow
 from flows.prepare import prepare_flow
 from tasks import warehouse
 from tasks.config import SourceMapping, load_config
-from tasks.report.status import status_text
+from tasks.dataset.facts import current_facts
+from tasks.dataset.version import current_version
+from tasks.inspect.status import status_text
 from tasks.report.verdict import period_tested
 from tasks.samples import bundled_sample_path
 from tests.configs import edited_config
@@ -76,7 +78,7 @@ def test_the_second_local_month_tests_and_the_spill_over_is_partial(local_files,
     vessels = {split: set(mmsis) for split, mmsis in by_split}
     assert vessels["test"] == vessels["train"] | vessels["validation"]  # all of its vessels
     with warehouse.connect(data, read_only=True) as con:
-        sentence = period_tested(con)
+        sentence = period_tested(con, current_facts(data, current_version(con)))
     assert f"Tested on {len(vessels['test'])} vessels" in sentence
     assert "test months 2020-12, trained on 2020-11" in sentence
     assert "not tested on the partial month 2021-01" in sentence

@@ -60,7 +60,7 @@ import tasks
 from flows.api import shared_api
 from tests.flows.test_owned_server import server_children
 
-with shared_api(("tasks.prepare.buckets",)) as url:
+with shared_api(("tasks.prepare.trip_points.buckets",)) as url:
     from prefect.settings import get_current_settings
     seen = []
     thread = threading.Thread(target=lambda: seen.append(get_current_settings().api.url))
@@ -68,7 +68,7 @@ with shared_api(("tasks.prepare.buckets",)) as url:
     thread.join()
     inside = {"url": url, "main": get_current_settings().api.url, "thread": seen[0],
               "env": os.environ.get("PREFECT_API_URL"), "servers": len(server_children(os.getpid())),
-              "preloaded": "tasks.prepare.buckets" in sys.modules}
+              "preloaded": "tasks.prepare.trip_points.buckets" in sys.modules}
 print(json.dumps(inside | {"env_after": os.environ.get("PREFECT_API_URL"),
                            "servers_after": len(server_children(os.getpid()))}))
 """

@@ -10,7 +10,7 @@ from flows.ingest import ingest_flow
 from flows.prepare import prepare_flow
 from tasks import warehouse
 from tasks.config import QualityConfig, load_config
-from tasks.prepare import gates, quality
+from tasks.prepare.quality import gates, suites
 from tasks.train.datasets import WindowDataset
 from tests.conftest import CONFIGS
 
@@ -113,14 +113,14 @@ def test_windows_gate_catches_a_vessel_in_two_splits(prepared, tmp_path):
     params = gates.gate_params(load_config(DEMO)) | {"staging": str(staging)}
     con = warehouse.connect(data, read_only=True)
     try:
-        result = quality.validate(con, gates.fct_windows(con, params), QualityConfig())
+        result = suites.validate(con, gates.fct_windows(con, params), QualityConfig())
     finally:
         con.close()
     assert [c.expectation for c in result.failures()] == ["check_vessels_in_two_splits"]
 
 
 def test_a_published_version_describes_itself_and_training_reads_that(prepared, tmp_path):
-    from tasks.prepare.prepared import load_prepared
+    from tasks.dataset.facts import load_prepared
     from tasks.train.runs import current_windows
     from tests.configs import edited_config
 
@@ -138,13 +138,13 @@ def test_a_published_version_describes_itself_and_training_reads_that(prepared, 
     other = edited_config(Path(DEMO), tmp_path / "other.toml", {"windows": {"input_steps": 20}})
     assert facts.shaped(other).windows.input_steps == 15
     assert facts.shaped(other).train == other.train  # only the shaping sections are the data's
-    version, windows = current_windows(data)
+    version, windows = current_windows(data, [])
     assert (version, windows.input_steps, windows.step_s) == (facts.data_version, 15, 120.0)
 
 
 def test_a_version_prepared_before_prepared_json_still_gives_its_window_shape(prepared, tmp_path):
+    from tasks.dataset.facts import load_prepared
     from tasks.layout import PREPARED_FILE
-    from tasks.prepare.prepared import load_prepared
 
     data, _ = prepared
     folder = Path(query(data, "select folder from data_versions where is_current")[0][0])

@@ -8,7 +8,7 @@ from flows.ingest import ingest_flow
 from flows.prepare import prepare_flow
 from tasks import warehouse
 from tasks.config import load_config
-from tasks.prepare.target_stats import load_target_stats
+from tasks.dataset.target_stats import load_target_stats
 from tests.conftest import CONFIGS, require_shared
 
 SALISH = str(CONFIGS / "salish.toml")

@@ -72,7 +72,7 @@ def test_report_in_headless_chromium_without_network(report):
 
 
 def test_status_counts_finished_runs_and_finds_the_report(trained, report):
-    from tasks.report.status import describe_status
+    from tasks.inspect.status import describe_status
 
     data, outcome = trained
     con = warehouse.connect(data, read_only=True)

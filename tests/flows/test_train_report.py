@@ -8,7 +8,7 @@ import polars as pl
 from flows.train_grid import train_flow
 from tasks import warehouse
 from tasks.config import load_config
-from tasks.train.evaluate import build_metrics
+from tasks.evaluate.scoring import build_metrics
 from tasks.train.grid import expand_grid
 from tests.configs import edited_config
 from tests.flows.smoke import PLOTS, SMOKE, TABLES, query

@@ -5,7 +5,7 @@ import math
 import pytest
 
 from tasks import warehouse
-from tasks.train.comparison_mart import build_comparisons
+from tasks.evaluate.comparison_mart import build_comparisons
 from tests.sql.test_results_marts import add_run, create_result_tables
 
 R = 6371000.0

@@ -1,7 +1,7 @@
 """Vessel point thresholds and trip gaps on hand-written rows."""
 
 from tasks.config import CleanConfig
-from tasks.prepare import sql_stages
+from tasks.prepare.clean import sql_stages
 from tests.rows import clean, row
 
 

@@ -100,7 +100,7 @@ def test_the_verdict_names_the_model_chosen_on_validation_and_warns_when_none_be
 ):
     from tasks.report.verdict import verdicts
 
-    (verdict,) = verdicts(results)
+    (verdict,) = verdicts(results, 120.0)
     assert (
         "lstm basic with residual targets and first-order physics loss (λ 0.01)"
         in (verdict["sentence"])
@@ -112,5 +112,5 @@ def test_the_verdict_names_the_model_chosen_on_validation_and_warns_when_none_be
     assert verdict["warning"] is None
     results.execute("update fct_metrics set ade_m = ade_m + 1000 where run_id like 'm%'")
     warehouse.build(results, "fct_results", {})
-    (worse,) = verdicts(results)
+    (worse,) = verdicts(results, 120.0)
     assert worse["warning"].startswith("No model beats the best baseline 30 minutes ahead")

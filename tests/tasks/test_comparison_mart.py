@@ -4,7 +4,7 @@ import numpy as np
 import polars as pl
 import pytest
 
-from tasks.train.comparison_mart import comparison_plan, comparison_rows
+from tasks.evaluate.comparison_mart import comparison_plan, comparison_rows
 
 SELECTED = [
     {"kind": "model", "architecture": "lstm", "size": "basic", "target": "offset", "physics_order": o,

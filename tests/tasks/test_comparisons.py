@@ -5,7 +5,7 @@ import polars as pl
 import pytest
 from scipy import stats
 
-from tasks.train.comparisons import compare, holm, pair_runs, verdict, vessel_differences
+from tasks.evaluate.comparisons import compare, holm, pair_runs, verdict, vessel_differences
 
 
 def errors(vessels: int = 12, seeds: int = 3, seed: int = 0) -> pl.DataFrame:

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.interpolate import CubicHermiteSpline, PchipInterpolator
 
-from tasks.prepare.interpolate import (
+from tasks.trajectory.interpolate import (
     Tracks,
     _smooth_columns,
     interpolate_tracks,

@@ -176,7 +176,7 @@ def test_a_copied_data_dir_keeps_its_files_and_works_without_the_original(
 
 def test_quotes_and_semicolons_in_paths_and_values_are_data(noaa_hour, tmp_path):
     from tasks.config import CleanConfig, SourceMapping
-    from tasks.prepare import sql_stages
+    from tasks.prepare.clean import sql_stages
 
     data = tmp_path / "it's; drop table ingest_manifest; --"
     dump = tmp_path / "O'Brien; select 1.csv"
@@ -217,7 +217,7 @@ def test_many_files_of_one_month_all_land_in_its_partition(noaa_hour, tmp_path):
 
 def test_status_counts_positions_per_month_for_a_file_spanning_three_months(dma_zip, tmp_path):
     from tasks.config import load_config
-    from tasks.report.status import describe_status
+    from tasks.inspect.status import describe_status
 
     ingest(dma_zip, tmp_path / "one")
     frame = pl.read_parquet(next((tmp_path / "one" / "archive").rglob("*.parquet")))

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from tasks.prepare.interpolate import Tracks, interpolate_parallel, interpolate_tracks
+from tasks.trajectory.interpolate import Tracks, interpolate_parallel, interpolate_tracks
 
 R = 6_371_000.0
 KNOT = 1852 / 3600
@@ -85,7 +85,7 @@ def test_two_workers_give_the_same_grid_as_one():
             for f in Tracks.__dataclass_fields__
         )
     )
-    import tasks.prepare.interpolate as module
+    import tasks.trajectory.interpolate as module
 
     serial, _ = interpolate_tracks(tracks, 120.0, "pchip")
     threshold, module.PARALLEL_MIN_POINTS = module.PARALLEL_MIN_POINTS, 0

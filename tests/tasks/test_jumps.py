@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from tasks.prepare.jumps import Track, jump_mask, refit
+from tasks.prepare.clean.jumps import Track, jump_mask, refit
 
 MAX_KN, GAP_S = 50.0, 3600.0
 

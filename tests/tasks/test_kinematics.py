@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from tasks.prepare.interpolate import Tracks
-from tasks.prepare.kinematics import add_features, wrap180
+from tasks.trajectory.interpolate import Tracks
+from tasks.trajectory.kinematics import add_features, wrap180
 
 
 def test_wrap180_is_half_open_at_minus_180():

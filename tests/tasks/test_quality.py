@@ -3,7 +3,8 @@
 import pytest
 
 from tasks.config import CleanConfig, Config, QualityConfig
-from tasks.prepare import gates, quality, sql_stages
+from tasks.prepare.clean import sql_stages
+from tasks.prepare.quality import gates, suites
 from tests.rows import clean, row
 
 CLEAN = CleanConfig(ship_types="all", min_points=3)
@@ -11,7 +12,7 @@ PARAMS = gates.gate_params(Config(clean=CLEAN))
 
 
 def validate_table(con, gate):
-    return quality.validate(con, gates.GATES[gate](con, PARAMS), QualityConfig())
+    return suites.validate(con, gates.GATES[gate](con, PARAMS), QualityConfig())
 
 
 @pytest.fixture
@@ -24,7 +25,7 @@ def built(con):
 def test_gates_pass_on_clean_tables(built, tmp_path):
     for gate in ("stg_positions", "int_positions_clean", "int_trips"):
         result = validate_table(built, gate)
-        assert result.success, quality.describe_failure(result)
+        assert result.success, suites.describe_failure(result)
         assert result.rows_validated == 5 and not result.sampled
 
 
@@ -41,9 +42,9 @@ def test_broken_table_fails_with_the_expectation_named(built, tmp_path):
         ("expect_column_values_to_be_between", "cog_deg"),
         ("check_duplicate_positions", None),
     }
-    message = quality.describe_failure(result)
+    message = suites.describe_failure(result)
     assert "int_positions_clean" in message and "cog_deg" in message
-    quality.store_result(built, result, tmp_path)
+    suites.store_result(built, result, tmp_path)
     stored = built.execute(
         "select count(*), bool_or(success), bool_and(gate_success) from quality_results"
     ).fetchall()
@@ -54,22 +55,22 @@ def test_broken_table_fails_with_the_expectation_named(built, tmp_path):
 def test_large_tables_are_sampled_deterministically(con):
     clean(con, [row(minutes=m) for m in range(1500)])
     config = QualityConfig(max_rows=1000, seed=3)
-    first, total, sampled = quality.sample_frame(con, "int_positions_clean", config)
-    again, _, _ = quality.sample_frame(con, "int_positions_clean", config)
+    first, total, sampled = suites.sample_frame(con, "int_positions_clean", config)
+    again, _, _ = suites.sample_frame(con, "int_positions_clean", config)
     assert (len(first), total, sampled) == (1000, 1500, True)
     assert first["ts"].tolist() == again["ts"].tolist()
-    other, _, _ = quality.sample_frame(
+    other, _, _ = suites.sample_frame(
         con, "int_positions_clean", QualityConfig(max_rows=1000, seed=4)
     )
     assert set(other["ts"]) != set(first["ts"])
-    narrow, _, _ = quality.sample_frame(con, "int_positions_clean", config, columns=("ts", "lat"))
+    narrow, _, _ = suites.sample_frame(con, "int_positions_clean", config, columns=("ts", "lat"))
     assert list(narrow.columns) == ["ts", "lat"]
     assert narrow["ts"].tolist() == first["ts"].tolist()  # the same rows, fewer columns
 
 
 def test_a_gate_reads_the_sample_keys_and_the_columns_its_suite_names(built):
     spec = gates.GATES["int_trips"](built, PARAMS)
-    columns = quality.checked_columns(spec.expectations, spec.sample_keys)
+    columns = suites.checked_columns(spec.expectations, spec.sample_keys)
     assert columns[:2] == ("mmsi", "ts") and {"trip_id", "gap_s", "cog_deg"} <= set(columns)
     assert "source_file" not in columns
 
@@ -94,7 +95,7 @@ def test_float32_columns_are_checked_as_float64_unless_their_type_is_checked():
         return gxe.ExpectColumnValuesToBeBetween(column=column, min_value=0, max_value=1)
 
     typed = gxe.ExpectColumnValuesToBeInTypeList(column="lat", type_list=["float64"])
-    checks = quality._run_suite("widened", frame, [between("lat"), between("sog"), typed])
+    checks = suites._run_suite("widened", frame, [between("lat"), between("sog"), typed])
     outcome = {(c.expectation, c.column): (c.success, c.unexpected_count) for c in checks}
     assert outcome[("expect_column_values_to_be_between", "sog")] == (False, 1)
     assert outcome[("expect_column_values_to_be_between", "lat")] == (False, 1)

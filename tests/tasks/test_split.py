@@ -4,7 +4,7 @@ import polars as pl
 import pytest
 
 from tasks.config import SplitConfig
-from tasks.prepare.split import split_vessels
+from tasks.prepare.split.by_vessel import split_vessels
 
 
 def vessels(n=200):

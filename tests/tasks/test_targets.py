@@ -12,12 +12,12 @@ from models.baselines import constant_velocity
 from models.geodesy import from_local_m, haversine_m
 from models.physics import expected_displacements, physics_loss
 from tasks.config import WindowsConfig
-from tasks.prepare.relative import cv_positions_deg
-from tasks.prepare.scaling import fit_scaler
-from tasks.prepare.target_stats import fit_target_stats
+from tasks.dataset.encoding import TARGETS, Encoding
+from tasks.dataset.relative import cv_positions_deg
+from tasks.dataset.scaling import fit_scaler
+from tasks.dataset.target_stats import fit_target_stats
 from tasks.prepare.windows import SplitArrays, build_windows
 from tasks.train.specs import RunSpec
-from tasks.train.targets import TARGETS, Encoding
 from tasks.train.train import new_model
 
 W_IN, STEP_S = 15, 120.0
@@ -105,8 +105,8 @@ def test_an_untrained_residual_model_is_constant_velocity(name, frame, rich):
 
 
 def test_an_untrained_residual_model_on_real_windows_is_the_cv_baseline(ny_windows):
+    from tasks.evaluate.scoring import baseline_predictions
     from tasks.train.datasets import WindowDataset
-    from tasks.train.evaluate import baseline_predictions
     from tasks.train.run_data import encoding_for
 
     spec = RunSpec("lstm", "basic", 0, 0.0, 10, 0, target="residual", frame="course")

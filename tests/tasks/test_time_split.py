@@ -7,7 +7,7 @@ import pytest
 
 from tasks import warehouse
 from tasks.config import SplitConfig
-from tasks.prepare.time_split import month_periods, partial_months, split_by_time
+from tasks.prepare.split.by_time import month_periods, partial_months, split_by_time
 
 MONTHS = ["2024-01", "2024-02", "2024-03"]
 HOUR = timedelta(hours=1)

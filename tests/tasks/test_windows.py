@@ -7,10 +7,10 @@ import polars as pl
 import pytest
 
 from tasks.config import WindowsConfig
-from tasks.prepare.kinematics import FEATURES
-from tasks.prepare.scaling import load_scaler
+from tasks.dataset.scaling import load_scaler
 from tasks.prepare.windows import build_windows, save_windows, split_arrays, window_index
 from tasks.train.datasets import WindowDataset
+from tasks.trajectory.kinematics import FEATURES
 
 T0 = datetime(2020, 12, 1)
 

@@ -1,0 +1,84 @@
+"""What a data version is: per-month hashes of the inputs, the shaping config and code."""
+
+import hashlib
+import json
+from pathlib import Path
+from typing import Any
+
+import duckdb
+
+from tasks import warehouse
+from tasks.config import Config
+from tasks.layout import digest_code
+from tasks.paths import DataDir
+
+SHAPING_SECTIONS = ("clean", "sources", "interpolate", "segments", "split", "windows")
+SHAPING_CODE = (  # by package: a file added or moved inside one is in the digest
+    "sql/staging",
+    "sql/intermediate",
+    "tasks.trajectory",
+    "tasks.prepare.clean",
+    "tasks.prepare.trip_points",
+    "tasks.prepare.split",
+    "tasks.prepare.windows",
+    "tasks.dataset",
+    "models.geodesy",
+)
+MONTH_FILES = """
+with files as (select sha256, unnest(months) as month from ingest_manifest)
+select month, list(sha256 order by sha256) from files group by month order by month
+"""
+
+
+def code_digest() -> str:
+    """Hash of the SQL files and the modules that shape the prepared data."""
+    return digest_code(*SHAPING_CODE)
+
+
+def shaping_settings(config: Config) -> dict[str, Any]:
+    """The config sections that shape the prepared data, as JSON values."""
+    dumped = config.model_dump(mode="json")
+    return {name: dumped[name] for name in SHAPING_SECTIONS}
+
+
+def month_versions(con: duckdb.DuckDBPyConnection) -> dict[str, str]:
+    """Each ingested month's version: 16 hex digits of the files that hold its rows."""
+    return {
+        month: hashlib.sha256(json.dumps(shas).encode()).hexdigest()[:16]
+        for month, shas in con.execute(MONTH_FILES).fetchall()
+    }
+
+
+def data_version(con: duckdb.DuckDBPyConnection, settings: dict[str, Any]) -> str:
+    """16 hex digits naming exactly which months (by version), shaping settings and code made
+    the data."""
+    months = month_versions(con)
+    blob = json.dumps({"months": months, "config": settings, "code": code_digest()}, sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def prepared_months(con: duckdb.DuckDBPyConnection) -> dict[str, str] | None:
+    """The month versions the current data version was prepared from (None: none recorded)."""
+    if not warehouse.has_relation(con, "data_versions"):
+        return None
+    columns = {
+        name
+        for (name,) in con.execute("select name from pragma_table_info('data_versions')").fetchall()
+    }
+    if "months" not in columns:
+        return None
+    rows = con.execute("select months from data_versions where is_current").fetchall()
+    return json.loads(rows[0][0]) if rows and rows[0][0] else None
+
+
+def prepared_dir(data_dir: Path, version: str) -> Path:
+    """Where a published data version's files live."""
+    return DataDir(data_dir).prepared(version)
+
+
+def current_version(con: duckdb.DuckDBPyConnection) -> str | None:
+    """The data version the warehouse's prepared tables point at, if any."""
+    if not warehouse.has_relation(con, "data_versions"):
+        return None
+    rows = con.execute("select data_version from data_versions where is_current").fetchall()
+    return rows[0][0] if rows else None

@@ -1,0 +1,1 @@
+"""Evaluation: baselines and models scored on the test windows, metric marts, paired comparisons."""

@@ -1,0 +1,162 @@
+"""Evaluation: great-circle errors, the kinematic baselines, and the metric tables."""
+
+import itertools
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import duckdb
+import numpy as np
+import polars as pl
+from prefect import task
+from prefect.artifacts import create_table_artifact
+
+from models.baselines import BASELINES
+from models.geodesy import haversine_m
+from tasks import atomic, warehouse
+from tasks.evaluate.comparison_mart import build_comparisons
+from tasks.train.datasets import WindowDataset
+from tasks.train.grid import PlannedRun, code_version
+from tasks.train.runs import finished_on_disk, record_run, refresh_predictions, runs_dir
+from tasks.train.specs import PreparedWindows, RunSpec
+
+
+def baseline_predictions(
+    data: WindowDataset, name: str, step_s: float
+) -> tuple[pl.DataFrame, float]:
+    """A baseline's denormalised predictions on every window of `data`, and its mean ADE (m)."""
+    frames, ade_sum = [], 0.0
+    for start in range(0, len(data), 4096):
+        rows = np.arange(start, min(start + 4096, len(data)))
+        _, _, state = data.batch(rows)
+        pred = BASELINES[name](state, data.horizon, step_s).numpy()  # (B, H, 2) degrees
+        block = np.asarray(data.raw)[
+            data.starts[rows, None].astype(np.int64) + data.input_steps + np.arange(data.horizon)
+        ]
+        true = block[..., :2]  # (B, H, 2) raw lat/lon
+        ade_sum += (
+            haversine_m(pred[..., 0], pred[..., 1], true[..., 0], true[..., 1]).mean(axis=1).sum()
+        )
+        steps = data.horizon
+        frames.append(
+            pl.DataFrame(
+                {
+                    "window_id": np.repeat(data.window_ids(rows), steps),
+                    "step": np.tile(np.arange(1, steps + 1, dtype=np.int32), len(rows)),
+                    "lat": pred[..., 0].ravel(),
+                    "lon": pred[..., 1].ravel(),
+                    "lat_true": true[..., 0].ravel(),
+                    "lon_true": true[..., 1].ravel(),
+                }
+            )
+        )
+    return pl.concat(frames), ade_sum / max(len(data), 1)
+
+
+def _write_baseline(folder: Path, frame: pl.DataFrame, result: dict[str, Any]) -> None:
+    with atomic.replacing(folder, folder=True) as staging:
+        frame.write_parquet(staging / "predictions.parquet")
+        (staging / "result.json").write_text(json.dumps({"result": result}, indent=1))
+
+
+def score_baselines(
+    con: duckdb.DuckDBPyConnection,
+    data_dir: Path,
+    data_version: str,
+    windows: PreparedWindows,
+    horizons: list[int],
+) -> list[str]:
+    """Every baseline on the same test windows as the models (validation ADE too); their ids."""
+    ids, code = [], code_version()
+    for name, horizon in itertools.product(BASELINES, horizons):
+        run = PlannedRun(
+            f"baseline-{name}-h{horizon}-{data_version[:8]}-{code[:6]}",
+            RunSpec(name, "none", 0, 0.0, horizon, 0, target="none"),
+            kind="baseline",
+            code_version=code,
+        )
+        result = finished_on_disk(data_dir, run)
+        if result is None:
+            started = time.perf_counter()
+            folder = Path(windows.folder)
+            val = WindowDataset(folder, "validation", horizon, windows.input_steps)
+            _, val_ade = baseline_predictions(val, name, windows.step_s)
+            test = WindowDataset(folder, "test", horizon, windows.input_steps)
+            frame, _ = baseline_predictions(test, name, windows.step_s)
+            out = runs_dir(data_dir) / run.run_id
+            result = {
+                "seconds": time.perf_counter() - started,
+                "epochs": 0,
+                "best_epoch": 0,
+                "parameters": 0,
+                "val_loss": None,
+                "val_ade_m": val_ade,
+                "folder": str(out),
+            }
+            _write_baseline(out, frame, result)
+        record_run(con, run, data_version, result, None)
+        ids.append(run.run_id)
+    return ids
+
+
+RENAMED_MARTS = (
+    ("table", "metrics"),
+    ("table", "metric_steps"),
+    ("table", "selected_runs"),
+    ("view", "predictions"),
+)
+
+
+def build_metrics(con: duckdb.DuckDBPyConnection, run_ids: list[str] | None = None) -> int:
+    """Rebuild the predictions view and every metric table in one transaction; metric rows.
+
+    `run_ids` (the grid's runs and the baselines) replace `evaluated_runs`; without them the
+    last evaluated grid is scored again.
+    """
+    params: dict[str, Any] = {}
+    with warehouse.transaction(con):
+        if run_ids is not None:
+            con.execute("create or replace table evaluated_runs (run_id varchar primary key)")
+            con.executemany("insert into evaluated_runs values (?)", [[r] for r in run_ids])
+        for kind, name in RENAMED_MARTS:  # from before the fct_/int_/stg_ names
+            con.execute(f"drop {kind} if exists {name}")
+        refresh_predictions(con)
+        rows = warehouse.build(con, "fct_metrics", params)
+        warehouse.build(con, "fct_metric_steps", params)
+        warehouse.build(con, "fct_selected_runs", params)
+        warehouse.build(con, "fct_best_baselines", params)
+        warehouse.build(con, "fct_results", params)
+        build_comparisons(con)
+    return rows
+
+
+ARTIFACT_ROWS = 1000  # the headline artifact: every Case 1 result of a grid this size
+ARTIFACT_DECIMALS = {"ade_m": 1, "fde_m": 1, "skill_pct": 2, "ade_reduction_pct": 2}
+
+
+def _rounded(row: dict[str, Any]) -> dict[str, Any]:
+    """A headline row as the artifact shows it: metres to 0.1, percentages to 0.01."""
+    return row | {
+        k: None if row[k] is None else round(row[k], d) for k, d in ARTIFACT_DECIMALS.items()
+    }
+
+
+@task(task_run_name="evaluate-{data_version}")
+def evaluate_task(
+    data_dir: Path,
+    data_version: str,
+    windows: PreparedWindows,
+    horizons: list[int],
+    run_ids: list[str],
+) -> int:
+    """Score the baselines, rebuild the metric tables over the grid's runs; metric rows."""
+    with warehouse.connect(Path(data_dir)) as con:
+        baselines = score_baselines(con, Path(data_dir), data_version, windows, horizons)
+        rows = build_metrics(con, [*run_ids, *baselines])
+        headline = warehouse.run_query(con, "report_headline", {"rows": ARTIFACT_ROWS}).to_pylist()
+    description = "Case 1 test metrics, λ chosen on validation; skill against the best baseline"
+    create_table_artifact(
+        [_rounded(row) for row in headline], key="headline-results", description=description
+    )
+    return rows

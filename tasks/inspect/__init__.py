@@ -1,0 +1,1 @@
+"""What a data dir holds, across every stage: months, rows per stage, data version, runs, report."""

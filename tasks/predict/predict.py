@@ -1,0 +1,256 @@
+"""Using a trained run: the latest interpolated steps of each vessel in a new dump, predicted."""
+
+import math
+import tempfile
+from collections.abc import Callable
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import duckdb
+import numpy as np
+import polars as pl
+import pyarrow.parquet as pq
+import torch
+
+from models.baselines import BASELINES
+from tasks import atomic, warehouse
+from tasks.config import Config
+from tasks.dataset.facts import load_prepared
+from tasks.dataset.version import current_version
+from tasks.ingest.files import ingest_file
+from tasks.outputs import OutputError, check_output, marker, parquet_written_by
+from tasks.paths import DataDir
+from tasks.prepare.clean import sql_stages
+from tasks.prepare.trip_points.build import read_tracks
+from tasks.train.run_data import encoding_for
+from tasks.train.specs import PreparedWindows, RunSpec
+from tasks.train.train import new_model
+from tasks.trajectory.interpolate import Tracks, interpolate_tracks
+from tasks.trajectory.kinematics import FEATURES, add_features
+
+
+def resolve_run(con: duckdb.DuckDBPyConnection, run: str) -> dict[str, Any]:
+    """The `runs` row of RUN_ID (a model or a baseline), or of the selected model run with the
+    lowest validation ADE (`best`)."""
+    needed = ("stg_runs", "fct_selected_runs") if run == "best" else ("stg_runs",)
+    if not all(warehouse.has_relation(con, name) for name in needed):
+        raise warehouse.StageError(
+            f"no completed runs to predict with ({run!r}): run `vessel-pinn train` first"
+        )
+    if run == "best":
+        best = {"data_version": current_version(con)}
+        rows = warehouse.run_query(con, "int_best_model_run", best).to_pylist()
+    else:
+        rows = con.sql("select * from stg_runs where run_id = $r", params={"r": run})
+        rows = rows.to_arrow_table().to_pylist()
+    if not rows:
+        hint = "vessel-pinn sql 'select run_id, kind, val_ade_m from runs'"
+        raise warehouse.StageError(f"no completed run {run!r}; list them with: {hint}")
+    return rows[0]
+
+
+@dataclass(frozen=True)
+class LatestSteps:
+    """Each vessel's latest steps, the skipped ones with a reason, and the input's newest fix."""
+
+    ready: dict[int, pl.DataFrame]
+    skipped: dict[int, str]
+    newest_s: float | None  # epoch seconds of the newest position in the input
+
+
+def latest_steps(
+    input_path: Path, config: Config, input_steps: int, source: str | None = None
+) -> LatestSteps:
+    """Per vessel, its latest trip's last `input_steps` feature rows; the others with a reason."""
+    clean = config.clean.model_copy(update={"min_points": 1})  # recent history, not 300 points
+    with tempfile.TemporaryDirectory(prefix="vessel-pinn-predict-") as tmp:
+        ingest_file(input_path, Path(tmp), config.ingest, config.sources, source)
+        con = warehouse.connect(Path(tmp))
+        vessels = {m for (m,) in con.execute("select distinct mmsi from stg_positions").fetchall()}
+        newest = con.execute("select epoch(max(ts)) from stg_positions").fetchall()[0][0]
+        sql_stages.build_clean(con, sql_stages.clean_params(clean, config.sources))
+        sql_stages.build_trips(con, clean)
+        tracks, trips = read_tracks(con)
+        con.close()
+    empty = len(tracks.trip_id) == 0  # nothing left after cleaning: every vessel is skipped
+    ready, skipped = ({}, {}) if empty else _ready_vessels(tracks, trips, config, input_steps)
+    for mmsi in vessels - set(ready) - set(skipped):
+        skipped[mmsi] = (
+            "no positions left after cleaning (see the cleaning rules) or a single report"
+        )
+    return LatestSteps(ready, skipped, newest)
+
+
+def _ready_vessels(
+    tracks: Tracks, trips: pl.DataFrame, config: Config, input_steps: int
+) -> tuple[dict[int, pl.DataFrame], dict[int, str]]:
+    grid, _ = interpolate_tracks(
+        tracks, config.interpolate.step_s, config.interpolate.interpolation
+    )
+    vessel_of = trips.select("trip_id", "mmsi")  # the trips' own vessel, not a decoded id
+    points = pl.DataFrame(add_features(grid)).join(vessel_of, on="trip_id", how="left")
+    latest = points.filter(pl.col("trip_id") == pl.col("trip_id").max().over("mmsi"))
+    ready, skipped = {}, {}
+    for (mmsi,), part in latest.group_by("mmsi"):
+        if part.height >= input_steps:
+            ready[mmsi] = part.sort("t_s").tail(input_steps)
+        else:
+            skipped[mmsi] = (
+                f"latest trip has {part.height} interpolated steps; the model needs {input_steps}"
+            )
+    return ready, skipped
+
+
+def _predictor(
+    data: DataDir, chosen: dict[str, Any], config: Config
+) -> Callable[[np.ndarray], np.ndarray]:
+    """raw (V, W_in, 6) features → (V, H, 2) predicted lat/lon, for a model or a baseline run."""
+    horizon, step_s = chosen["horizon"], config.interpolate.step_s
+    if chosen["kind"] == "baseline":
+        rule = BASELINES[chosen["architecture"]]
+        return lambda raw: rule(torch.from_numpy(raw[:, -1].copy()), horizon, step_s).numpy()
+    folder = str(data.prepared(chosen["data_version"]))  # not a stored folder: a copied dir works
+    windows = PreparedWindows(folder, config.windows.input_steps, step_s)
+    fields = (
+        "architecture",
+        "size",
+        "physics_order",
+        "lam",
+        "horizon",
+        "seed",
+        "earth",
+        "kinematics",
+    )
+    extra = ("target", "frame", "step_inputs", "position_inputs")
+    spec = RunSpec(*(chosen[f] for f in fields), *(chosen[f] for f in extra))
+    encoding = encoding_for(windows, spec)
+    model = new_model(spec, encoding)
+    weights = data.run(chosen["run_id"]) / "model.pt"
+    model.load_state_dict(torch.load(weights, weights_only=True))
+    model.eval()
+
+    def predict(raw: np.ndarray) -> np.ndarray:
+        with torch.no_grad():
+            out = model(torch.from_numpy(encoding.inputs(raw))).numpy() * encoding.gain
+        return encoding.to_latlon(out, np.ascontiguousarray(raw[:, -1]))
+
+    return predict
+
+
+def _stale(latest: LatestSteps, max_age_s: float) -> dict[int, str]:
+    """Vessels whose last fix is older than `max_age_s` before the input's newest position."""
+    stale = {}
+    for mmsi, part in latest.ready.items():
+        age = (latest.newest_s or 0.0) - part["t_s"][-1]
+        if age > max_age_s:
+            stale[mmsi] = (
+                f"last fix {age / 3600:.1f} h before the newest position in the input "
+                f"(more than --max-age-min {max_age_s / 60:g})"
+            )
+    return stale
+
+
+def _as_prepared(data: DataDir, chosen: dict[str, Any], config: Config) -> Config:
+    """The config with the cleaning, interpolation and window settings the run's data had.
+
+    The time range is dropped: new positions are outside the period trained on by nature.
+    """
+    folder = data.prepared(chosen["data_version"])
+    shaped = load_prepared(folder).shaped(config) if folder.is_dir() else config
+    clean = shaped.clean.model_copy(update={"time_start": None, "time_end": None})
+    return shaped.model_copy(update={"clean": clean})
+
+
+def predict_file(
+    con: duckdb.DuckDBPyConnection,
+    data: DataDir,
+    run: str,
+    input_path: Path,
+    config: Config,
+    source: str | None = None,
+    max_age_min: float = 30.0,
+) -> pl.DataFrame:
+    """One row per vessel and step: predicted lat/lon, or the reason the vessel was skipped."""
+    chosen = resolve_run(con, run)
+    config = _as_prepared(data, chosen, config)
+    predict = _predictor(data, chosen, config)
+    latest = latest_steps(input_path, config, config.windows.input_steps, source)
+    stale = _stale(latest, max_age_min * 60)
+    ready = {m: p for m, p in latest.ready.items() if m not in stale}
+    rows = []
+    if ready:
+        mmsis = sorted(ready)
+        raw = np.stack([ready[m].select(FEATURES).to_numpy() for m in mmsis])  # (V, W_in, 6)
+        pred = predict(raw)  # (V, H, 2)
+        for i, mmsi in enumerate(mmsis):
+            rows += _vessel_rows(mmsi, pred[i], ready[mmsi]["t_s"][-1], latest, config)
+    for mmsi, reason in sorted((latest.skipped | stale).items()):
+        last = latest.ready[mmsi]["t_s"][-1] if mmsi in latest.ready else None
+        rows.append(_row(mmsi, None, None, None, None, "skipped", reason, *_age(last, latest)))
+    frame = pl.DataFrame(rows, schema=OUTPUT_SCHEMA)
+    return frame.with_columns(
+        pl.lit(chosen["run_id"]).alias("run_id"),
+        pl.lit(chosen["data_version"]).alias("data_version"),
+    )
+
+
+def _age(last_s: float | None, latest: LatestSteps) -> tuple[datetime | None, float | None]:
+    if last_s is None:
+        return None, None
+    when = datetime.fromtimestamp(last_s, UTC).replace(tzinfo=None)
+    return when, (latest.newest_s or last_s) - last_s
+
+
+def _vessel_rows(
+    mmsi: int, pred: np.ndarray, last_s: float, latest: LatestSteps, config: Config
+) -> list[dict[str, Any]]:
+    rows = []
+    for step in range(pred.shape[0]):
+        seconds = last_s + (step + 1) * config.interpolate.step_s
+        when = datetime.fromtimestamp(seconds, UTC).replace(tzinfo=None)
+        lat, lon = float(pred[step, 0]), float(pred[step, 1])
+        rows.append(_row(mmsi, step + 1, when, lat, lon, "predicted", None, *_age(last_s, latest)))
+    return rows
+
+
+OUTPUT_SCHEMA = {
+    "mmsi": pl.Int64,
+    "step": pl.Int32,
+    "ts": pl.Datetime("us"),
+    "lat": pl.Float64,
+    "lon": pl.Float64,
+    "status": pl.String,
+    "reason": pl.String,
+    "last_fix_ts": pl.Datetime("us"),
+    "last_fix_age_s": pl.Float64,
+}
+
+
+def _row(*values: Any) -> dict[str, Any]:
+    return dict(zip(OUTPUT_SCHEMA, values, strict=True))
+
+
+def write_predictions(
+    data_dir: Path,
+    run: str,
+    input_path: Path,
+    out: Path,
+    config: Config,
+    source: str | None = None,
+    max_age_min: float = 30.0,
+) -> tuple[int, int]:
+    """`predict_file` written atomically to `out` (Parquet); vessels predicted and rows skipped.
+
+    `out` may replace only a file an earlier `predict` wrote, never one in the data dir."""
+    if not math.isfinite(max_age_min) or max_age_min <= 0:
+        raise OutputError(f"--max-age-min must be a number of minutes above 0, not {max_age_min}")
+    out = check_output(out, data_dir, parquet_written_by("predict"))
+    with warehouse.connect(data_dir, read_only=True) as con:
+        frame = predict_file(con, DataDir(data_dir), run, input_path, config, source, max_age_min)
+    table = frame.to_arrow()
+    with atomic.replacing(out) as staged:
+        pq.write_table(table.replace_schema_metadata(marker("predict")), staged, compression="zstd")
+    predicted = frame.filter(frame["status"] == "predicted")["mmsi"].n_unique()
+    return predicted, frame.filter(frame["status"] == "skipped").height

@@ -1,0 +1,1 @@
+"""Cleaning: the SQL stages from staged positions to trips, incremental by month, and jumps."""

@@ -1,0 +1,1 @@
+"""Data-quality gates: Great Expectations suites and exact checks between the stages."""

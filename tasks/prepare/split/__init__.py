@@ -1,0 +1,1 @@
+"""The split: segments to train, validation and test, by vessel or by time."""

@@ -1,0 +1,1 @@
+"""Pure trajectory maths shared by prepare and predict: interpolation and kinematic features."""
