@@ -8,8 +8,8 @@ import polars as pl
 
 from tasks import warehouse
 from tasks.evaluate.comparisons import compare, holm, pair_runs, verdict
+from tasks.evaluate.labels import ORDER_LABELS
 
-ORDER_LABELS = {0: "no physics", 1: "first order", 2: "second order"}
 PHYSICS_PAIRS = ((1, 0), (2, 0), (2, 1))  # (treatment order, control order)
 KEY = ("kind", "architecture", "size", "target", "physics_order", "horizon")
 SCHEMA = {

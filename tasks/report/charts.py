@@ -9,7 +9,7 @@ import numpy as np
 from models.geodesy import to_local_m
 from tasks import warehouse
 from tasks.dataset.target_stats import load_target_stats
-from tasks.evaluate.comparison_mart import ORDER_LABELS
+from tasks.evaluate.labels import ORDER_LABELS
 from tasks.layout import TARGET_STATS_FILE, raw_file
 from tasks.report import plots
 from tasks.report.tables import rows

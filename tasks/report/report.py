@@ -17,6 +17,7 @@ from tasks.dataset.facts import current_facts, minutes_text, step_of
 from tasks.dataset.version import current_version
 from tasks.evaluate.comparison_mart import build_comparisons
 from tasks.evaluate.comparisons import LOW_POWER_VESSELS
+from tasks.evaluate.labels import ORDER_NAMES
 from tasks.layout import REPO_ROOT
 from tasks.paths import DataDir
 from tasks.report.builds import check_build_dir, record_build, write_report
@@ -32,7 +33,6 @@ from tasks.report.verdict import (
 )
 
 TEMPLATES = REPO_ROOT / "reports" / "templates"
-ORDER_NAMES = {0: "No PINN", 1: "First order", 2: "Second order"}
 REPORT_TABLES = (
     "report_window_errors",
     "report_epoch_seconds",

@@ -4,9 +4,8 @@ from typing import Any
 
 import duckdb
 
-from tasks.evaluate.comparison_mart import ORDER_LABELS
+from tasks.evaluate.labels import ORDER_LABELS, ORDER_NAMES
 
-ORDER_NAMES = {0: "No PINN", 1: "First order", 2: "Second order"}
 RESULTS_SQL = (
     "select * from fct_results "
     'order by kind desc, architecture, size, target, horizon, physics_order, "case"'

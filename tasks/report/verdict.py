@@ -6,15 +6,14 @@ import duckdb
 
 from tasks import warehouse
 from tasks.dataset.facts import PreparedFacts, minutes_text
-from tasks.evaluate.comparison_mart import ORDER_LABELS
 from tasks.evaluate.comparisons import ALPHA
+from tasks.evaluate.labels import ORDER_LABELS, ORDER_WORDS
 
 BASELINE_NAMES = {
     "stationary": "stationary (the last observed position)",
     "cv": "constant-velocity dead reckoning",
     "ctra": "CTRA dead reckoning (constant turn rate and acceleration)",
 }
-ORDER_WORDS = {0: "no physics loss", 1: "first-order physics loss", 2: "second-order physics loss"}
 VERDICT_SQL = """
 with
 results as (select * from fct_results where "case" = 'case1'),

@@ -5,20 +5,12 @@ import pytest
 
 from flows.ingest import ingest_flow
 from flows.prepare import prepare_flow
-from tasks import warehouse
 from tasks.config import load_config
 from tasks.prepare.quality.suites import GateFailed
 from tests.conftest import CONFIGS
+from tests.flows.smoke import query
 
 DEMO = str(CONFIGS / "demo.toml")
-
-
-def query(data_dir, sql):
-    con = warehouse.connect(data_dir, read_only=True)
-    try:
-        return con.execute(sql).fetchall()
-    finally:
-        con.close()
 
 
 def test_dma_dump_through_every_stage(dma_zip, tmp_path):

@@ -13,6 +13,7 @@ from tasks.config import QualityConfig, load_config
 from tasks.prepare.quality import gates, suites
 from tasks.train.datasets import WindowDataset
 from tests.conftest import CONFIGS
+from tests.flows.smoke import query
 
 DEMO = str(CONFIGS / "demo.toml")
 
@@ -29,14 +30,6 @@ def ny_week_path():
     from tasks.samples import bundled_sample_path
 
     return bundled_sample_path()
-
-
-def query(data_dir, sql):
-    con = warehouse.connect(data_dir, read_only=True)
-    try:
-        return con.execute(sql).fetchall()
-    finally:
-        con.close()
 
 
 def test_windows_in_all_three_splits(prepared):
