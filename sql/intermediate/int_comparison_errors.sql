@@ -3,16 +3,13 @@
 -- window, keyed for pairing runs. params: none
 -- materialized: query
 with
-selected as (select * from fct_selected_runs),
-runs as (select * from int_evaluated_runs),
+selected as (select * from int_selected_runs),
 errors as (select * from int_prediction_errors),
 windows as (select window_id, segment_id from fct_windows),
 segments as (select segment_id, mmsi from fct_segments),
 chosen as (
-    select runs.run_id, runs.kind, runs.architecture, runs.size, runs.target, runs.physics_order,
-        runs.horizon, runs.lam, runs.seed,
+    select run_id, kind, architecture, size, target, physics_order, horizon, lam, seed,
     from selected
-    join runs using (kind, architecture, size, target, physics_order, horizon, lam)
 ),
 per_window as (
     select

@@ -2,14 +2,14 @@
 -- of the λ selected on validation, averaged over seeds, with the ADE change against no physics
 -- and the skill against the best baseline (chosen on validation). params: none
 with
-selected as (select * from fct_selected_runs),
-runs as (select * from int_evaluated_runs),
+selected as (select * from int_selected_runs),
 metrics as (select * from fct_metrics),
 best_baselines as (select * from fct_best_baselines),
 chosen as (
-    select runs.run_id, selected.*
+    select
+        run_id, kind, architecture, size, target, physics_order, horizon, lam,
+        selected_val_ade_m as val_ade_m,
     from selected
-    join runs using (kind, architecture, size, target, physics_order, horizon, lam)
 ),
 averaged as (
     select

@@ -4,15 +4,13 @@
 -- materialized: ephemeral
 with
 chosen as (select * from report_architectures),
-selected as (select * from fct_selected_runs),
-runs as (select * from int_evaluated_runs),
+runs as (select * from int_selected_runs),
 picked as (
     select
         runs.run_id, runs.kind, runs.architecture, runs.physics_order, runs.lam, runs.seed,
         case runs.physics_order when 0 then 'no physics' when 1 then 'first order'
             else 'second order' end as order_label,
-    from selected
-    join runs using (kind, architecture, size, target, physics_order, horizon, lam)
+    from runs
     where runs.horizon in (select horizon from chosen)
         and (
             runs.kind = 'baseline'
