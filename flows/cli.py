@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from flows import console
-from flows.edge import GuardedApp, fail, guarded, setup_output
+from flows.edge import GuardedApp, absolute, fail, guarded, setup_output, warehouse_dir
 
 if TYPE_CHECKING:
     from tasks.config import Config
@@ -56,26 +56,6 @@ def _run_flow(target: str, *args: object) -> Any:
     return guarded(call)
 
 
-def _dir(path: Path) -> Path:
-    from flows.edge import absolute
-
-    return absolute(path)
-
-
-def _warehouse_dir(path: Path, required: bool = True) -> Path:
-    """`path` made absolute; refused, creating nothing, when it holds no warehouse yet (unless
-    not `required`) or one that cannot be opened for writing: before Prefect starts."""
-    from tasks import warehouse
-
-    def check() -> Path:
-        if required or (Path(path) / warehouse.WAREHOUSE_FILE).exists():
-            warehouse.require(path)
-            warehouse.connect(path).close()
-        return _dir(path)
-
-    return guarded(check)
-
-
 @app.command()
 def ingest(
     files: Annotated[
@@ -97,7 +77,7 @@ def ingest(
     """Ingest raw dump files into the canonical Parquet archive (idempotent by content)."""
     setup_output(verbose, quiet)
     paths = [str(f) for f in files]
-    settings, folder = _config(config), _warehouse_dir(data_dir, required=False)
+    settings, folder = _config(config), warehouse_dir(data_dir, required=False)
     results = _run_flow("flows.ingest:ingest_flow", paths, settings, folder, source, replace)
     for r in results:
         detail = f" ({r.detail})" if r.detail else f" [{r.source}] → {', '.join(r.months)}"
@@ -120,8 +100,13 @@ def prepare(
     setup_output(verbose, quiet)
     if until not in ("clean", "trips", "windows"):
         fail(ValueError(f"--until must be clean, trips or windows, not {until!r}"))
-    settings = _config(config)
-    outcome = _run_flow("flows.prepare:prepare_flow", settings, _warehouse_dir(data_dir), until)
+    settings, data = _config(config), warehouse_dir(data_dir)
+    from tasks.dataset.version import shaping_settings
+    from tasks.prepare.publish import up_to_date
+
+    shaping = shaping_settings(settings)  # nothing new: answered without a flow, Prefect or GX
+    outcome = until == "windows" and guarded(lambda: up_to_date(data, shaping, settings.warehouse))
+    outcome = outcome or _run_flow("flows.prepare:prepare_flow", settings, data, until)
     console.print_prepared(outcome)
     console.print_counts(data_dir)
 
@@ -142,7 +127,11 @@ def run(
     started = time.perf_counter()
     inputs = [str(f) for f in files or []]
     summary = _run_flow(
-        "flows.pipeline:pipeline_flow", inputs, _config(config), _dir(data_dir), _dir(build_dir)
+        "flows.pipeline:pipeline_flow",
+        inputs,
+        _config(config),
+        absolute(data_dir),
+        absolute(build_dir),
     )
     if summary["nothing_to_do"]:
         typer.echo("nothing to do: no new files, data and runs up to date")
@@ -169,8 +158,8 @@ def report(
 ) -> None:
     """Render the self-contained HTML comparison report and print its path."""
     setup_output(verbose, quiet)
-    settings, data = _config(config), _warehouse_dir(data_dir)
-    path = _run_flow("flows.report:report_flow", settings, data, _dir(build_dir))
+    settings, data = _config(config), warehouse_dir(data_dir)
+    path = _run_flow("flows.report:report_flow", settings, data, absolute(build_dir))
     console.print_headline(data_dir)
     typer.echo(f"report: {path}")
 
@@ -185,11 +174,13 @@ def train(
 ) -> None:
     """Train the config's grid on the prepared windows (finished runs are not trained again)."""
     setup_output(verbose, quiet)
-    settings = _config(config)
-    outcome = _run_flow("flows.train_grid:train_flow", settings, _warehouse_dir(data_dir), plan)
-    if plan:
-        typer.echo(outcome["plan"])
+    settings, data = _config(config), warehouse_dir(data_dir)
+    if plan:  # reads only: no flow, no Prefect
+        from tasks.train.runs import training_plan
+
+        typer.echo(guarded(lambda: training_plan(settings, data))["plan"])
     else:
+        outcome = _run_flow("flows.train_grid:train_flow", settings, data, plan)
         typer.echo(
             f"data version {outcome['data_version']}: {outcome['runs']} runs, "
             f"{outcome['trained']} trained now"

@@ -25,6 +25,20 @@ def absolute(path: str | Path) -> Path:
     return Path(path).resolve()
 
 
+def warehouse_dir(path: Path, required: bool = True) -> Path:
+    """`path` made absolute; refused, creating nothing, when it holds no warehouse yet (unless
+    not `required`) or one that cannot be opened for writing: before Prefect starts."""
+    from tasks import warehouse
+
+    def check() -> Path:
+        if required or (Path(path) / warehouse.WAREHOUSE_FILE).exists():
+            warehouse.require(path)
+            warehouse.connect(path).close()
+        return absolute(path)
+
+    return guarded(check)
+
+
 class GuardedApp(typer.Typer):
     """The command line; an unexpected exception is one line, its traceback in a log file."""
 

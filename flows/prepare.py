@@ -16,7 +16,13 @@ from tasks.prepare.clean.sql_stages import (
     month_positions_task,
     plan_clean_task,
 )
-from tasks.prepare.publish import describe_task, plan_version_task, publish_task, staging_task
+from tasks.prepare.publish import (
+    describe_task,
+    plan_version_task,
+    publish_task,
+    staging_task,
+    unchanged_outcome,
+)
 from tasks.prepare.quality.counts import StageCounts
 from tasks.prepare.quality.gates import gate_params, gate_task
 from tasks.prepare.split.stage import split_task
@@ -78,7 +84,7 @@ def prepare_flow(config: Config, data_dir: Path, until: Until = "windows") -> di
     settings = shaping_settings(config)
     version, months, published = plan_version_task(data_dir, settings, config.warehouse)
     if published and until == "windows":
-        return {"data_version": version, "status": "up to date", "stages": []}
+        return unchanged_outcome(version)
     params = gate_params(config)
     resources = {"quality": config.quality, "settings": config.warehouse}
 

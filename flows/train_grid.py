@@ -15,10 +15,10 @@ from tasks.train.runs import (
     GridFailed,
     current_windows_task,
     finished_on_disk,
-    plan_task,
     record_task,
     runs_dir,
     sweep_partial_runs,
+    training_plan,
 )
 from tasks.train.specs import PreparedWindows
 from tasks.train.train import init_worker, train_run_task
@@ -59,13 +59,12 @@ def grid_flow(
 @flow(name="train", log_prints=False)
 def train_flow(config: Config, data_dir: Path, plan_only: bool = False) -> dict:
     """Expand the grid, train what is missing, evaluate; fail after all runs if any failed."""
+    if plan_only:
+        return {**training_plan(config, data_dir), "trained": 0}
     version, windows = current_windows_task(data_dir, config.grid.horizons)
     runs = expand_grid(config, version)
     sweep_partial_runs(data_dir)
     done = {r.run_id: result for r in runs if (result := finished_on_disk(data_dir, r))}
-    if plan_only:
-        plan = plan_task(data_dir, runs, version, set(done))
-        return {"data_version": version, "plan": plan, "trained": 0}
     for run in runs:
         if run.run_id in done:
             record_task(data_dir, run, version, done[run.run_id], None)

@@ -29,7 +29,7 @@ class TrainConfig(Section):
     max_train_windows: int | None = Field(None, ge=1)
     max_validation_windows: int | None = Field(None, ge=1)
     epoch_windows: int | None = Field(None, ge=1)  # a fresh seeded draw of the pool each epoch
-    device: Literal["cpu", "cuda"] = "cpu"
+    device: Literal["cpu", "cuda", "auto"] = "cpu"  # auto: cuda where torch sees a GPU
     threads: int = Field(1, ge=1)
 
     def result_settings(self) -> dict[str, Any]:

@@ -9,13 +9,12 @@ from typing import Any
 import duckdb
 import numpy as np
 import polars as pl
-from prefect import task
-from prefect.artifacts import create_table_artifact
 
 from models.baselines import BASELINES
 from models.geodesy import haversine_m
 from tasks import atomic, warehouse
 from tasks.evaluate.comparison_mart import build_comparisons
+from tasks.lazy_task import task
 from tasks.train.datasets import WindowDataset
 from tasks.train.grid import PlannedRun, code_version
 from tasks.train.runs import finished_on_disk, record_run, refresh_predictions, runs_dir
@@ -151,6 +150,8 @@ def evaluate_task(
     run_ids: list[str],
 ) -> int:
     """Score the baselines, rebuild the metric tables over the grid's runs; metric rows."""
+    from prefect.artifacts import create_table_artifact  # Prefect only when a flow runs this
+
     with warehouse.connect(Path(data_dir)) as con:
         baselines = score_baselines(con, Path(data_dir), data_version, windows, horizons)
         rows = build_metrics(con, [*run_ids, *baselines])

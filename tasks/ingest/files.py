@@ -12,7 +12,6 @@ from pathlib import Path
 import duckdb
 import polars as pl
 import pyarrow.parquet as pq
-from prefect import task
 
 from tasks import progress, warehouse
 from tasks.config import IngestConfig, SourceMapping
@@ -23,6 +22,7 @@ from tasks.ingest.parsing import ParsedPositions, ParseSummary, parse_positions,
 from tasks.ingest.prefetch import ahead
 from tasks.ingest.readers import ReadError, check_container, raw_batches, read_csv_header
 from tasks.ingest.sources import SourceError, SourceSpec, header_key, resolve_spec
+from tasks.lazy_task import task
 from tasks.paths import DataDir
 
 PARSED = "parsed.parquet"  # an input's canonical rows, unsorted, before the month split

@@ -10,7 +10,6 @@ from pathlib import Path
 from typing import Any
 
 import duckdb
-from prefect import task
 
 from tasks import atomic, warehouse
 from tasks.config import WarehouseConfig
@@ -24,6 +23,7 @@ from tasks.dataset.version import (
     prepared_dir,
 )
 from tasks.layout import PREPARED_FILE, SEGMENTS_FILE, TRIP_POINTS_FILE, WINDOWS_FILE
+from tasks.lazy_task import task
 from tasks.paths import DataDir
 from tasks.prepare.quality.counts import StageCounts, record_counts
 
@@ -91,8 +91,7 @@ def publish(
     return final
 
 
-@task(task_run_name="plan-data-version")
-def plan_version_task(
+def plan_version(
     data_dir: Path, settings: dict[str, Any], resources: WarehouseConfig
 ) -> tuple[str, dict[str, str], bool]:
     """The data version the settings and archive call for, its month versions, and whether it
@@ -103,6 +102,27 @@ def plan_version_task(
         version = data_version(con, settings)
         done = current_version(con) == version and prepared_dir(Path(data_dir), version).is_dir()
         return version, month_versions(con), done
+
+
+def up_to_date(
+    data_dir: Path, settings: dict[str, Any], resources: WarehouseConfig
+) -> dict[str, Any] | None:
+    """The outcome of a prepare with nothing to do (prepare_flow's own), else None."""
+    version, _, published = plan_version(data_dir, settings, resources)
+    return unchanged_outcome(version) if published else None
+
+
+def unchanged_outcome(version: str) -> dict[str, Any]:
+    """What a prepare that found its version already published reports."""
+    return {"data_version": version, "status": "up to date", "stages": []}
+
+
+@task(task_run_name="plan-data-version")
+def plan_version_task(
+    data_dir: Path, settings: dict[str, Any], resources: WarehouseConfig
+) -> tuple[str, dict[str, str], bool]:
+    """Prefect task over `plan_version`."""
+    return plan_version(data_dir, settings, resources)
 
 
 @task(task_run_name="staging-{version}")

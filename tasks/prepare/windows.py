@@ -6,13 +6,13 @@ from pathlib import Path
 
 import numpy as np
 import polars as pl
-from prefect import task
 
 from tasks import progress
 from tasks.config import WindowsConfig
 from tasks.dataset.scaling import MinMaxScaler, fit_scaler, save_scaler
 from tasks.dataset.target_stats import TargetStats, fit_target_stats, save_target_stats
 from tasks.layout import SEGMENTS_FILE, TRIP_POINTS_FILE, WINDOWS_FILE, raw_file, scaled_file
+from tasks.lazy_task import task
 from tasks.prepare.split.by_vessel import SPLITS
 from tasks.trajectory.interpolate import trip_bounds
 from tasks.trajectory.kinematics import FEATURES

@@ -5,11 +5,11 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 import duckdb
-from prefect import task
 
 from tasks import atomic, warehouse
 from tasks.dataset.version import current_version
 from tasks.layout import digest_code
+from tasks.lazy_task import task
 from tasks.outputs import OutputError
 
 

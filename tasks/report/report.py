@@ -9,7 +9,6 @@ import duckdb
 import jinja2
 import pyarrow as pa
 import pyarrow.csv as pacsv
-from prefect import task
 
 from tasks import warehouse
 from tasks.config import ReportConfig
@@ -19,6 +18,7 @@ from tasks.evaluate.comparison_mart import build_comparisons
 from tasks.evaluate.comparisons import LOW_POWER_VESSELS
 from tasks.evaluate.labels import ORDER_NAMES
 from tasks.layout import REPO_ROOT
+from tasks.lazy_task import task
 from tasks.paths import DataDir
 from tasks.report.builds import check_build_dir, record_build, write_report
 from tasks.report.charts import gather_charts

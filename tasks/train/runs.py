@@ -9,13 +9,14 @@ from typing import Any
 
 import duckdb
 import polars as pl
-from prefect import task
 
 from tasks import warehouse
+from tasks.config import Config
 from tasks.dataset.facts import load_prepared
 from tasks.dataset.version import current_version, prepared_dir
+from tasks.lazy_task import task
 from tasks.paths import RUNS, DataDir
-from tasks.train.grid import PlannedRun, describe_plan, why_train
+from tasks.train.grid import PlannedRun, describe_plan, expand_grid, why_train
 from tasks.train.specs import PreparedWindows
 
 RUNS_DDL = """
@@ -166,8 +167,7 @@ def refresh_predictions(con: duckdb.DuckDBPyConnection) -> None:
     warehouse.build(con, "stg_predictions", {"prediction_files": files})
 
 
-@task(task_run_name="plan-{data_version}")
-def plan_task(data_dir: Path, runs: list[PlannedRun], data_version: str, done: set[str]) -> str:
+def plan_text(data_dir: Path, runs: list[PlannedRun], data_version: str, done: set[str]) -> str:
     """The plan table: each run done, or to train and why (against the warehouse's runs)."""
     path = Path(data_dir) / warehouse.WAREHOUSE_FILE
     earlier: dict[tuple, dict[str, Any]] = {}
@@ -176,6 +176,14 @@ def plan_task(data_dir: Path, runs: list[PlannedRun], data_version: str, done: s
             earlier = latest_runs(con)
     reasons = {r.run_id: why_train(r, data_version, earlier.get(spec_key(r))) for r in runs}
     return describe_plan(runs, done, reasons)
+
+
+def training_plan(config: Config, data_dir: Path) -> dict[str, str]:
+    """What `train` would do, changing nothing: the data version and the plan table."""
+    version, _ = current_windows(data_dir, config.grid.horizons)
+    runs = expand_grid(config, version)
+    done = {r.run_id for r in runs if finished_on_disk(data_dir, r)}
+    return {"data_version": version, "plan": plan_text(data_dir, runs, version, done)}
 
 
 class GridFailed(RuntimeError):

@@ -2,6 +2,7 @@
 
 import copy
 import json
+import os
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -9,7 +10,6 @@ from pathlib import Path
 import numpy as np
 import polars as pl
 import torch
-from prefect import task
 
 from models import build_model, count_parameters
 from models.geodesy import haversine_m
@@ -18,11 +18,22 @@ from models.registry import ModelShape, zero_head
 from tasks import atomic, progress
 from tasks.config import TrainConfig
 from tasks.dataset.encoding import Encoding
+from tasks.lazy_task import task
 from tasks.train.run_data import RunSplit, batches, encoding_for, epoch_order, load_split
 from tasks.train.specs import PreparedWindows, RunSpec, TrainResult
 
 
+def training_device(setting: str) -> str:
+    """`[train] device` as torch names it: `auto` is `cuda` where a GPU is visible, else `cpu`."""
+    if setting == "auto":
+        return "cuda" if torch.cuda.is_available() else "cpu"
+    if setting == "cuda" and not torch.cuda.is_available():
+        raise RuntimeError('train.device = "cuda", but torch sees no GPU here (try "auto")')
+    return setting
+
+
 def _deterministic(seed: int, threads: int) -> None:
+    os.environ.setdefault("CUBLAS_WORKSPACE_CONFIG", ":4096:8")  # deterministic cuBLAS on a GPU
     torch.manual_seed(seed)
     np.random.seed(seed % 2**32)
     torch.set_num_threads(threads)
@@ -198,6 +209,7 @@ def train_one(
     """Train, restore the best epoch, predict the test windows; write the run folder atomically."""
     started = time.perf_counter()
     _deterministic(spec.seed, config.threads)
+    config = config.model_copy(update={"device": training_device(config.device)})
     fit = _Fit(spec, config, encoding_for(windows, spec))
     train = load_split(windows, "train", spec, config.max_train_windows, fit.encoding)
     validation = load_split(windows, "validation", spec, config.validation_limit(), fit.encoding)

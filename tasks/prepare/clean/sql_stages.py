@@ -6,10 +6,10 @@ from pathlib import Path
 from typing import Any
 
 import duckdb
-from prefect import task
 
 from tasks import progress, warehouse
 from tasks.config import CleanConfig, SourceMapping, WarehouseConfig, utc_naive
+from tasks.lazy_task import task
 from tasks.prepare.clean import clean_increment, jumps
 from tasks.prepare.quality.counts import StageCounts, record_counts
 from tasks.ship_types import codes_for

@@ -7,11 +7,11 @@ from typing import Any
 import duckdb
 import numpy as np
 import pandas as pd
-from prefect import task
 
 from tasks import progress, warehouse
 from tasks.config import Config, QualityConfig, SplitConfig, WarehouseConfig
 from tasks.layout import SEGMENTS_FILE, TRIP_POINTS_FILE, WINDOWS_FILE, scaled_file
+from tasks.lazy_task import task
 from tasks.prepare.clean import clean_increment
 from tasks.prepare.quality.suites import (
     ALL_ROWS,

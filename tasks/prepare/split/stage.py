@@ -5,11 +5,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import polars as pl
-from prefect import task
 
 from tasks import atomic
 from tasks.config import SplitConfig
 from tasks.layout import SEGMENTS_FILE, TRIP_POINTS_FILE, UNSPLIT_SEGMENTS_FILE
+from tasks.lazy_task import task
 from tasks.prepare.split.by_time import partial_months, split_by_time
 from tasks.prepare.split.by_vessel import split_vessels
 

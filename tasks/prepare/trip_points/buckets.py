@@ -5,11 +5,11 @@ from pathlib import Path
 
 import duckdb
 import polars as pl
-from prefect import task
 
 from tasks import atomic, progress, warehouse
 from tasks.config import InterpolateConfig, SegmentsConfig, WarehouseConfig
 from tasks.layout import TRIP_POINTS_FILE, UNSPLIT_SEGMENTS_FILE
+from tasks.lazy_task import task
 from tasks.prepare.quality.counts import StageCounts
 from tasks.prepare.trip_points import trip_cache
 from tasks.prepare.trip_points.build import build_trip_points
