@@ -112,7 +112,16 @@ def flops_per_window(windows: object, name: str, horizon: int) -> float:
     model = new_model(spec, encoding)
     with FlopCounterMode(display=False) as counter:
         model(x[:BATCH]).square().mean().backward()
-    return counter.get_total_flops() / BATCH
+    return counter.get_total_flops() / BATCH + _fused_lstm_flops(model, x.shape[1])
+
+
+def _fused_lstm_flops(model: object, steps: int) -> float:
+    """The CPU's fused LSTM kernel is invisible to the FLOP counter: 4 gates of (in + hidden) ×
+    hidden multiply-adds per step, forward and twice that backward, per window."""
+    import torch
+
+    lstms = [m for m in model.modules() if isinstance(m, torch.nn.LSTM)]
+    return sum(3 * 2 * 4 * m.hidden_size * (m.input_size + m.hidden_size) * steps for m in lstms)
 
 
 def main() -> None:

@@ -1,6 +1,7 @@
 """The training grid flow: plan runs, fan them out to workers, record each, then evaluate."""
 
 from pathlib import Path
+from typing import Any
 
 from prefect import flow, unmapped
 from prefect.artifacts import create_progress_artifact, update_progress_artifact
@@ -10,6 +11,7 @@ from flows.runners import task_runner
 from tasks import progress
 from tasks.config import Config, TrainConfig
 from tasks.evaluate.scoring import evaluate_task
+from tasks.train.derive import derive_run_task
 from tasks.train.grid import PlannedRun, expand_grid
 from tasks.train.runs import (
     GridFailed,
@@ -24,6 +26,43 @@ from tasks.train.specs import PreparedWindows
 from tasks.train.train import init_worker, train_run_task
 
 
+class _Tracker:
+    """The grid's progress: a Prefect artifact and a progress line per finished run."""
+
+    def __init__(self, total: int) -> None:
+        self.total, self.done = total, 0
+        self.artifact = create_progress_artifact(
+            0.0, key="grid-progress", description=f"{total} runs"
+        )
+
+    def finished(self, run: PlannedRun, failed: bool) -> None:
+        self.done += 1
+        update_progress_artifact(self.artifact, 100.0 * self.done / self.total)
+        outcome = "failed" if failed else "done"
+        progress.report(f"{progress.bar(self.done, self.total)} runs  ({run.run_id} {outcome})")
+
+
+def _map_and_record(
+    task: Any, runs: list[PlannedRun], args: tuple, data_dir: Path, version: str, tracker: _Tracker
+) -> list[str]:
+    """Map `task` over the runs (then `args`) and record each as it finishes, a failure too,
+    with its error; the failed run ids."""
+    if not runs:
+        return []
+    futures = task.map([r.run_id for r in runs], [r.spec for r in runs], *args)
+    by_future = {id(f): run for f, run in zip(futures, runs, strict=True)}
+    failed = []
+    for future in as_completed(futures):
+        run = by_future[id(future)]
+        try:
+            record_task(data_dir, run, version, future.result(), None)
+        except Exception as exc:  # a failed run is recorded and does not stop the others
+            record_task(data_dir, run, version, None, f"{type(exc).__name__}: {exc}")
+            failed.append(run.run_id)
+        tracker.finished(run, run.run_id in failed)
+    return failed
+
+
 @flow(name="grid", log_prints=False)
 def grid_flow(
     runs: list[PlannedRun],
@@ -32,28 +71,21 @@ def grid_flow(
     data_dir: Path,
     version: str,
 ) -> list[str]:
-    """Train `runs` on the flow's task runner, recording each as it finishes; failed run ids."""
-    futures = train_run_task.map(
-        [r.run_id for r in runs],
-        [r.spec for r in runs],
-        unmapped(windows),
-        unmapped(config),
-        unmapped(str(runs_dir(data_dir))),
+    """Train `runs` on the flow's task runner, then score the shorter horizons' runs with
+    their models (`[grid] shared_horizons`), recording each as it finishes; failed run ids."""
+    folder, tracker = str(runs_dir(data_dir)), _Tracker(len(runs))
+    shared = unmapped(windows), unmapped(config), unmapped(folder)
+    trained = [r for r in runs if r.trained_from is None]
+    failed = _map_and_record(train_run_task, trained, shared, data_dir, version, tracker)
+    for run in (r for r in runs if r.trained_from in failed):
+        record_task(data_dir, run, version, None, f"its model's run {run.trained_from} failed")
+        failed.append(run.run_id)
+        tracker.finished(run, True)
+    scored = [r for r in runs if r.trained_from is not None and r.run_id not in failed]
+    sources = ([r.trained_from for r in scored],)
+    return failed + _map_and_record(
+        derive_run_task, scored, shared + sources, data_dir, version, tracker
     )
-    by_future = {id(f): run for f, run in zip(futures, runs, strict=True)}
-    tracker = create_progress_artifact(0.0, key="grid-progress", description=f"{len(runs)} runs")
-    failed = []
-    for done, future in enumerate(as_completed(futures), start=1):
-        run = by_future[id(future)]
-        try:
-            record_task(data_dir, run, version, future.result(), None)
-        except Exception as exc:  # a failed run is recorded and does not stop the others
-            record_task(data_dir, run, version, None, f"{type(exc).__name__}: {exc}")
-            failed.append(run.run_id)
-        update_progress_artifact(tracker, 100.0 * done / len(runs))
-        outcome = "failed" if run.run_id in failed else "done"
-        progress.report(f"{progress.bar(done, len(runs))} runs  ({run.run_id} {outcome})")
-    return failed
 
 
 @flow(name="train", log_prints=False)

@@ -62,6 +62,8 @@ class GridConfig(Section):
     lambdas: list[float] = Field([1e-4, 1e-3, 1e-2, 1e-1, 1.0], min_length=1)
     horizons: list[int] = Field([5, 10, 15], min_length=1)
     seeds: list[int] = Field([0], min_length=1)
+    # true: one model per grid point at the longest horizon, scored at every horizon above
+    shared_horizons: bool = False
 
     @field_validator("architectures", "sizes", "orders", "targets", "lambdas", "horizons", "seeds")
     @classmethod

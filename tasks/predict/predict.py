@@ -3,7 +3,7 @@
 import math
 import tempfile
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -125,6 +125,7 @@ def _predictor(
     )
     extra = ("target", "frame", "step_inputs", "position_inputs")
     spec = RunSpec(*(chosen[f] for f in fields), *(chosen[f] for f in extra))
+    spec = replace(spec, trained_horizon=chosen.get("trained_horizon"))
     encoding = encoding_for(windows, spec)
     model = new_model(spec, encoding)
     weights = data.run(chosen["run_id"]) / "model.pt"
@@ -133,7 +134,8 @@ def _predictor(
 
     def predict(raw: np.ndarray) -> np.ndarray:
         with torch.no_grad():
-            out = model(torch.from_numpy(encoding.inputs(raw))).numpy() * encoding.gain
+            out = model(torch.from_numpy(encoding.inputs(raw)))[:, :horizon].numpy()
+            out = out * encoding.gain  # (V, H, 2): a longer model's first `horizon` steps
         return encoding.to_latlon(out, np.ascontiguousarray(raw[:, -1]))
 
     return predict

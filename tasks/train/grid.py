@@ -3,7 +3,7 @@
 import hashlib
 import itertools
 import json
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 from tasks.config import Config, EncodingConfig, PhysicsConfig, TrainConfig
@@ -22,6 +22,7 @@ class PlannedRun:
     kind: str = "model"  # model | baseline
     train_settings: str = "{}"  # JSON of the [train] settings that change a result
     code_version: str = ""
+    trained_from: str | None = None  # a shorter horizon's run: the run whose model scores it
 
 
 def code_version() -> str:
@@ -65,13 +66,18 @@ def _spec(point: tuple, lam: float, physics: PhysicsConfig, encoding: EncodingCo
 def expand_grid(config: Config, data_version: str) -> list[PlannedRun]:
     """Every run of the grid; λ is swept for orders 1 and 2 only (order 0 has λ = 0)."""
     grid, code, settings, runs = config.grid, code_version(), train_settings(config.train), []
+    longest = max(grid.horizons) if grid.shared_horizons else None
     for point in itertools.product(
         grid.architectures, grid.sizes, grid.targets, grid.orders, grid.horizons, grid.seeds
     ):
         for lam in grid.lambdas if point[3] > 0 else [0.0]:
-            spec = _spec(point, lam, config.physics, config.encoding)
+            spec, trained_from = _spec(point, lam, config.physics, config.encoding), None
+            if longest is not None and spec.horizon < longest:
+                trained = replace(spec, horizon=longest)
+                trained_from = run_id(trained, data_version, code, settings)
+                spec = replace(spec, trained_horizon=longest)
             ident = run_id(spec, data_version, code, settings)
-            runs.append(PlannedRun(ident, spec, "model", settings, code))
+            runs.append(PlannedRun(ident, spec, "model", settings, code, trained_from))
     return runs
 
 

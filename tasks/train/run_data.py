@@ -49,7 +49,7 @@ def encoding_for(windows: PreparedWindows, spec: RunSpec) -> Encoding:
     scaler = load_scaler(folder)
     return Encoding(
         spec.target,
-        spec.horizon,
+        spec.model_horizon,  # a shorter horizon's run is scored in its model's units
         windows.input_steps,
         windows.step_s,
         scaler,

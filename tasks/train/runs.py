@@ -35,6 +35,7 @@ create table if not exists runs (
     frame varchar not null,
     step_inputs boolean not null,
     position_inputs boolean not null,
+    trained_horizon integer,
     data_version varchar not null,
     status varchar not null,
     error varchar,
@@ -59,6 +60,7 @@ RUNS_MIGRATIONS = (
     "alter table runs add column if not exists position_inputs boolean default false",
     "alter table runs add column if not exists train_settings varchar",
     "alter table runs add column if not exists code_version varchar",
+    "alter table runs add column if not exists trained_horizon integer",
 )
 EPOCHS_DDL = """
 create table if not exists run_epochs (
@@ -174,7 +176,12 @@ def plan_text(data_dir: Path, runs: list[PlannedRun], data_version: str, done: s
     if path.exists():
         with warehouse.connect(Path(data_dir), read_only=True) as con:
             earlier = latest_runs(con)
-    reasons = {r.run_id: why_train(r, data_version, earlier.get(spec_key(r))) for r in runs}
+    reasons = {
+        r.run_id: f"scored with {r.trained_from}'s model"
+        if r.trained_from
+        else why_train(r, data_version, earlier.get(spec_key(r)))
+        for r in runs
+    }
     return describe_plan(runs, done, reasons)
 
 

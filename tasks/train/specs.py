@@ -21,10 +21,17 @@ class RunSpec:
     frame: str = "north_east"  # offset/residual: north_east | course ([encoding])
     step_inputs: bool = False  # offset/residual: each step's displacement as inputs too
     position_inputs: bool = False  # offset/residual: lat/lon of each step as inputs too
+    trained_horizon: int | None = None  # set: scored at `horizon` by the model of this horizon
+
+    @property
+    def model_horizon(self) -> int:
+        """The steps the model predicts: its own horizon, or the longer one it was trained at."""
+        return self.trained_horizon or self.horizon
 
     def digest(self) -> str:
-        """A stable hash of the spec's fields."""
-        return hashlib.sha256(json.dumps(asdict(self), sort_keys=True).encode()).hexdigest()[:12]
+        """A stable hash of the spec's fields (an unset `trained_horizon` leaves it as before)."""
+        fields = {k: v for k, v in asdict(self).items() if k != "trained_horizon" or v is not None}
+        return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:12]
 
 
 @dataclass(frozen=True)

@@ -32,7 +32,8 @@ def training_device(setting: str) -> str:
     return setting
 
 
-def _deterministic(seed: int, threads: int) -> None:
+def seed_everything(seed: int, threads: int) -> None:
+    """Seeded, deterministic torch on `threads` threads (cuBLAS too, on a GPU)."""
     os.environ.setdefault("CUBLAS_WORKSPACE_CONFIG", ":4096:8")  # deterministic cuBLAS on a GPU
     torch.manual_seed(seed)
     np.random.seed(seed % 2**32)
@@ -41,7 +42,7 @@ def _deterministic(seed: int, threads: int) -> None:
 
 
 @dataclass(frozen=True)
-class _Fit:
+class Fit:
     """What every step of one run needs besides the data."""
 
     spec: RunSpec
@@ -71,7 +72,7 @@ def _losses(
     loss: str = "mse",
 ) -> tuple[torch.Tensor, torch.Tensor | None, torch.Tensor]:
     """Data loss, physics loss (None without physics) and the predictions, in loss units."""
-    pred = _forward(model, x, gain)
+    pred = _forward(model, x, gain)[:, : y.shape[1]]  # a longer model scored at y's horizon
     physics = None if targets is None else physics_loss(pred, targets)
     return data_loss(pred, y, loss), physics, pred
 
@@ -80,7 +81,7 @@ def _train_epoch(
     model: torch.nn.Module,
     optimizer: torch.optim.Optimizer,
     split: RunSplit,
-    fit: _Fit,
+    fit: Fit,
     generator: torch.Generator,
 ) -> tuple[float, float]:
     model.train()
@@ -106,7 +107,7 @@ def _objective(fitted: torch.Tensor, physics: torch.Tensor | None, lam: float) -
 
 
 @torch.no_grad()
-def _validate(model: torch.nn.Module, split: RunSplit, fit: _Fit) -> tuple[float, float]:
+def validate(model: torch.nn.Module, split: RunSplit, fit: Fit) -> tuple[float, float]:
     """Validation loss (the training objective) and ADE in metres."""
     model.eval()
     loss_sum, ade_sum = 0.0, 0.0
@@ -128,7 +129,7 @@ def _ade_m(
 
 
 def _fit(
-    model: torch.nn.Module, train: RunSplit, validation: RunSplit, fit: _Fit
+    model: torch.nn.Module, train: RunSplit, validation: RunSplit, fit: Fit
 ) -> tuple[list[dict], int]:
     """Epochs until early stopping; the best weights are loaded back. Returns the history."""
     spec, config = fit.spec, fit.config
@@ -141,7 +142,7 @@ def _fit(
     for epoch in range(1, config.epochs + 1):
         started = time.perf_counter()
         fitted, physics = _train_epoch(model, optimizer, train, fit, generator)
-        val_loss, val_ade = _validate(model, validation, fit)
+        val_loss, val_ade = validate(model, validation, fit)
         lr = optimizer.param_groups[0]["lr"]
         plateau.step(val_loss)
         history.append(
@@ -170,14 +171,15 @@ def _fit(
 
 
 @torch.no_grad()
-def _predict(model: torch.nn.Module, test: RunSplit, fit: _Fit) -> pl.DataFrame:
+def predict_test(model: torch.nn.Module, test: RunSplit, fit: Fit) -> pl.DataFrame:
     """Predicted and observed lat/lon (degrees) of every test window and step."""
     model.eval()
     frames = []
     for start in range(0, len(test.rows), 1024):
         rows = test.rows[start : start + 1024]
         x, y, state = test.data.batch(rows, fit.encoding)
-        pred = _forward(model, x.to(fit.config.device), fit.encoding.gain).cpu().numpy()
+        pred = _forward(model, x.to(fit.config.device), fit.encoding.gain)[:, : y.shape[1]]
+        pred = pred.cpu().numpy()
         pred = fit.encoding.to_latlon(pred, state.numpy())  # (B, H, 2) degrees
         true = fit.encoding.to_latlon(y.numpy(), state.numpy())
         steps = pred.shape[1]
@@ -198,7 +200,7 @@ def _predict(model: torch.nn.Module, test: RunSplit, fit: _Fit) -> pl.DataFrame:
 
 def new_model(spec: RunSpec, encoding: Encoding) -> torch.nn.Module:
     """The untrained model of a spec; a `residual` model starts at zero: at constant velocity."""
-    shape = ModelShape(encoding.input_steps, spec.horizon, encoding.features)
+    shape = ModelShape(encoding.input_steps, spec.model_horizon, encoding.features)
     model = build_model(spec.architecture, spec.size, shape)
     return zero_head(model) if spec.target == "residual" else model
 
@@ -208,9 +210,9 @@ def train_one(
 ) -> TrainResult:
     """Train, restore the best epoch, predict the test windows; write the run folder atomically."""
     started = time.perf_counter()
-    _deterministic(spec.seed, config.threads)
+    seed_everything(spec.seed, config.threads)
     config = config.model_copy(update={"device": training_device(config.device)})
-    fit = _Fit(spec, config, encoding_for(windows, spec))
+    fit = Fit(spec, config, encoding_for(windows, spec))
     train = load_split(windows, "train", spec, config.max_train_windows, fit.encoding)
     validation = load_split(windows, "validation", spec, config.validation_limit(), fit.encoding)
     test = load_split(windows, "test", spec, None, fit.encoding)
@@ -220,7 +222,7 @@ def train_one(
     with atomic.replacing(out_dir, folder=True) as staging:
         torch.save(model.state_dict(), staging / "model.pt")
         pl.DataFrame(history).write_parquet(staging / "history.parquet")
-        _predict(model, test, fit).write_parquet(staging / "predictions.parquet")
+        predict_test(model, test, fit).write_parquet(staging / "predictions.parquet")
         best = history[best_epoch - 1]
         result = TrainResult(
             epochs=len(history),

@@ -1,0 +1,102 @@
+"""Benchmark ingest against DuckDB's own read → sort → Parquet floor on the same file.
+
+On the Gulf day (`../shared/data/marinecadastre/AIS_2020_01_01_gulf.zip`, 1.96 M rows): the
+floor is DuckDB reading the CSV, sorting by MMSI and time and writing one Parquet file (the
+zip's floor adds Python's unzip to a temporary CSV). Against it, `ingest_file` in-process (the
+work: hashing, line accounting, parsing, types, the archive) and `vessel-pinn ingest` as a user
+runs it (adding start-up and the flow), each into a fresh data dir, interleaved, median of
+`--repeats`. Target: ingest ≤ 1.5× the floor at `warehouse.memory_limit` (2 GB). Prints figures.
+"""
+
+import argparse
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+import zipfile
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+GULF = REPO.parent / "shared" / "data" / "marinecadastre" / "AIS_2020_01_01_gulf.zip"
+FLOOR_SQL = """
+copy (select * from read_csv($csv) order by MMSI, BaseDateTime)
+to '{out}' (format parquet)
+"""
+
+
+def unzip(zip_path: Path, folder: Path) -> Path:
+    """The zip's one CSV, extracted into `folder`."""
+    with zipfile.ZipFile(zip_path) as archive:
+        name = next(n for n in archive.namelist() if n.endswith(".csv"))
+        return Path(archive.extract(name, folder))
+
+
+def floor_seconds(csv: Path, out: Path) -> float:
+    """DuckDB's read_csv → order by → Parquet, 2 GB memory limit."""
+    import duckdb
+
+    started = time.perf_counter()
+    con = duckdb.connect(config={"memory_limit": "2GB"})
+    con.execute(FLOOR_SQL.format(out=out), {"csv": str(csv)})  # out: a temp path of ours
+    con.close()
+    return time.perf_counter() - started
+
+
+def ingest_seconds(path: Path, data: Path) -> float:
+    """`ingest_file` of one file into a fresh data dir, in this process."""
+    from tasks.config import IngestConfig
+    from tasks.ingest.files import ingest_file
+
+    started = time.perf_counter()
+    ingest_file(path, data, IngestConfig(), {})
+    return time.perf_counter() - started
+
+
+def command_seconds(path: Path, data: Path) -> float:
+    """`vessel-pinn ingest FILE` as a subprocess: start-up, flow and all."""
+    started = time.perf_counter()
+    command = [sys.executable, "-m", "flows.cli", "ingest", str(path), "--data-dir", str(data)]
+    subprocess.run(command, cwd=REPO, check=True, capture_output=True)
+    return time.perf_counter() - started
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    if not GULF.exists():
+        raise SystemExit(f"{GULF} is not here: this benchmark needs the shared data")
+    timed: dict[str, list[float]] = {}
+    with tempfile.TemporaryDirectory(prefix="vessel-pinn-bench-") as tmp:
+        work = Path(tmp)
+        for k in range(args.repeats):  # interleaved
+            started = time.perf_counter()
+            csv = unzip(GULF, work / f"csv-{k}")
+            unzipped = time.perf_counter() - started
+            floor = floor_seconds(csv, work / f"floor-{k}.parquet")
+            runs = {
+                "floor, CSV": floor,
+                "floor, zip (unzip + CSV)": unzipped + floor,
+                "ingest_file, CSV": ingest_seconds(csv, work / f"a-{k}"),
+                "ingest_file, zip": ingest_seconds(GULF, work / f"b-{k}"),
+                "vessel-pinn ingest, CSV": command_seconds(csv, work / f"c-{k}"),
+                "vessel-pinn ingest, zip": command_seconds(GULF, work / f"d-{k}"),
+            }
+            for name, seconds in runs.items():
+                timed.setdefault(name, []).append(seconds)
+    _print({name: statistics.median(values) for name, values in timed.items()}, args.repeats)
+
+
+def _print(median: dict[str, float], repeats: int) -> None:
+    print(f"the Gulf day, median of {repeats} interleaved runs (target: ingest ≤ 1.5× floor)")
+    for name, seconds in median.items():
+        floor = median["floor, zip (unzip + CSV)" if "zip" in name else "floor, CSV"]
+        ratio = seconds / floor
+        verdict = "" if name.startswith("floor") else ("  met" if ratio <= 1.5 else "  missed")
+        print(f"  {name:<28} {seconds:6.2f} s  {ratio:5.2f}x floor{verdict}")
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, str(REPO))
+    main()

@@ -1,0 +1,78 @@
+"""A shorter horizon's run scored from a model trained at the grid's longest horizon."""
+
+import json
+import os
+import shutil
+import time
+from dataclasses import asdict, replace
+from pathlib import Path
+
+import torch
+
+from tasks import atomic
+from tasks.config import TrainConfig
+from tasks.lazy_task import task
+from tasks.train.run_data import encoding_for, load_split
+from tasks.train.specs import PreparedWindows, RunSpec, TrainResult
+from tasks.train.train import Fit, new_model, predict_test, seed_everything, training_device
+from tasks.train.train import validate as validation_scores
+
+
+def _link_or_copy(source: Path, target: Path) -> None:
+    try:
+        os.link(source, target)  # the same weights: no second copy on disk
+    except OSError:
+        shutil.copyfile(source, target)
+
+
+def derive_one(
+    spec: RunSpec, windows: PreparedWindows, config: TrainConfig, trained: Path, out_dir: Path
+) -> TrainResult:
+    """Score the model in `trained` at `spec.horizon` ≤ its own: validation ADE (for the λ
+    choice at this horizon) and test predictions, into a run folder written atomically."""
+    started = time.perf_counter()
+    seed_everything(spec.seed, config.threads)
+    config = config.model_copy(update={"device": training_device(config.device)})
+    scored = replace(spec, physics_order=0)  # scoring needs no physics targets
+    fit = Fit(scored, config, encoding_for(windows, spec))
+    validation = load_split(windows, "validation", scored, config.validation_limit(), fit.encoding)
+    test = load_split(windows, "test", scored, None, fit.encoding)
+    model = new_model(spec, fit.encoding)
+    model.load_state_dict(torch.load(Path(trained) / "model.pt", weights_only=True))
+    model = model.to(config.device)
+    val_loss, val_ade = validation_scores(model, validation, fit)
+    source = json.loads((Path(trained) / "result.json").read_text())["result"]
+    out_dir = Path(out_dir)
+    with atomic.replacing(out_dir, folder=True) as staging:
+        _link_or_copy(Path(trained) / "model.pt", staging / "model.pt")
+        predict_test(model, test, fit).write_parquet(staging / "predictions.parquet")
+        result = TrainResult(
+            epochs=source["epochs"],
+            best_epoch=source["best_epoch"],
+            seconds=time.perf_counter() - started,
+            val_loss=float(val_loss),
+            val_ade_m=float(val_ade),
+            parameters=source["parameters"],
+            folder=str(out_dir),
+        )
+        record = {
+            "spec": asdict(spec),
+            "result": asdict(result),
+            "trained_from": Path(trained).name,
+        }
+        (staging / "result.json").write_text(json.dumps(record, indent=1))
+    return result
+
+
+@task(task_run_name="score-{run_id}")
+def derive_run_task(
+    run_id: str,
+    spec: RunSpec,
+    windows: PreparedWindows,
+    config: TrainConfig,
+    runs_dir: str,
+    trained_from: str,
+) -> dict:
+    """Prefect task over `derive_one`, writing `<runs_dir>/<run_id>/`."""
+    runs = Path(runs_dir)
+    return asdict(derive_one(spec, windows, config, runs / trained_from, runs / run_id))

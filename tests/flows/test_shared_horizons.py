@@ -1,0 +1,105 @@
+"""`[grid] shared_horizons`: one model per grid point at the longest horizon, scored at each."""
+
+import polars as pl
+import pytest
+
+from flows.ingest import ingest_flow
+from flows.prepare import prepare_flow
+from flows.train_grid import train_flow
+from tasks.config import load_config
+from tasks.layout import WINDOWS_FILE
+from tasks.paths import DataDir
+from tasks.samples import bundled_sample_path
+from tests.configs import edited_config
+from tests.conftest import CONFIGS
+from tests.flows.smoke import query
+
+SMOKE = CONFIGS / "smoke.toml"
+GRID = {"architectures": ["lstm"], "targets": ["residual"], "orders": [0, 1], "lambdas": [0.1]}
+SHARED = {
+    "windows": {"horizons": [3, 5]},
+    "grid": GRID | {"horizons": [3, 5], "shared_horizons": True},
+}
+
+
+@pytest.fixture(scope="module")
+def shared(tmp_path_factory):
+    """The bundled sample prepared for horizons 3 and 5, its grid trained with shared models."""
+    folder = tmp_path_factory.mktemp("shared")
+    config = edited_config(SMOKE, folder / "shared.toml", SHARED)
+    ingest_flow([str(bundled_sample_path())], config, folder / "data")
+    prepare_flow(config, folder / "data")
+    return folder, config, train_flow(config, folder / "data")
+
+
+def test_one_model_per_grid_point_is_trained_and_scored_at_every_horizon(shared):
+    folder, _, outcome = shared
+    data = folder / "data"
+    runs = query(data, "select horizon, trained_horizon, epochs from runs where kind = 'model'")
+    assert sorted(runs) == [(3, 5, 2), (3, 5, 2), (5, None, 2), (5, None, 2)]
+    trained = query(data, "select count(distinct run_id) from run_epochs")
+    assert trained == [(2,)]  # only the horizon-5 models went through epochs
+    assert outcome["trained"] == 4
+    chosen = query(data, "select distinct horizon from fct_results where kind = 'model'")
+    assert sorted(chosen) == [(3,), (5,)]
+
+
+def test_a_scored_run_predicts_the_first_steps_of_its_model(shared):
+    folder, _, outcome = shared
+    data = DataDir(folder / "data")
+    pairs = query(
+        data.root,
+        """
+        select short.run_id, long.run_id from runs as short join runs as long
+        on short.trained_horizon = long.horizon and short.physics_order = long.physics_order
+        and short.seed = long.seed and long.trained_horizon is null and long.kind = 'model'
+        """,
+    )
+    assert len(pairs) == 2
+    windows = pl.read_parquet(data.prepared(outcome["data_version"]) / WINDOWS_FILE)
+    same = windows.filter(pl.col("split") == "test").select(
+        "window_id", "segment_id", "start_idx", "horizon_steps"
+    )
+    for short_id, long_id in pairs:
+        short, long = (
+            pl.read_parquet(data.run(run) / "predictions.parquet").join(same, on="window_id")
+            for run in (short_id, long_id)
+        )
+        assert short["step"].max() == 3 and long["step"].max() == 5
+        matched = short.join(long, on=["segment_id", "start_idx", "step"], suffix="_long")
+        assert matched.height == long.filter(pl.col("step") <= 3).height > 0
+        assert (matched["lat"] - matched["lat_long"]).abs().max() < 1e-6
+        assert (matched["lon"] - matched["lon_long"]).abs().max() < 1e-6
+
+
+def test_per_horizon_models_reuse_the_longest_and_train_only_the_shorter(shared, tmp_path):
+    folder, _, _ = shared
+    data = folder / "data"
+    again = train_flow(load_config(folder / "shared.toml"), data)
+    assert again["trained"] == 0
+    separate = SHARED | {"grid": SHARED["grid"] | {"shared_horizons": False}}
+    config = edited_config(SMOKE, tmp_path / "separate.toml", separate)
+    plan = train_flow(config, data, plan_only=True)["plan"]
+    assert plan.endswith("4 runs, 2 done, 2 to train")  # the horizon-5 models are the same runs
+
+
+def test_predict_with_a_scored_run_gives_its_horizon(shared, tmp_path):
+    from typer.testing import CliRunner
+
+    from flows.cli import app
+    from tasks.samples import sample_dir
+
+    folder, _, _ = shared
+    data = folder / "data"
+    [(run_id,)] = query(
+        data, "select run_id from runs where trained_horizon = 5 and physics_order = 0"
+    )
+    out = tmp_path / "next.parquet"
+    day = sample_dir() / "NYHarbor_2020_12_08.traj"
+    args = ["predict", "--run", run_id, "--input", str(day), "--out", str(out)]
+    args += ["--config", str(folder / "shared.toml"), "--data-dir", str(data)]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    predicted = pl.read_parquet(out).filter(pl.col("status") == "predicted")
+    assert predicted.height > 0
+    assert predicted.group_by("mmsi").len()["len"].unique().to_list() == [3]
