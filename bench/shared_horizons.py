@@ -1,12 +1,15 @@
-"""Benchmark one model per longest horizon against one model per horizon, on the Gulf day.
+"""Benchmark one model per longest horizon against one model per horizon, on a real day.
 
-Prepares the Gulf day (flows/configs/gulf.toml) with windows for horizons 5, 10 and 15, then
-trains LSTM basic residual models (no physics; a budget of `--windows` training windows and
-`--epochs` epochs; `--seeds` paired seeds) twice on the same data dir: with
-`[grid] shared_horizons = true` (one model at 15 steps, scored at 5, 10 and 15) and with one
-model per horizon (the 15-step models are the same runs, reused). Prints the training seconds
-of each grid, and per horizon both ADEs and the paired difference shared − per-horizon over
-test vessels (window-weighted mean, 95 % bootstrap interval over vessels, signed-rank p).
+    python bench/shared_horizons.py [gulf|salish]   # the MarineCadastre day's cut (SOG/COG)
+
+Prepares the region's day with its config (flows/configs/<region>.toml) and windows for
+horizons 5, 10 and 15, then trains LSTM basic residual models (no physics; a budget of
+`--windows` training windows and `--epochs` epochs; `--seeds` paired seeds) twice on the same
+data dir: with `[grid] shared_horizons = true` (one model at 15 steps, scored at 5, 10 and 15)
+and with one model per horizon (the 15-step models are the same runs, reused). Prints the
+training seconds of each grid, and per horizon both ADEs and the paired difference shared −
+per-horizon over test vessels (window-weighted mean, 95 % bootstrap interval over vessels,
+signed-rank p).
 """
 
 import argparse
@@ -18,7 +21,8 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
-GULF = REPO.parent / "shared" / "data" / "marinecadastre" / "AIS_2020_01_01_gulf.zip"
+DAYS = REPO.parent / "shared" / "data" / "marinecadastre"
+REGIONS = {"gulf": "AIS_2020_01_01_gulf.zip", "salish": "AIS_2020_01_01_salish_sea.zip"}
 
 
 def cli(*args: str) -> float:
@@ -47,10 +51,10 @@ def configs(folder: Path, args: argparse.Namespace) -> dict[str, Path]:
     grid |= {"orders": [0], "horizons": [5, 10, 15], "seeds": list(range(args.seeds))}
     train = {"epochs": args.epochs, "patience": 4, "max_train_windows": args.windows}
     base = {"windows": {"horizons": [5, 10, 15]}, "train": train}
-    gulf, files = REPO / "flows" / "configs" / "gulf.toml", {}
+    region, files = REPO / "flows" / "configs" / f"{args.region}.toml", {}
     for name, shared in (("shared", True), ("per-horizon", False)):
         files[name] = folder / f"{name}.toml"
-        edited_config(gulf, files[name], base | {"grid": grid | {"shared_horizons": shared}})
+        edited_config(region, files[name], base | {"grid": grid | {"shared_horizons": shared}})
     return files
 
 
@@ -60,20 +64,31 @@ def main() -> None:
     from tasks.evaluate.comparisons import compare, pair_runs
 
     parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("region", nargs="?", default="gulf", choices=sorted(REGIONS))
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--epochs", type=int, default=15)
     parser.add_argument("--windows", type=int, default=30000)
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="vessel-pinn-bench-") as tmp:
         data, files = Path(tmp) / "data", configs(Path(tmp), args)
-        cli("ingest", str(GULF), "--data-dir", str(data), "--config", str(files["shared"]))
+        cli(
+            "ingest",
+            str(DAYS / REGIONS[args.region]),
+            "--data-dir",
+            str(data),
+            "--config",
+            str(files["shared"]),
+        )
         cli("prepare", "--data-dir", str(data), "--config", str(files["shared"]))
         seconds, errors = {}, {}
         for name, path in files.items():
             seconds[name] = cli("train", "--data-dir", str(data), "--config", str(path))
             errors[name] = selected_errors(data)
     shared_s, alone_s = seconds["shared"], seconds["per-horizon"]
-    print(f"LSTM basic residual, no physics, {args.seeds} seeds, ≤ {args.windows:,} windows,")
+    print(
+        f"{args.region}: LSTM basic residual, no physics, {args.seeds} seeds, "
+        f"≤ {args.windows:,} windows,"
+    )
     print(
         f"≤ {args.epochs} epochs; train wall: shared {shared_s:.0f} s, per-horizon {alone_s:.0f} s"
     )
