@@ -6,7 +6,8 @@ Prepares the region's day with its config (flows/configs/<region>.toml) and wind
 horizons 5, 10 and 15, then trains LSTM basic residual models (no physics; a budget of
 `--windows` training windows and `--epochs` epochs; `--seeds` paired seeds) twice on the same
 data dir: with `[grid] shared_horizons = true` (one model at 15 steps, scored at 5, 10 and 15)
-and with one model per horizon (the 15-step models are the same runs, reused). Prints the
+and with one model per horizon (the shared model's loss is the mean of each horizon's, so
+its 15-step runs are other runs than the per-horizon ones). Prints the
 training seconds of each grid, and per horizon both ADEs and the paired difference shared −
 per-horizon over test vessels (window-weighted mean, 95 % bootstrap interval over vessels,
 signed-rank p).
@@ -92,7 +93,6 @@ def main() -> None:
     print(
         f"≤ {args.epochs} epochs; train wall: shared {shared_s:.0f} s, per-horizon {alone_s:.0f} s"
     )
-    print("(the per-horizon grid reuses the shared grid's 15-step runs: they are the same runs)")
     print(f"  {'h':>3} {'shared ADE':>10} {'per-h ADE':>10} {'shared − per-h [95 % CI]':>28} p")
     for h in (5, 10, 15):
         shared, alone = (errors[n].filter(pl.col("horizon") == h) for n in files)

@@ -66,12 +66,14 @@ def _spec(point: tuple, lam: float, physics: PhysicsConfig, encoding: EncodingCo
 def expand_grid(config: Config, data_version: str) -> list[PlannedRun]:
     """Every run of the grid; λ is swept for orders 1 and 2 only (order 0 has λ = 0)."""
     grid, code, settings, runs = config.grid, code_version(), train_settings(config.train), []
-    longest = max(grid.horizons) if grid.shared_horizons else None
+    shared = grid.shared_horizons and len(grid.horizons) > 1
+    longest, losses = (max(grid.horizons), tuple(sorted(grid.horizons))) if shared else (None, None)
     for point in itertools.product(
         grid.architectures, grid.sizes, grid.targets, grid.orders, grid.horizons, grid.seeds
     ):
         for lam in grid.lambdas if point[3] > 0 else [0.0]:
             spec, trained_from = _spec(point, lam, config.physics, config.encoding), None
+            spec = replace(spec, loss_horizons=losses)
             if longest is not None and spec.horizon < longest:
                 trained = replace(spec, horizon=longest)
                 trained_from = run_id(trained, data_version, code, settings)

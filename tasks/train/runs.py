@@ -36,6 +36,7 @@ create table if not exists runs (
     step_inputs boolean not null,
     position_inputs boolean not null,
     trained_horizon integer,
+    loss_horizons integer[],
     data_version varchar not null,
     status varchar not null,
     error varchar,
@@ -61,6 +62,7 @@ RUNS_MIGRATIONS = (
     "alter table runs add column if not exists train_settings varchar",
     "alter table runs add column if not exists code_version varchar",
     "alter table runs add column if not exists trained_horizon integer",
+    "alter table runs add column if not exists loss_horizons integer[]",
 )
 EPOCHS_DDL = """
 create table if not exists run_epochs (
@@ -99,6 +101,7 @@ def record_run(
 ) -> None:
     """Insert or replace one run's row and its epochs, in one transaction."""
     row = asdict(run.spec) | {"run_id": run.run_id, "kind": run.kind, "data_version": data_version}
+    row["loss_horizons"] = row["loss_horizons"] and list(row["loss_horizons"])
     row |= {"train_settings": run.train_settings, "code_version": run.code_version}
     row |= {"status": "completed" if error is None else "failed", "error": error}
     fields = ("seconds", "epochs", "best_epoch", "parameters", "val_loss", "val_ade_m", "folder")

@@ -22,6 +22,7 @@ class RunSpec:
     step_inputs: bool = False  # offset/residual: each step's displacement as inputs too
     position_inputs: bool = False  # offset/residual: lat/lon of each step as inputs too
     trained_horizon: int | None = None  # set: scored at `horizon` by the model of this horizon
+    loss_horizons: tuple[int, ...] | None = None  # set: a shared model's loss is their mean
 
     @property
     def model_horizon(self) -> int:
@@ -29,8 +30,9 @@ class RunSpec:
         return self.trained_horizon or self.horizon
 
     def digest(self) -> str:
-        """A stable hash of the spec's fields (an unset `trained_horizon` leaves it as before)."""
-        fields = {k: v for k, v in asdict(self).items() if k != "trained_horizon" or v is not None}
+        """A stable hash of the spec's fields (those added unset leave it as before)."""
+        added = ("trained_horizon", "loss_horizons")
+        fields = {k: v for k, v in asdict(self).items() if k not in added or v is not None}
         return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:12]
 
 

@@ -48,6 +48,16 @@ class Fit:
     spec: RunSpec
     config: TrainConfig
     encoding: Encoding
+    weights: torch.Tensor | None = None  # (H,) per-step data-loss weights; None: every step alike
+
+
+def step_weights(loss_horizons: tuple[int, ...] | None, steps: int) -> torch.Tensor | None:
+    """Per-step weights (H,) summing to 1 that make the data loss the mean of each horizon's
+    own loss (a shared model learns its early steps as much as its last); None: plain mean."""
+    if not loss_horizons:
+        return None
+    step = torch.arange(1, steps + 1)
+    return sum((step <= h).float() / h for h in loss_horizons) / len(loss_horizons)
 
 
 def _forward(model: torch.nn.Module, x: torch.Tensor, gain: float) -> torch.Tensor:
@@ -56,8 +66,15 @@ def _forward(model: torch.nn.Module, x: torch.Tensor, gain: float) -> torch.Tens
     return pred if gain == 1.0 else pred * gain
 
 
-def data_loss(pred: torch.Tensor, y: torch.Tensor, kind: str) -> torch.Tensor:
-    """`mse` (the paper) or `distance`: the mean length of the error vector, which ADE averages."""
+def data_loss(
+    pred: torch.Tensor, y: torch.Tensor, kind: str, weights: torch.Tensor | None = None
+) -> torch.Tensor:
+    """`mse` (the paper) or `distance`: the mean length of the error vector, which ADE averages;
+    with `weights` (H,), the steps' means weighted instead of averaged."""
+    if weights is not None:
+        squared = (pred - y).pow(2)  # (B, H, 2)
+        per_step = squared.mean(dim=-1) if kind == "mse" else torch.sqrt(squared.sum(-1) + 1e-12)
+        return (per_step * weights).sum(dim=-1).mean()
     if kind == "mse":
         return torch.nn.functional.mse_loss(pred, y)
     return torch.sqrt((pred - y).pow(2).sum(dim=-1) + 1e-12).mean()  # ε: a finite gradient at 0
@@ -70,11 +87,12 @@ def _losses(
     targets: PhysicsTargets | None,
     gain: float,
     loss: str = "mse",
+    weights: torch.Tensor | None = None,
 ) -> tuple[torch.Tensor, torch.Tensor | None, torch.Tensor]:
     """Data loss, physics loss (None without physics) and the predictions, in loss units."""
     pred = _forward(model, x, gain)[:, : y.shape[1]]  # a longer model scored at y's horizon
     physics = None if targets is None else physics_loss(pred, targets)
-    return data_loss(pred, y, loss), physics, pred
+    return data_loss(pred, y, loss, weights), physics, pred
 
 
 def _train_epoch(
@@ -89,7 +107,7 @@ def _train_epoch(
     order = epoch_order(len(split.rows), config.epoch_windows, generator)
     data_sum = physics_sum = torch.zeros((), device=config.device)
     for x, y, _, targets in batches(split, order, config.batch_size, fit.encoding, config.device):
-        fitted, physics, _ = _losses(model, x, y, targets, gain, config.loss)
+        fitted, physics, _ = _losses(model, x, y, targets, gain, config.loss, fit.weights)
         optimizer.zero_grad(set_to_none=True)
         _objective(fitted, physics, fit.spec.lam).backward()
         if config.grad_clip_norm > 0:
@@ -114,7 +132,8 @@ def validate(model: torch.nn.Module, split: RunSplit, fit: Fit) -> tuple[float, 
     for x, y, state, targets in batches(
         split, torch.arange(len(split.rows)), 1024, fit.encoding, fit.config.device
     ):
-        fitted, physics, pred = _losses(model, x, y, targets, fit.encoding.gain, fit.config.loss)
+        losses = _losses(model, x, y, targets, fit.encoding.gain, fit.config.loss, fit.weights)
+        fitted, physics, pred = losses
         loss_sum += _objective(fitted, physics, fit.spec.lam).item() * len(x)
         ade_sum += _ade_m(pred.cpu().numpy(), y.cpu().numpy(), state.numpy(), fit.encoding).sum()
     return loss_sum / len(split.rows), ade_sum / len(split.rows)
@@ -212,7 +231,9 @@ def train_one(
     started = time.perf_counter()
     seed_everything(spec.seed, config.threads)
     config = config.model_copy(update={"device": training_device(config.device)})
-    fit = Fit(spec, config, encoding_for(windows, spec))
+    weights = step_weights(spec.loss_horizons, spec.model_horizon)
+    weights = None if weights is None else weights.to(config.device)
+    fit = Fit(spec, config, encoding_for(windows, spec), weights)
     train = load_split(windows, "train", spec, config.max_train_windows, fit.encoding)
     validation = load_split(windows, "validation", spec, config.validation_limit(), fit.encoding)
     test = load_split(windows, "test", spec, None, fit.encoding)

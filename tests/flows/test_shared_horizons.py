@@ -72,7 +72,7 @@ def test_a_scored_run_predicts_the_first_steps_of_its_model(shared):
         assert (matched["lon"] - matched["lon_long"]).abs().max() < 1e-6
 
 
-def test_per_horizon_models_reuse_the_longest_and_train_only_the_shorter(shared, tmp_path):
+def test_a_rerun_trains_nothing_and_per_horizon_models_are_other_runs(shared, tmp_path):
     folder, _, _ = shared
     data = folder / "data"
     again = train_flow(load_config(folder / "shared.toml"), data)
@@ -80,7 +80,25 @@ def test_per_horizon_models_reuse_the_longest_and_train_only_the_shorter(shared,
     separate = SHARED | {"grid": SHARED["grid"] | {"shared_horizons": False}}
     config = edited_config(SMOKE, tmp_path / "separate.toml", separate)
     plan = train_flow(config, data, plan_only=True)["plan"]
-    assert plan.endswith("4 runs, 2 done, 2 to train")  # the horizon-5 models are the same runs
+    assert plan.endswith("4 runs, 0 done, 4 to train")  # a shared model's loss spans 3 and 5
+    loss = query(data, "select distinct loss_horizons from runs where kind = 'model'")
+    assert loss == [([3, 5],)]
+
+
+def test_a_shared_models_loss_is_the_mean_of_each_horizons_loss():
+    import torch
+
+    from tasks.train.train import data_loss, step_weights
+
+    weights = step_weights((5, 10, 15), 15)
+    assert float(weights.sum()) == pytest.approx(1.0)
+    assert weights[0] == pytest.approx((1 / 5 + 1 / 10 + 1 / 15) / 3)
+    assert weights[14] == pytest.approx(1 / 15 / 3) and step_weights(None, 15) is None
+    pred, y = torch.randn(4, 15, 2, dtype=torch.float64), torch.randn(4, 15, 2, dtype=torch.float64)
+    each = [data_loss(pred[:, :h], y[:, :h], "distance") for h in (5, 10, 15)]
+    assert data_loss(pred, y, "distance", weights.double()) == pytest.approx(sum(each) / 3)
+    uniform = step_weights((15,), 15).double()
+    assert data_loss(pred, y, "mse", uniform) == pytest.approx(data_loss(pred, y, "mse"))
 
 
 def test_predict_with_a_scored_run_gives_its_horizon(shared, tmp_path):
