@@ -60,10 +60,6 @@ def configs(folder: Path, args: argparse.Namespace) -> dict[str, Path]:
 
 
 def main() -> None:
-    import polars as pl
-
-    from tasks.evaluate.comparisons import compare, pair_runs
-
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("region", nargs="?", default="gulf", choices=sorted(REGIONS))
     parser.add_argument("--seeds", type=int, default=3)
@@ -85,6 +81,14 @@ def main() -> None:
         for name, path in files.items():
             seconds[name] = cli("train", "--data-dir", str(data), "--config", str(path))
             errors[name] = selected_errors(data)
+    _print(args, seconds, errors)
+
+
+def _print(args: argparse.Namespace, seconds: dict, errors: dict) -> None:
+    import polars as pl
+
+    from tasks.evaluate.comparisons import compare, pair_runs
+
     shared_s, alone_s = seconds["shared"], seconds["per-horizon"]
     print(
         f"{args.region}: LSTM basic residual, no physics, {args.seeds} seeds, "
@@ -95,7 +99,7 @@ def main() -> None:
     )
     print(f"  {'h':>3} {'shared ADE':>10} {'per-h ADE':>10} {'shared − per-h [95 % CI]':>28} p")
     for h in (5, 10, 15):
-        shared, alone = (errors[n].filter(pl.col("horizon") == h) for n in files)
+        shared, alone = (errors[n].filter(pl.col("horizon") == h) for n in errors)
         c = compare(pair_runs(shared, alone))
         print(
             f"  {h:>3} {shared['error_m'].mean():10,.0f} {alone['error_m'].mean():10,.0f} "
