@@ -1,4 +1,4 @@
-"""Results on real data: a grid on one region, against the three baselines, to a results file.
+"""Results on real data: a grid on one region, against the four baselines, to a results file.
 
     python bench/accuracy.py gulf       # MarineCadastre 2020-01-01, Gulf of Mexico (SOG/COG)
     python bench/accuracy.py salish     # the same day, Salish Sea
@@ -11,7 +11,9 @@ Each region's config (flows/configs/<region>.toml) in three parts, on one data d
 * `transformer`: the Transformer (basic) × offset / residual targets on a smaller budget (at
   most 10,000 training windows, 12 epochs): it trains ~10× slower per window than the LSTM;
 * `full`: the product's defaults (LSTM, residual targets) on every training window for up
-  to 40 epochs.
+  to 40 epochs;
+* `lanes`: the same LSTM with `[grid] contexts = ["none", "lanes"]` (the traffic prior and the
+  ship-type group as inputs, or not) × no physics / first order (λ 0.01), every training window.
 Writes the HTML report of each part and `reports/results/<region>-<date>.md`: Case 1 and
 Case 2 ADE/FDE (mean over seeds, and the range of the per-seed means), skill against the best
 baseline (chosen on validation), the three baselines, vessels per split, wall time, config and
@@ -29,6 +31,9 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
+sys.path.insert(0, str(REPO / "bench"))
+from results_markdown import markdown  # noqa: E402
+
 SHARED = REPO.parent / "shared" / "data"
 
 REGIONS = {
@@ -51,11 +56,22 @@ PARTS = {
         {"architectures": ["lstm"], "targets": ["residual"]},
         FAST | {"epochs": 40, "patience": 6},
     ),
+    "lanes": (
+        {
+            "architectures": ["lstm"],
+            "targets": ["residual"],
+            "contexts": ["none", "lanes"],
+            "orders": [0, 1],
+            "lambdas": [0.01],
+        },
+        FAST | {"epochs": 40, "patience": 6},
+    ),
 }
 TITLES = {
     "grid": "LSTM and TCN, every target, on a budget (≤ 50,000 training windows, 20 epochs)",
     "transformer": "the Transformer, relative targets, on ≤ 10,000 training windows, 12 epochs",
     "full": "the product's defaults (LSTM, residual targets) on every training window",
+    "lanes": "LSTM residual with and without the lanes context, on every training window",
 }
 GRID = {
     "sizes": ["basic"],
@@ -69,28 +85,50 @@ MARKER = "## What it shows"
 RESULTS_SQL = """
 with
 seeds as (
-    select r.kind, r.architecture, r.target, r.physics_order, r.lam, m."case", r.seed, m.ade_m
+    select r.kind, r.architecture, r.target, r.context, r.physics_order, r.lam, m."case", r.seed,
+        m.ade_m
     from runs as r
     join fct_selected_runs as s
-        using (kind, architecture, size, target, physics_order, horizon, lam)
+        using (kind, architecture, size, target, context, physics_order, horizon, lam)
     join fct_metrics as m using (run_id)
     semi join evaluated_runs using (run_id)
 ),
 spread as (
-    select kind, architecture, target, physics_order, lam, "case",
+    select kind, architecture, target, context, physics_order, lam, "case",
         min(ade_m) as ade_lo, max(ade_m) as ade_hi,
     from seeds group by all
 )
-select f.kind, f.architecture, f.target, f.physics_order, f.lam, f."case", f.windows, f.seeds,
-    f.ade_m, f.fde_m, f.skill_pct, f.best_baseline, spread.ade_lo, spread.ade_hi,
-from fct_results as f join spread using (kind, architecture, target, physics_order, lam, "case")
+select f.kind, f.architecture, f.target, f.context, f.physics_order, f.lam, f."case", f.windows,
+    f.seeds, f.ade_m, f.fde_m, f.skill_pct, f.best_baseline, spread.ade_lo, spread.ade_hi,
+from fct_results as f
+join spread using (kind, architecture, target, context, physics_order, lam, "case")
 order by f."case", f.kind desc, f.ade_m
 """
 SPLITS_SQL = "select split, vessels, segments, windows from fct_split_summary"
 TRAINED_SQL = "select coalesce(sum(seconds), 0) from runs semi join evaluated_runs using (run_id)"
 COMPARISONS_SQL = """
 select * from fct_comparisons where metric = 'ade'
-order by "case", comparison desc, architecture, target, control desc, treatment
+order by "case", comparison desc, architecture, target, context, control desc, treatment
+"""
+STRATA_SQL = """
+with
+chosen as (
+    select r.run_id from runs as r
+    join fct_selected_runs
+        using (kind, architecture, size, target, context, physics_order, horizon, lam)
+    where r.kind = 'model' and r.run_id in (select run_id from evaluated_runs)
+),
+labelled as (
+    select r.architecture, r.context, r.physics_order, s.*
+    from fct_strata as s left join runs as r using (run_id)
+    where s.kind <> 'model' or s.run_id in (select run_id from chosen)
+)
+select dimension, stratum, kind, architecture, context, physics_order,
+    any_value(run_id) as run_id, avg(ade_m) as ade_m, avg(fde_m) as fde_m,
+    any_value(windows) as windows, any_value(vessels) as vessels, count(*) as seeds
+from labelled
+group by dimension, stratum, kind, architecture, context, physics_order
+order by dimension, stratum, ade_m
 """
 
 
@@ -128,92 +166,6 @@ def bench_config(region: str, part: str, smaller: bool) -> str:
     return to_toml(tree)
 
 
-def _row(r: dict) -> str:
-    names = {0: "none", 1: "first", 2: "second"}
-    model = r["kind"] == "model"
-    spread = f"{r['ade_lo']:,.0f}–{r['ade_hi']:,.0f}" if model and r["seeds"] > 1 else ""
-    skill = "" if r["skill_pct"] is None else f"{r['skill_pct']:+.1f} %"
-    lam = f"{r['lam']:g}" if model else ""
-    return (
-        f"| {r['kind']} | {r['architecture']} | {r['target'] if model else ''} | "
-        f"{names[r['physics_order']] if model else ''} | {lam} | "
-        f"{r['case']} | {r['windows']:,} | {r['seeds']} | {r['ade_m']:,.0f} | {spread} | "
-        f"{r['fde_m']:,.0f} | {skill} |"
-    )
-
-
-def _comparison(c: dict) -> str:
-    lam = {
-        "first order": f" (λ {c['treatment_lam']:g})",
-        "second order": f" (λ {c['treatment_lam']:g})",
-    }
-    power = " †" if c["low_power"] else ""
-    return (
-        f"| {c['case']} | {c['architecture']} | {c['target']} | "
-        f"{c['treatment']}{lam.get(c['treatment'], '')} | {c['control']} | "
-        f"{c['mean_diff_m']:+,.1f} | [{c['ci_low_m']:+,.1f}, {c['ci_high_m']:+,.1f}]{power} | "
-        f"{c['p_value']:.2g} | {c['p_holm']:.2g} | {c['vessels']} | "
-        f"{c['vessels_improved_pct']:.0f} % | {c['seeds']} | {c['verdict']} |"
-    )
-
-
-def _section(part: str, outcome: dict) -> list[str]:
-    rows = outcome["rows"]
-    return [
-        f"## Part `{part}`: {TITLES.get(part, part)}",
-        "",
-        f"Best baseline (chosen on validation): {rows[0]['best_baseline'] if rows else '—'}. "
-        f"{outcome['runs']} runs; their training took {outcome['trained_s'] / 60:.0f} min in all "
-        f"(summed over runs, 2 worker processes on 2 cores); this invocation took "
-        f"{outcome['wall_s'] / 60:.1f} min (runs already trained are reused). "
-        f"Report: `{outcome['report']}`.",
-        "",
-        "| kind | model | target | physics | λ | case | windows | seeds | ADE | seed range | FDE "
-        "| skill |",
-        "|---|---|---|---|---:|---|---:|---:|---:|---:|---:|---:|",
-        *(_row(r) for r in rows),
-        "",
-        "`fct_comparisons` (ADE): treatment − control on the windows both scored, seed k "
-        "against seed k (a baseline against every seed); each vessel's mean difference, "
-        "averaged over seeds, weighted by its windows (Δ is the difference of the two ADEs); "
-        "95 % bootstrap interval resampling vessels, not adjusted for multiplicity; Wilcoxon "
-        "signed-rank p over vessels (each counts once), Holm-adjusted over every comparison of "
-        "this part's report (ADE and FDE, both cases); the verdict at p (Holm) < 0.05.",
-        "",
-        "| case | model | target | treatment | control | Δ ADE (m) | 95 % interval | p | p (Holm) "
-        "| vessels | improved | seeds | verdict |",
-        "|---|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---|",
-        *(_comparison(c) for c in outcome["comparisons"]),
-        "",
-        "```toml",
-        outcome["config"].strip(),
-        "```",
-        "",
-    ]
-
-
-def markdown(title: str, outcomes: dict[str, dict], commit: str) -> str:
-    """The results file: splits, then one table per part."""
-    parts = next(iter(outcomes.values()))["splits"]
-    lines = [
-        f"# {title}: trained models against the stationary, CV and CTRA baselines",
-        "",
-        "Case 1 is every test window, Case 2 the first, middle and last window of each test "
-        "segment. ADE/FDE in metres: the mean over seeds of each seed's mean over windows; "
-        "“seed range” is the lowest and highest per-seed ADE. λ is chosen on validation ADE, "
-        "and so is the best baseline every skill (100 · (1 − ADE / its ADE)) is measured "
-        f"against. Commit `{commit}`; `python bench/accuracy.py` reproduces it.",
-        "",
-        "| split | vessels | segments | windows |",
-        "|---|---:|---:|---:|",
-        *(f"| {r['split']} | {r['vessels']} | {r['segments']} | {r['windows']:,} |" for r in parts),
-        "",
-    ]
-    for part, outcome in outcomes.items():
-        lines += _section(part, outcome)
-    return "\n".join(lines)
-
-
 def run_part(region: str, part: str, args: argparse.Namespace, data: Path, tmp: Path) -> dict:
     """One part's pipeline run on the shared data dir, and what the results file needs of it."""
     from flows.pipeline import pipeline_flow
@@ -230,6 +182,7 @@ def run_part(region: str, part: str, args: argparse.Namespace, data: Path, tmp: 
     try:
         rows = con.sql(RESULTS_SQL).to_arrow_table().to_pylist()
         comparisons = con.sql(COMPARISONS_SQL).to_arrow_table().to_pylist()
+        strata = con.sql(STRATA_SQL).to_arrow_table().to_pylist()
         trained_s = con.execute(TRAINED_SQL).fetchall()[0][0]
         splits = con.sql(SPLITS_SQL).to_arrow_table().to_pylist()
     finally:
@@ -237,6 +190,7 @@ def run_part(region: str, part: str, args: argparse.Namespace, data: Path, tmp: 
     return {
         "rows": rows,
         "comparisons": comparisons,
+        "strata": strata,
         "splits": splits,
         "wall_s": wall,
         "trained_s": trained_s,
@@ -263,11 +217,12 @@ def main() -> None:
     commit = subprocess.run(
         ["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True, text=True
     ).stdout.strip()
-    target = REPO / "reports" / "results" / f"{stem}.md"
+    name = stem if args.parts == list(PARTS) else "-".join([stem, *args.parts])
+    target = REPO / "reports" / "results" / f"{name}.md"  # one part: its own file
     kept = target.read_text().split(MARKER, 1) if target.exists() else []
     reading = MARKER + kept[1] if len(kept) == 2 else ""
     target.parent.mkdir(parents=True, exist_ok=True)
-    target.write_text(markdown(stem, outcomes, commit) + reading)
+    target.write_text(markdown(stem, outcomes, commit, TITLES) + reading)
     print(target.read_text())
 
 

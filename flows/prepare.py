@@ -26,6 +26,7 @@ from tasks.prepare.publish import (
 from tasks.prepare.quality.counts import StageCounts
 from tasks.prepare.quality.gates import gate_params, gate_task
 from tasks.prepare.split.stage import split_task
+from tasks.prepare.traffic_prior import traffic_prior_task
 from tasks.prepare.trip_points.buckets import (
     bucket_task,
     combine_task,
@@ -101,6 +102,9 @@ def prepare_flow(config: Config, data_dir: Path, until: Until = "windows") -> di
     split = split_task(staging, config.split, config.segments.min_duration_h, positions)
     windows = windows_task(staging, config.windows, config.interpolate.step_s)
     gate("fct_windows", {"staging": staging})
+    longest = max(config.windows.horizons)
+    traffic_prior_task(staging, config.prior, config.interpolate.step_s, longest, config.warehouse)
+    gate("fct_traffic_cells", {"staging": staging})
     segments, trips = segment_counts(dropped, split.dropped)
     counts = {"vessels": split.vessels, "windows": windows}
     describe_task(staging, version, settings, split.months, split.partial)

@@ -8,6 +8,7 @@ TRIP_POINTS_FILE = "trip_points.parquet"
 SEGMENTS_FILE = "segments.parquet"
 UNSPLIT_SEGMENTS_FILE = "segments_unsplit.parquet"  # staging only: the split task's input
 WINDOWS_FILE = "windows.parquet"
+TRAFFIC_CELLS_FILE = "traffic_cells.parquet"  # the traffic prior: int_traffic_cells
 SCALER_FILE = "scaler.json"
 TARGET_STATS_FILE = "target_stats.json"
 PREPARED_FILE = "prepared.json"

@@ -59,3 +59,19 @@ def codes_for(names: list[str | int]) -> list[int]:
         else:
             codes.update(SHIP_TYPE_CODES[name])
     return sorted(codes)
+
+
+SHIP_GROUPS = ("cargo", "tanker", "passenger", "fishing", "towing", "other")
+_GROUP_OF = {
+    **{code: 0 for code in SHIP_TYPE_CODES["cargo"]},
+    **{code: 1 for code in SHIP_TYPE_CODES["tanker"]},
+    **{code: 2 for code in SHIP_TYPE_CODES["passenger"]},
+    **{code: 3 for code in SHIP_TYPE_CODES["fishing"]},
+    **{code: 4 for code in SHIP_TYPE_CODES["towing"] + SHIP_TYPE_CODES["tug"]},
+}
+
+
+def ship_group_codes(ship_types: list[int | None]) -> list[int]:
+    """Each AIS ship type's group as an index into SHIP_GROUPS (unknown codes: `other`); the
+    same grouping as `fct_strata`'s."""
+    return [_GROUP_OF.get(code, len(SHIP_GROUPS) - 1) for code in ship_types]

@@ -7,8 +7,10 @@ import polars as pl
 from tasks import warehouse
 from tasks.config import Config, load_config
 from tasks.ingest.files import ingest_file
+from tasks.layout import SEGMENTS_FILE, TRIP_POINTS_FILE
 from tasks.prepare.clean import sql_stages
 from tasks.prepare.split.by_vessel import split_vessels
+from tasks.prepare.traffic_prior import build_traffic_prior
 from tasks.prepare.trip_points.build import build_trip_points, read_tracks, summarise_segments
 from tasks.prepare.windows import build_windows, save_windows, split_arrays
 from tasks.samples import bundled_sample_path
@@ -17,7 +19,8 @@ from tests.conftest import CONFIGS
 
 
 def prepare_ny_week(data_dir: Path) -> PreparedWindows:
-    """Ingest the bundled week and run every preparation step into `data_dir/windows`."""
+    """Ingest the bundled week and run every preparation step into `data_dir/windows` (trip
+    points, segments, windows and the traffic prior, as a version folder holds them)."""
     config: Config = load_config(CONFIGS / "demo.toml")
     ingest_file(bundled_sample_path(), data_dir, config.ingest, {})
     con = warehouse.connect(data_dir)
@@ -34,4 +37,8 @@ def prepare_ny_week(data_dir: Path) -> PreparedWindows:
     folder = data_dir / "windows"
     folder.mkdir()
     save_windows(folder, arrays, scaler, stats, index)
+    points.write_parquet(folder / TRIP_POINTS_FILE)
+    segments.write_parquet(folder / SEGMENTS_FILE)
+    longest = max(config.windows.horizons)
+    build_traffic_prior(folder, config.prior, config.interpolate.step_s, longest)
     return PreparedWindows(str(folder), config.windows.input_steps, config.interpolate.step_s)

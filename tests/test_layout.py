@@ -94,6 +94,7 @@ DOCUMENTED = {
     ("tasks.prepare", "tasks.dataset"),
     ("tasks.prepare", "tasks.trajectory"),
     ("tasks.train", "tasks.dataset"),
+    ("tasks.evaluate", "tasks.dataset"),
     ("tasks.evaluate", "tasks.train"),
     ("tasks.predict", "tasks.dataset"),
     ("tasks.predict", "tasks.ingest"),

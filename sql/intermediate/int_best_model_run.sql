@@ -3,6 +3,6 @@
 -- params: $data_version
 -- materialized: query
 select runs.* from stg_runs as runs
-join fct_selected_runs using (kind, architecture, size, target, physics_order, horizon, lam)
+join fct_selected_runs using (kind, architecture, size, target, context, physics_order, horizon, lam)
 where runs.data_version = $data_version and runs.kind = 'model'
 order by runs.val_ade_m limit 1

@@ -1,14 +1,14 @@
 -- grain: one row per selected run (the λ chosen on validation, every seed, models and
--- baselines) × test window: its ADE and FDE in metres, its vessel and whether it is a Case 2
--- window, keyed for pairing runs. params: none
+-- baselines) × test window: its ADE and FDE in metres, its vessel, its manoeuvre and ship-type
+-- group, and whether it is a Case 2 window, keyed for pairing runs. params: none
 -- materialized: query
 with
 selected as (select * from int_selected_runs),
 errors as (select * from int_prediction_errors),
-windows as (select window_id, segment_id from fct_windows),
-segments as (select segment_id, mmsi from fct_segments),
+windows as (select window_id, segment_id, manoeuvre from fct_windows),
+segments as (select * from int_ship_groups),
 chosen as (
-    select run_id, kind, architecture, size, target, physics_order, horizon, lam, seed,
+    select run_id, kind, architecture, size, target, context, physics_order, horizon, lam, seed,
     from selected
 ),
 per_window as (
@@ -22,7 +22,12 @@ per_window as (
     group by all
 ),
 keyed as (
-    select chosen.* exclude (run_id), segments.mmsi, per_window.*
+    select
+        chosen.* exclude (run_id),
+        segments.mmsi,
+        windows.manoeuvre,
+        segments.ship_group,
+        per_window.*,
     from per_window
     join chosen using (run_id)
     join windows using (window_id)

@@ -1,4 +1,4 @@
--- grain: one row per (kind, architecture, size, target, physics_order, horizon, case): the test metrics
+-- grain: one row per (kind, architecture, size, target, context, physics_order, horizon, case): the test metrics
 -- of the λ selected on validation, averaged over seeds, with the ADE change against no physics
 -- and the skill against the best baseline (chosen on validation). params: none
 with
@@ -7,13 +7,14 @@ metrics as (select * from fct_metrics),
 best_baselines as (select * from fct_best_baselines),
 chosen as (
     select
-        run_id, kind, architecture, size, target, physics_order, horizon, lam,
+        run_id, kind, architecture, size, target, context, physics_order, horizon, lam,
         selected_val_ade_m as val_ade_m,
     from selected
 ),
 averaged as (
     select
-        chosen.kind, chosen.architecture, chosen.size, chosen.target, chosen.physics_order,
+        chosen.kind, chosen.architecture, chosen.size, chosen.target, chosen.context,
+        chosen.physics_order,
         chosen.horizon, chosen.lam, metrics."case",
         avg(metrics.ade_m) as ade_m, avg(metrics.ade_std_m) as ade_std_m,
         avg(metrics.fde_m) as fde_m, avg(metrics.fde_std_m) as fde_std_m,
@@ -32,7 +33,7 @@ compared as (
     from averaged as a
     left join averaged as none
         on none.kind = a.kind and none.architecture = a.architecture and none.size = a.size
-        and none.target = a.target and none.horizon = a.horizon and none."case" = a."case"
+        and none.target = a.target and none.context = a.context and none.horizon = a.horizon and none."case" = a."case"
         and none.physics_order = 0
 ),
 skilled as (

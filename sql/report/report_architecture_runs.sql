@@ -14,8 +14,8 @@ picked as (
     where runs.horizon in (select horizon from chosen)
         and (
             runs.kind = 'baseline'
-            or (runs.architecture, runs.size, runs.target)
-            in (select (architecture, size, target) from chosen)
+            or (runs.architecture, runs.size, runs.target, runs.context)
+            in (select (architecture, size, target, context) from chosen)
         )
 )
 select * from picked

@@ -6,11 +6,11 @@ with
 best as (select * from report_best),
 models as (select * from fct_selected_runs where kind = 'model'),
 ranked as (
-    select architecture, size, target, horizon,
+    select architecture, size, target, context, horizon,
     from models
     where horizon in (select horizon from best)
     qualify row_number() over (
-        partition by architecture order by val_ade_m, size, target, physics_order
+        partition by architecture order by val_ade_m, size, target, context, physics_order
     ) = 1
 )
 select * from ranked

@@ -4,9 +4,9 @@
 with
 models as (select * from fct_selected_runs where kind = 'model'),
 ranked as (
-    select architecture, size, target, horizon, physics_order, lam, val_ade_m,
+    select architecture, size, target, context, horizon, physics_order, lam, val_ade_m,
     from models
-    order by val_ade_m, architecture, size, target, physics_order
+    order by val_ade_m, architecture, size, target, context, physics_order
     limit 1
 )
 select * from ranked

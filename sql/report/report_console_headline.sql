@@ -3,8 +3,8 @@
 -- params: $step_s (the data version's grid step, for the minutes ahead)
 -- materialized: query
 select kind, architecture as model, case when kind = 'model' then size end as size,
-    case when kind = 'model' then target end as target, physics_order as "order",
+    case when kind = 'model' then target end as target, context, physics_order as "order",
     horizon * $step_s / 60 as minutes, lam as lambda, round(ade_m) as ade_m, round(fde_m) as fde_m,
     round(skill_pct, 1) as skill_pct, round(ade_reduction_pct, 1) as ade_change_pct
 from fct_results where "case" = 'case1'
-order by fct_results.ade_m, fct_results.fde_m, kind, architecture, size, target, physics_order, lam
+order by fct_results.ade_m, fct_results.fde_m, kind, architecture, size, target, context, physics_order, lam

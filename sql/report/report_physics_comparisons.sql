@@ -7,7 +7,7 @@ chosen as (select * from report_architectures),
 comparisons as (select * from fct_comparisons),
 picked as (
     select comparisons.*
-    from comparisons join chosen using (architecture, size, target, horizon)
+    from comparisons join chosen using (architecture, size, target, context, horizon)
     where comparisons."case" = 'case1' and comparisons.metric = 'ade'
         and comparisons.comparison = 'physics'
     order by architecture, control desc, treatment

@@ -1,4 +1,5 @@
-"""The config sections that shape the prepared data: sources, cleaning, trips, split, windows."""
+"""The config sections that shape the prepared data: sources, cleaning, trips, split, windows
+and the traffic prior."""
 
 import zoneinfo
 from datetime import UTC, datetime
@@ -185,3 +186,14 @@ class WindowsConfig(Section):
         if any(h < 1 for h in horizons) or len(set(horizons)) != len(horizons):
             raise ValueError("horizons must be distinct whole numbers of steps ≥ 1")
         return sorted(horizons)
+
+
+class PriorConfig(Section):
+    """The traffic prior (`fct_traffic_cells`): the training split's motion per equal-area cell
+    and course sector, and how the `lanes` baseline and context inputs read it."""
+
+    cell_m: float = Field(500.0, ge=10.0, le=100_000.0)
+    sectors: int = Field(12, ge=1, le=72)
+    min_speed_mps: float = Field(1.0, gt=0.0)  # the floor of the CV distance residuals divide by
+    neighbourhood: int = Field(1, ge=0, le=5)  # cells each side read around the last fix
+    shrink_points: float = Field(1.0, ge=0.0)  # weight of "no residual" against the cells' points

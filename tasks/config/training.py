@@ -62,10 +62,14 @@ class GridConfig(Section):
     lambdas: list[float] = Field([1e-4, 1e-3, 1e-2, 1e-1, 1.0], min_length=1)
     horizons: list[int] = Field([5, 10, 15], min_length=1)
     seeds: list[int] = Field([0], min_length=1)
+    # "lanes": relative-target models read the traffic prior and the ship-type group too
+    contexts: list[Literal["none", "lanes"]] = Field(["none"], min_length=1)
     # true: one model per grid point at the longest horizon, scored at every horizon above
     shared_horizons: bool = False
 
-    @field_validator("architectures", "sizes", "orders", "targets", "lambdas", "horizons", "seeds")
+    @field_validator(
+        "architectures", "sizes", "orders", "targets", "lambdas", "horizons", "seeds", "contexts"
+    )
     @classmethod
     def _distinct(cls, values: list) -> list:
         repeated = sorted({str(v) for v in values if values.count(v) > 1})
@@ -99,6 +103,7 @@ class ReportConfig(Section):
     track_windows: int = Field(4, ge=0, le=24)
     headline_rows: int = Field(12, ge=1)
     map_points: int = Field(15000, ge=100, le=200_000)  # the track map's points, in all
+    prior_cells: int = Field(4000, ge=10, le=100_000)  # the traffic prior map's busiest cells
 
 
 class ExecutorConfig(Section):

@@ -9,6 +9,7 @@ from tasks.config.data import (
     CleanConfig,
     IngestConfig,
     InterpolateConfig,
+    PriorConfig,
     Section,
     SegmentsConfig,
     SourceMapping,
@@ -45,6 +46,7 @@ class Config(Section):
     segments: SegmentsConfig = SegmentsConfig()
     split: SplitConfig = SplitConfig()
     windows: WindowsConfig = WindowsConfig()
+    prior: PriorConfig = PriorConfig()
     physics: PhysicsConfig = PhysicsConfig()
     train: TrainConfig = TrainConfig()
     encoding: EncodingConfig = EncodingConfig()

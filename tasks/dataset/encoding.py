@@ -18,6 +18,7 @@ import torch
 
 from models.geodesy import from_local_m
 from models.physics import PhysicsTargets, expected_displacements, physics_targets
+from tasks.dataset.context import context_width, lane_inputs
 from tasks.dataset.relative import (
     COG,
     LAT,
@@ -33,6 +34,7 @@ from tasks.dataset.relative import (
 )
 from tasks.dataset.scaling import MinMaxScaler
 from tasks.dataset.target_stats import TargetStats
+from tasks.dataset.traffic_prior import TrafficPrior
 
 TARGETS = ("absolute", "offset", "residual")
 
@@ -50,13 +52,15 @@ class Encoding:
     frame: str = "north_east"
     step_inputs: bool = False
     position_inputs: bool = False
+    context: str = "none"  # "lanes": the traffic prior and ship-type group as inputs too
+    prior: TrafficPrior | None = None  # the data version's, for `lanes`
 
     @property
     def features(self) -> int:
         """F of the model's input `x[B, W_in, F]`."""
         if self.target == "absolute":
             return len(self.scaler.features)
-        return len(self._columns())
+        return len(self._columns()) + context_width(self.context, self.horizon)
 
     def _columns(self) -> list[int]:
         names = feature_names(self.frame, self.step_inputs, self.position_inputs)
@@ -70,15 +74,24 @@ class Encoding:
             return 1.0
         return self.stats.output_scale_m[f"{self.target}-h{self.horizon}"] / self.stats.loss_scale_m
 
-    def inputs(self, raw_in: np.ndarray) -> np.ndarray:
-        """Model inputs (B, W_in, F) float32 of raw input steps (B, W_in, 6)."""
+    def inputs(self, raw_in: np.ndarray, groups: np.ndarray | None = None) -> np.ndarray:
+        """Model inputs (B, W_in, F) float32 of raw input steps (B, W_in, 6); `groups`, the
+        windows' ship-type groups (B,), for a context."""
         if self.target == "absolute":
             return self.scaler.scale(raw_in)
         columns = self._columns()
         mean = np.asarray(self.stats.mean[self.frame])[columns]
         std = np.asarray(self.stats.std[self.frame])[columns]
-        x = relative_inputs(raw_in, self.frame)[..., columns]
-        return ((x - mean) / std).astype(np.float32)
+        x = ((relative_inputs(raw_in, self.frame)[..., columns] - mean) / std).astype(np.float32)
+        if self.context == "none":
+            return x
+        if self.prior is None or groups is None:
+            raise ValueError("the lanes context needs the version's traffic prior and ship types")
+        unit_m = self.stats.output_scale_m[f"{self.target}-h{self.horizon}"]
+        args = (self.horizon, self.step_s, self.frame, unit_m)
+        context = lane_inputs(self.prior, raw_in[:, -1], groups, *args)  # (B, C)
+        steps = np.broadcast_to(context[:, None], (len(x), x.shape[1], context.shape[1]))
+        return np.concatenate([x, steps], axis=-1)
 
     def outputs(self, raw: np.ndarray) -> np.ndarray:
         """Training targets (B, H, 2) float32, in loss units, of raw windows (B, W_in + H, 6)."""

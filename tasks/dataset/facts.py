@@ -5,7 +5,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from tasks.config import Config
+from tasks.config import Config, PriorConfig
 from tasks.dataset.target_stats import load_target_stats
 from tasks.dataset.version import SHAPING_SECTIONS
 from tasks.layout import (
@@ -13,6 +13,7 @@ from tasks.layout import (
     SCALER_FILE,
     SEGMENTS_FILE,
     TARGET_STATS_FILE,
+    TRAFFIC_CELLS_FILE,
     TRIP_POINTS_FILE,
     WINDOWS_FILE,
 )
@@ -22,6 +23,7 @@ FILES = {
     "trip_points": TRIP_POINTS_FILE,
     "segments": SEGMENTS_FILE,
     "windows": WINDOWS_FILE,
+    "traffic_cells": TRAFFIC_CELLS_FILE,
     "scaler": SCALER_FILE,
     "target_stats": TARGET_STATS_FILE,
 }
@@ -46,6 +48,10 @@ class PreparedFacts:
     def minutes(self, steps: int) -> float:
         """`steps` of this version's grid step, in minutes."""
         return steps * self.step_s / 60.0
+
+    def prior(self) -> PriorConfig:
+        """The traffic prior's settings this version was made with (defaults before them)."""
+        return PriorConfig(**((self.settings or {}).get("prior") or {}))
 
     def shaped(self, config: Config) -> Config:
         """`config` with the shaping sections this version was made with (sources stay)."""

@@ -12,7 +12,7 @@ from tasks.config import Config
 from tasks.layout import digest_code
 from tasks.paths import DataDir
 
-SHAPING_SECTIONS = ("clean", "sources", "interpolate", "segments", "split", "windows")
+SHAPING_SECTIONS = ("clean", "sources", "interpolate", "segments", "split", "windows", "prior")
 SHAPING_CODE = (  # by package: a file added or moved inside one is in the digest
     "sql/staging",
     "sql/intermediate",
@@ -21,6 +21,7 @@ SHAPING_CODE = (  # by package: a file added or moved inside one is in the diges
     "tasks.prepare.trip_points",
     "tasks.prepare.split",
     "tasks.prepare.windows",
+    "tasks.prepare.traffic_prior",
     "tasks.dataset",
     "models.geodesy",
 )

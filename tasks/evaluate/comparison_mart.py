@@ -11,7 +11,8 @@ from tasks.evaluate.comparisons import compare, holm, pair_runs, verdict
 from tasks.evaluate.labels import ORDER_LABELS
 
 PHYSICS_PAIRS = ((1, 0), (2, 0), (2, 1))  # (treatment order, control order)
-KEY = ("kind", "architecture", "size", "target", "physics_order", "horizon")
+KEY = ("kind", "architecture", "size", "target", "context", "physics_order", "horizon")
+GROUP = ("architecture", "size", "target", "context", "horizon")
 SCHEMA = {
     "case": pl.String,
     "metric": pl.String,
@@ -19,6 +20,7 @@ SCHEMA = {
     "architecture": pl.String,
     "size": pl.String,
     "target": pl.String,
+    "context": pl.String,
     "horizon": pl.Int32,
     "treatment": pl.String,
     "treatment_lam": pl.Float64,
@@ -39,16 +41,20 @@ SCHEMA = {
 
 
 def comparison_plan(selected: list[dict], best_baselines: dict[int, str]) -> list[dict]:
-    """Pairs of selected runs to compare: physics orders against each other, models to baseline."""
+    """Pairs of selected runs to compare: physics orders against each other, the lanes context
+    against none, models to the best baseline."""
     models = {tuple(r[k] for k in KEY): r for r in selected if r["kind"] == "model"}
     plan = []
     for key, row in sorted(models.items()):
-        _, architecture, size, target, order, horizon = key
-        group = {"architecture": architecture, "size": size, "target": target, "horizon": horizon}
+        _, architecture, size, target, context, order, horizon = key
+        group = {k: row[k] for k in GROUP}
         for treated, control in PHYSICS_PAIRS:
-            other = models.get(("model", architecture, size, target, control, horizon))
+            other = models.get(("model", architecture, size, target, context, control, horizon))
             if order == treated and other is not None:
                 plan.append(group | {"comparison": "physics", "treatment": row, "control": other})
+        plain = models.get(("model", architecture, size, target, "none", order, horizon))
+        if context != "none" and plain is not None:
+            plan.append(group | {"comparison": "context", "treatment": row, "control": plain})
         baseline = best_baselines.get(horizon)
         match = [r for r in selected if r["kind"] == "baseline" and r["architecture"] == baseline]
         if match:
@@ -56,8 +62,11 @@ def comparison_plan(selected: list[dict], best_baselines: dict[int, str]) -> lis
     return plan
 
 
-def _label(run: dict) -> str:
-    return ORDER_LABELS[run["physics_order"]] if run["kind"] == "model" else run["architecture"]
+def _label(run: dict, comparison: str) -> str:
+    if run["kind"] != "model":
+        return run["architecture"]
+    order = ORDER_LABELS[run["physics_order"]]
+    return f"{order}, context {run['context']}" if comparison == "context" else order
 
 
 def _errors_of(errors: dict[tuple, pl.DataFrame], run: dict, case: str, metric: str):  # noqa: ANN202
@@ -93,10 +102,12 @@ def comparison_rows(errors_frame: pl.DataFrame, plan: list[dict]) -> pl.DataFram
                     continue
                 result = asdict(compare(paired))
                 rows.append(
-                    {k: item[k] for k in ("comparison", "architecture", "size", "target")}
-                    | {"case": case, "metric": metric, "horizon": item["horizon"]}
-                    | {"treatment": _label(treatment), "treatment_lam": treatment["lam"]}
-                    | {"control": _label(control), "control_lam": control["lam"]}
+                    {k: item[k] for k in ("comparison", *GROUP)}
+                    | {"case": case, "metric": metric}
+                    | {"treatment": _label(treatment, item["comparison"])}
+                    | {"treatment_lam": treatment["lam"]}
+                    | {"control": _label(control, item["comparison"])}
+                    | {"control_lam": control["lam"]}
                     | result
                     | {"windows": paired.select("window_id").n_unique()}
                 )
@@ -107,14 +118,64 @@ def comparison_rows(errors_frame: pl.DataFrame, plan: list[dict]) -> pl.DataFram
     return pl.DataFrame(rows, schema=SCHEMA) if rows else pl.DataFrame(schema=SCHEMA)
 
 
+STRATA = ("manoeuvre", "ship_group")
+STRATA_SCHEMA = {
+    k: SCHEMA[k] for k in ("architecture", "size", "target", "context", "horizon", "treatment")
+} | {"physics_order": pl.Int32, "control": pl.String, "dimension": pl.String}
+STRATA_SCHEMA |= {"stratum": pl.String} | {
+    k: SCHEMA[k]
+    for k in ("mean_diff_m", "ci_low_m", "ci_high_m", "p_value", "vessels", "windows", "low_power")
+}
+
+
+def strata_rows(errors_frame: pl.DataFrame, plan: list[dict]) -> pl.DataFrame:
+    """Each model against the best baseline within each manoeuvre and ship-type group (Case 1
+    ADE, vessels as the unit): where a model wins, with an interval."""
+    errors = {
+        tuple(key): part for key, part in errors_frame.partition_by(list(KEY), as_dict=True).items()
+    }
+    rows: list[dict[str, Any]] = []
+    for item in (i for i in plan if i["comparison"] == "baseline"):
+        treatment, control = item["treatment"], item["control"]
+        t, c = (errors.get(tuple(run[k] for k in KEY)) for run in (treatment, control))
+        if t is None or c is None:
+            continue
+        for dimension in STRATA:
+            for (stratum,), part in t.partition_by(dimension, as_dict=True).items():
+                pick = ("seed", "mmsi", "window_id", pl.col("ade_m").alias("error_m"))
+                other = c.filter(pl.col(dimension) == stratum).select(*pick)
+                paired = _paired(part.select(*pick), other, "baseline")
+                if paired.is_empty():
+                    continue
+                result = asdict(compare(paired))
+                rows.append(
+                    {k: item[k] for k in GROUP}
+                    | {
+                        "treatment": _label(treatment, "baseline"),
+                        "control": control["architecture"],
+                    }
+                    | {"physics_order": treatment["physics_order"], "dimension": dimension}
+                    | {"stratum": stratum, "windows": paired.select("window_id").n_unique()}
+                    | {k: result[k] for k in STRATA_SCHEMA if k in result}
+                )
+    return pl.DataFrame(rows, schema=STRATA_SCHEMA) if rows else pl.DataFrame(schema=STRATA_SCHEMA)
+
+
+def _store(con: duckdb.DuckDBPyConnection, table: str, frame: pl.DataFrame) -> None:
+    con.register("comparison_frame", frame)
+    try:
+        con.execute(f"create or replace table {table} as select * from comparison_frame")
+    finally:
+        con.unregister("comparison_frame")
+
+
 def build_comparisons(con: duckdb.DuckDBPyConnection) -> int:
-    """Create or replace `fct_comparisons` from the selected runs' window errors; its rows."""
+    """Create or replace `fct_comparisons` and `fct_strata_comparisons` from the selected runs'
+    window errors; the comparisons' rows."""
     selected = con.sql("select * from fct_selected_runs").to_arrow_table().to_pylist()
     best = dict(con.execute("select horizon, baseline from fct_best_baselines").fetchall())
     errors = pl.from_arrow(warehouse.run_query(con, "int_comparison_errors", {}))
-    con.register("comparison_frame", comparison_rows(errors, comparison_plan(selected, best)))
-    try:
-        con.execute("create or replace table fct_comparisons as select * from comparison_frame")
-    finally:
-        con.unregister("comparison_frame")
+    plan = comparison_plan(selected, best)
+    _store(con, "fct_comparisons", comparison_rows(errors, plan))
+    _store(con, "fct_strata_comparisons", strata_rows(errors, plan))
     return warehouse.scalar(con, "select count(*) from fct_comparisons")

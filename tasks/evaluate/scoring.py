@@ -1,4 +1,4 @@
-"""Evaluation: great-circle errors, the kinematic baselines, and the metric tables."""
+"""Evaluation: great-circle errors, the baselines, and the metric tables."""
 
 import itertools
 import json
@@ -10,9 +10,9 @@ import duckdb
 import numpy as np
 import polars as pl
 
-from models.baselines import BASELINES
 from models.geodesy import haversine_m
 from tasks import atomic, warehouse
+from tasks.dataset.baselines import Rule, baseline_rules
 from tasks.evaluate.comparison_mart import build_comparisons
 from tasks.lazy_task import task
 from tasks.train.datasets import WindowDataset
@@ -22,14 +22,14 @@ from tasks.train.specs import PreparedWindows, RunSpec
 
 
 def baseline_predictions(
-    data: WindowDataset, name: str, step_s: float
+    data: WindowDataset, rule: Rule, step_s: float
 ) -> tuple[pl.DataFrame, float]:
     """A baseline's denormalised predictions on every window of `data`, and its mean ADE (m)."""
     frames, ade_sum = [], 0.0
     for start in range(0, len(data), 4096):
         rows = np.arange(start, min(start + 4096, len(data)))
         _, _, state = data.batch(rows)
-        pred = BASELINES[name](state, data.horizon, step_s).numpy()  # (B, H, 2) degrees
+        pred = rule(state.numpy(), data.horizon, step_s)  # (B, H, 2) degrees
         block = np.asarray(data.raw)[
             data.starts[rows, None].astype(np.int64) + data.input_steps + np.arange(data.horizon)
         ]
@@ -68,7 +68,8 @@ def score_baselines(
 ) -> list[str]:
     """Every baseline on the same test windows as the models (validation ADE too); their ids."""
     ids, code = [], code_version()
-    for name, horizon in itertools.product(BASELINES, horizons):
+    rules = baseline_rules(Path(windows.folder))
+    for (name, rule), horizon in itertools.product(rules.items(), horizons):
         run = PlannedRun(
             f"baseline-{name}-h{horizon}-{data_version[:8]}-{code[:6]}",
             RunSpec(name, "none", 0, 0.0, horizon, 0, target="none"),
@@ -80,9 +81,9 @@ def score_baselines(
             started = time.perf_counter()
             folder = Path(windows.folder)
             val = WindowDataset(folder, "validation", horizon, windows.input_steps)
-            _, val_ade = baseline_predictions(val, name, windows.step_s)
+            _, val_ade = baseline_predictions(val, rule, windows.step_s)
             test = WindowDataset(folder, "test", horizon, windows.input_steps)
-            frame, _ = baseline_predictions(test, name, windows.step_s)
+            frame, _ = baseline_predictions(test, rule, windows.step_s)
             out = runs_dir(data_dir) / run.run_id
             result = {
                 "seconds": time.perf_counter() - started,
@@ -126,6 +127,7 @@ def build_metrics(con: duckdb.DuckDBPyConnection, run_ids: list[str] | None = No
         warehouse.build(con, "fct_selected_runs", params)
         warehouse.build(con, "fct_best_baselines", params)
         warehouse.build(con, "fct_results", params)
+        warehouse.build(con, "fct_strata", params)
         build_comparisons(con)
     return rows
 

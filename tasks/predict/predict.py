@@ -3,7 +3,7 @@
 import math
 import tempfile
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -14,9 +14,9 @@ import polars as pl
 import pyarrow.parquet as pq
 import torch
 
-from models.baselines import BASELINES
 from tasks import atomic, warehouse
 from tasks.config import Config
+from tasks.dataset.baselines import baseline_rules
 from tasks.dataset.facts import load_prepared
 from tasks.dataset.version import current_version
 from tasks.ingest.files import ingest_file
@@ -24,6 +24,7 @@ from tasks.outputs import OutputError, check_output, marker, parquet_written_by
 from tasks.paths import DataDir
 from tasks.prepare.clean import sql_stages
 from tasks.prepare.trip_points.build import read_tracks
+from tasks.ship_types import ship_group_codes
 from tasks.train.run_data import encoding_for
 from tasks.train.specs import PreparedWindows, RunSpec
 from tasks.train.train import new_model
@@ -58,6 +59,7 @@ class LatestSteps:
     ready: dict[int, pl.DataFrame]
     skipped: dict[int, str]
     newest_s: float | None  # epoch seconds of the newest position in the input
+    ship_types: dict[int, int | None] = field(default_factory=dict)  # as the input reports them
 
 
 def latest_steps(
@@ -73,6 +75,7 @@ def latest_steps(
         sql_stages.build_clean(con, sql_stages.clean_params(clean, config.sources))
         sql_stages.build_trips(con, clean)
         tracks, trips = read_tracks(con)
+        types = dict(con.execute("select mmsi, ship_type from int_tracks").fetchall())
         con.close()
     empty = len(tracks.trip_id) == 0  # nothing left after cleaning: every vessel is skipped
     ready, skipped = ({}, {}) if empty else _ready_vessels(tracks, trips, config, input_steps)
@@ -80,7 +83,7 @@ def latest_steps(
         skipped[mmsi] = (
             "no positions left after cleaning (see the cleaning rules) or a single report"
         )
-    return LatestSteps(ready, skipped, newest)
+    return LatestSteps(ready, skipped, newest, types)
 
 
 def _ready_vessels(
@@ -105,13 +108,14 @@ def _ready_vessels(
 
 def _predictor(
     data: DataDir, chosen: dict[str, Any], config: Config
-) -> Callable[[np.ndarray], np.ndarray]:
-    """raw (V, W_in, 6) features → (V, H, 2) predicted lat/lon, for a model or a baseline run."""
+) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    """raw (V, W_in, 6) features and ship-type groups (V,) → (V, H, 2) predicted lat/lon, for a
+    model or a baseline run."""
     horizon, step_s = chosen["horizon"], config.interpolate.step_s
-    if chosen["kind"] == "baseline":
-        rule = BASELINES[chosen["architecture"]]
-        return lambda raw: rule(torch.from_numpy(raw[:, -1].copy()), horizon, step_s).numpy()
     folder = str(data.prepared(chosen["data_version"]))  # not a stored folder: a copied dir works
+    if chosen["kind"] == "baseline":  # `lanes` reads the prior of the version it was scored on
+        rule = baseline_rules(Path(folder))[chosen["architecture"]]
+        return lambda raw, _: rule(np.ascontiguousarray(raw[:, -1]), horizon, step_s)
     windows = PreparedWindows(folder, config.windows.input_steps, step_s)
     fields = (
         "architecture",
@@ -125,16 +129,17 @@ def _predictor(
     )
     extra = ("target", "frame", "step_inputs", "position_inputs")
     spec = RunSpec(*(chosen[f] for f in fields), *(chosen[f] for f in extra))
-    spec = replace(spec, trained_horizon=chosen.get("trained_horizon"))
+    context = chosen.get("context") or "none"
+    spec = replace(spec, trained_horizon=chosen.get("trained_horizon"), context=context)
     encoding = encoding_for(windows, spec)
     model = new_model(spec, encoding)
     weights = data.run(chosen["run_id"]) / "model.pt"
     model.load_state_dict(torch.load(weights, weights_only=True))
     model.eval()
 
-    def predict(raw: np.ndarray) -> np.ndarray:
+    def predict(raw: np.ndarray, groups: np.ndarray) -> np.ndarray:
         with torch.no_grad():
-            out = model(torch.from_numpy(encoding.inputs(raw)))[:, :horizon].numpy()
+            out = model(torch.from_numpy(encoding.inputs(raw, groups)))[:, :horizon].numpy()
             out = out * encoding.gain  # (V, H, 2): a longer model's first `horizon` steps
         return encoding.to_latlon(out, np.ascontiguousarray(raw[:, -1]))
 
@@ -185,7 +190,8 @@ def predict_file(
     if ready:
         mmsis = sorted(ready)
         raw = np.stack([ready[m].select(FEATURES).to_numpy() for m in mmsis])  # (V, W_in, 6)
-        pred = predict(raw)  # (V, H, 2)
+        groups = np.asarray(ship_group_codes([latest.ship_types.get(m) for m in mmsis]))
+        pred = predict(raw, groups)  # (V, H, 2)
         for i, mmsi in enumerate(mmsis):
             rows += _vessel_rows(mmsi, pred[i], ready[mmsi]["t_s"][-1], latest, config)
     for mmsi, reason in sorted((latest.skipped | stale).items()):

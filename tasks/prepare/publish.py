@@ -22,11 +22,24 @@ from tasks.dataset.version import (
     month_versions,
     prepared_dir,
 )
-from tasks.layout import PREPARED_FILE, SEGMENTS_FILE, TRIP_POINTS_FILE, WINDOWS_FILE
+from tasks.layout import (
+    PREPARED_FILE,
+    SEGMENTS_FILE,
+    TRAFFIC_CELLS_FILE,
+    TRIP_POINTS_FILE,
+    WINDOWS_FILE,
+)
 from tasks.lazy_task import task
 from tasks.paths import DataDir
 from tasks.prepare.quality.counts import StageCounts, record_counts
 
+PUBLISHED_MARTS = (
+    "fct_trip_points",
+    "fct_segments",
+    "fct_windows",
+    "fct_traffic_cells",
+    "fct_split_summary",
+)
 VERSIONS_DDL = """
 create table if not exists data_versions (
     data_version varchar primary key,
@@ -68,11 +81,12 @@ def publish(
         "trip_points_file": str(relative / TRIP_POINTS_FILE),
         "segments_file": str(final / SEGMENTS_FILE),
         "windows_file": str(relative / WINDOWS_FILE),
+        "traffic_cells_file": str(relative / TRAFFIC_CELLS_FILE),
     }
     with warehouse.transaction(con):
         con.execute(VERSIONS_DDL)
         con.execute(MONTHS_DDL)
-        for stem in ("fct_trip_points", "fct_segments", "fct_windows", "fct_split_summary"):
+        for stem in PUBLISHED_MARTS:
             warehouse.build(con, stem, files)
         record_counts(con, segments_counts)
         con.execute("update data_versions set is_current = false")

@@ -16,6 +16,7 @@ from tasks.lazy_task import task
 from tasks.prepare.split.by_vessel import SPLITS
 from tasks.trajectory.interpolate import trip_bounds
 from tasks.trajectory.kinematics import FEATURES
+from tasks.trajectory.manoeuvres import MANOEUVRES, manoeuvres
 
 
 @dataclass(frozen=True)
@@ -71,7 +72,8 @@ def _runs(segment: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def window_index(arrays: SplitArrays, input_steps: int, horizon: int) -> pl.DataFrame:
-    """`segment_id, start_idx, case2_position` of every window; `points − W_in − H + 1` each."""
+    """`segment_id, start_idx, manoeuvre, case2_position` of every window; `points − W_in − H +
+    1` each. The manoeuvre is what the window's observed future does (for skill by stratum)."""
     counts = np.maximum(arrays.length - input_steps - horizon + 1, 0)
     segment = np.repeat(np.arange(len(counts)), counts)
     first = np.cumsum(counts) - counts  # each segment's first window (an empty split: none)
@@ -86,10 +88,13 @@ def window_index(arrays: SplitArrays, input_steps: int, horizon: int) -> pl.Data
         .when(within_s == last_s // 2)
         .then(pl.lit("middle"))
     )
+    starts = arrays.offset[segment] + within
+    kind = manoeuvres(arrays.raw, starts, input_steps, horizon)
     return pl.DataFrame(
         {
             "segment_id": arrays.segment_id[segment],
-            "start_idx": arrays.offset[segment] + within,
+            "start_idx": starts,
+            "manoeuvre": pl.Series(np.asarray(MANOEUVRES)[kind], dtype=pl.String),
         }
     ).with_columns(position.cast(pl.String).alias("case2_position"))
 
@@ -107,7 +112,15 @@ def build_windows(
         for split in SPLITS
     ]
     index = pl.concat(parts).with_row_index("window_id").cast({"window_id": pl.Int64})
-    columns = ["window_id", "segment_id", "split", "horizon_steps", "start_idx", "case2_position"]
+    columns = [
+        "window_id",
+        "segment_id",
+        "split",
+        "horizon_steps",
+        "start_idx",
+        "case2_position",
+        "manoeuvre",
+    ]
     train = index.filter(pl.col("split") == "train")
     starts = {
         h: train.filter(pl.col("horizon_steps") == h)["start_idx"].to_numpy()

@@ -8,10 +8,11 @@ import numpy as np
 
 from models.geodesy import to_local_m
 from tasks import warehouse
+from tasks.config import ReportConfig
 from tasks.dataset.target_stats import load_target_stats
 from tasks.evaluate.labels import ORDER_LABELS
 from tasks.layout import TARGET_STATS_FILE, raw_file
-from tasks.report import plots
+from tasks.report import maps, plots
 from tasks.report.tables import rows
 from tasks.report.verdict import physics_verdicts
 
@@ -89,7 +90,7 @@ def track_map(con: duckdb.DuckDBPyConnection, max_points: int) -> str:
             (r["lat"], r["lon"])
         )
     tracks = {split: list(by_segment.values()) for split, by_segment in lines.items() if by_segment}
-    return plots.map_chart("Every segment's track, coloured by split", tracks)
+    return maps.map_chart("Every segment's track, coloured by split", tracks)
 
 
 def tracks(con: duckdb.DuckDBPyConnection, prepared: Path | None, name: str) -> list[str]:
@@ -120,8 +121,44 @@ def tracks(con: duckdb.DuckDBPyConnection, prepared: Path | None, name: str) -> 
     return charts
 
 
+def prior_map(con: duckdb.DuckDBPyConnection, max_cells: int) -> str:
+    """The traffic prior: where the training vessels sailed, and which way."""
+    if not warehouse.has_relation(con, "fct_traffic_cells"):
+        return ""
+    cells = warehouse.run_query(con, "report_traffic_cells", {"max_cells": max_cells}).to_pylist()
+    title = "The traffic prior (training vessels only): points per cell and their mean heading"
+    return maps.density_map(title, cells)
+
+
+def strata(con: duckdb.DuckDBPyConnection, name: str) -> dict[str, str]:
+    """Skill against the best baseline by manoeuvre and by ship-type group, one chart each."""
+    if not warehouse.has_relation(con, "fct_strata"):
+        return {}
+    groups: dict[str, dict[str, dict[str, float]]] = {}
+    whiskers: dict[str, dict[tuple[str, str], tuple[float, float]]] = {}
+    for r in warehouse.run_query(con, "report_strata", {}).to_pylist():
+        if r["kind"] == "baseline":
+            continue  # the best baseline is the zero line; the oracle is the ceiling
+        stratum = f"{r['stratum']} ({r['vessels']} v)"
+        groups.setdefault(r["dimension"], {}).setdefault(stratum, {})[r["label"]] = r["skill_pct"]
+        if r["skill_low_pct"] is not None:
+            interval = (r["skill_low_pct"], r["skill_high_pct"])
+            whiskers.setdefault(r["dimension"], {})[stratum, r["label"]] = interval
+    titles = {"manoeuvre": "by observed manoeuvre", "ship_group": "by ship-type group"}
+    return {
+        dimension: plots.grouped_bar_chart(
+            f"Skill against the best baseline {titles[dimension]} (Case 1; 95 % interval over "
+            f"vessels where a stratum has ≥ 10): {name}",
+            by_stratum,
+            "skill (%)",
+            whiskers.get(dimension),
+        )
+        for dimension, by_stratum in groups.items()
+    }
+
+
 def gather_charts(
-    con: duckdb.DuckDBPyConnection, prepared: Path | None, map_points: int, step_s: float
+    con: duckdb.DuckDBPyConnection, prepared: Path | None, step_s: float, settings: ReportConfig
 ) -> dict[str, Any]:
     """Every chart of the report."""
     name = _best_name(con)
@@ -138,6 +175,8 @@ def gather_charts(
         "lambda": lambda_sweep(con),
         "steps": steps(con, name, step_s),
         "forest": forest(con),
-        "map": track_map(con, map_points),
+        "map": track_map(con, settings.map_points),
+        "prior": prior_map(con, settings.prior_cells),
+        "strata": strata(con, name),
         "tracks": tracks(con, prepared, name),
     }

@@ -198,37 +198,6 @@ def forest_chart(title: str, rows: Sequence[Mapping], x_label: str) -> str:
     )
 
 
-def map_chart(title: str, tracks: Mapping[str, Sequence[Sequence[tuple[float, float]]]]) -> str:
-    """Every track as a lon/lat polyline (x scaled by cos of the mid latitude), one colour a key."""
-    points = [p for lines in tracks.values() for line in lines for p in line]
-    if not points:
-        return ""
-    lats, lons = [p[0] for p in points], [p[1] for p in points]
-    squeeze = math.cos(math.radians((max(lats) + min(lats)) / 2))
-    width, height = (max(lons) - min(lons)) * squeeze or 1e-3, (max(lats) - min(lats)) or 1e-3
-    unit = min((W - 2 * PAD) / width, (H - 1.5 * PAD) / height)
-    x0, y0 = (W - width * unit) / 2, H - PAD / 2 - (H - 1.5 * PAD - height * unit) / 2
-    body = _legend(list(tracks))
-    for i, lines in enumerate(tracks.values()):
-        colour = COLOURS[i % len(COLOURS)]
-        for line in lines:
-            coords = " ".join(
-                f"{x0 + (lon - min(lons)) * squeeze * unit:.1f},{y0 - (lat - min(lats)) * unit:.1f}"
-                for lat, lon in line
-            )
-            body.append(
-                f'<polyline points="{coords}" fill="none" stroke="{colour}" stroke-width="1"/>'
-            )
-    body.append(
-        f'<text x="{W - 12}" y="{H - 6}" class="tick" text-anchor="end">lon {min(lons):.2f}…'
-        f"{max(lons):.2f}, lat {min(lats):.2f}…{max(lats):.2f}; north up, equal distances</text>"
-    )
-    return (
-        f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {W} {H}" role="img" class="chart">'
-        f"<title>{escape(title)}</title>{''.join(body)}</svg>"
-    )
-
-
 def bar_chart(title: str, values: Mapping[str, float], y_label: str) -> str:
     """One bar per label."""
     if not values:
@@ -269,3 +238,51 @@ def track_chart(title: str, tracks: Mapping[str, Sequence[tuple[float, float]]])
         "north up, equal axes; dot: last observed position</text>"
     )
     return f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {W} {H}" role="img" class="chart"><title>{escape(title)}</title>{"".join(body)}</svg>'
+
+
+def _whisker(x: float, y_low: float, y_high: float) -> str:
+    return (
+        f'<line x1="{x:.1f}" x2="{x:.1f}" y1="{y_low:.1f}" y2="{y_high:.1f}" stroke="#1d2330" '
+        'class="whisker"/>'
+    )
+
+
+def grouped_bar_chart(
+    title: str,
+    groups: Mapping[str, Mapping[str, float]],
+    y_label: str,
+    whiskers: Mapping[tuple[str, str], tuple[float, float]] | None = None,
+) -> str:
+    """One group of bars per key of `groups`, one colour per series, a line at zero; `whiskers`
+    (group, series) → (low, high) draws an interval on a bar."""
+    whiskers = whiskers or {}
+    series = list(dict.fromkeys(name for bars in groups.values() for name in bars))
+    values = [v for bars in groups.values() for v in bars.values()]
+    values += [v for pair in whiskers.values() for v in pair]
+    if not values:
+        return ""
+    lo, hi = min(0.0, *values), max(0.0, *values)
+    pad = (hi - lo) * 0.1 or 1.0
+    sy = _scale(lo - pad, hi + pad, H - PAD, PAD / 2 + _legend_top(series))
+    step = (W - PAD - 20) / len(groups)
+    width, body = step * 0.8 / len(series), _legend(series)
+    for g, (group, bars) in enumerate(groups.items()):
+        for name in (n for n in series if n in bars):
+            x = PAD + step * g + step * 0.1 + width * series.index(name)
+            top, bottom = sy(max(bars[name], 0.0)), sy(min(bars[name], 0.0))
+            body.append(
+                f'<rect x="{x:.1f}" y="{top:.1f}" width="{width:.1f}" height="{bottom - top:.1f}" '
+                f'fill="{COLOURS[series.index(name) % len(COLOURS)]}"><title>{escape(name)}: '
+                f"{bars[name]:+.1f}</title></rect>"
+            )
+            if (group, name) in whiskers:
+                body.append(_whisker(x + width / 2, *map(sy, whiskers[group, name])))
+        body.append(
+            f'<text x="{PAD + step * (g + 0.5):.1f}" y="{H - PAD + 14}" class="tick" '
+            f'text-anchor="middle">{escape(group)}</text>'
+        )
+    zero = sy(0.0)
+    body.append(
+        f'<line x1="{PAD}" x2="{W - 20}" y1="{zero:.1f}" y2="{zero:.1f}" stroke="#1d2330"/>'
+    )
+    return _frame(title, "", y_label, body, (lo - pad, hi + pad))

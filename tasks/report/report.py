@@ -47,7 +47,7 @@ RUN_COUNTS_SQL = (
 CSV_SQL = {
     "results.csv": 'select * from fct_results order by "case", kind desc, ade_m',
     "comparisons.csv": 'select * from fct_comparisons order by "case", metric, comparison, '
-    "architecture, size, target, horizon, treatment, control",
+    "architecture, size, target, context, horizon, treatment, control",
 }
 
 
@@ -93,9 +93,7 @@ def render_report(
         "interval": interval,
         "tables": gather_tables(con),
         "data": gather_data(con),
-        "charts": gather_charts(
-            con, data.prepared(version) if version else None, settings.map_points, step_s
-        ),
+        "charts": gather_charts(con, data.prepared(version) if version else None, step_s, settings),
         "runs": rows(con, RUN_COUNTS_SQL, {"v": version}),
         "config_text": config_text,
         "data_version": version,

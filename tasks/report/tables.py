@@ -8,7 +8,7 @@ from tasks.evaluate.labels import ORDER_LABELS, ORDER_NAMES
 
 RESULTS_SQL = (
     "select * from fct_results "
-    'order by kind desc, architecture, size, target, horizon, physics_order, "case"'
+    'order by kind desc, architecture, size, target, context, horizon, physics_order, "case"'
 )
 COMPARISONS_SQL = "select * from fct_comparisons where metric = 'ade'"
 GATES_SQL = """
@@ -41,13 +41,14 @@ def _attach(results: list[dict], comparisons: list[dict]) -> None:
     """Give each model row its comparisons, keyed by what it is compared with."""
     index: dict[tuple, dict] = {}
     for c in comparisons:
-        key = (c["case"], c["architecture"], c["size"], c["target"], c["horizon"], c["treatment"])
+        key = (c["case"], c["architecture"], c["size"], c["target"], c["context"], c["horizon"])
+        key = (*key, c["treatment"])
         index[(*key, c["control"])] = c
     for r in results:
         r["vs_none"] = r["vs_first"] = r["vs_baseline"] = None
         if r["kind"] != "model":
             continue
-        key = (r["case"], r["architecture"], r["size"], r["target"], r["horizon"])
+        key = (r["case"], r["architecture"], r["size"], r["target"], r["context"], r["horizon"])
         label = ORDER_LABELS[r["physics_order"]]
         r["vs_none"] = index.get((*key, label, "no physics"))
         r["vs_first"] = index.get((*key, label, "first order"))

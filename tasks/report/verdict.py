@@ -13,6 +13,7 @@ BASELINE_NAMES = {
     "stationary": "stationary (the last observed position)",
     "cv": "constant-velocity dead reckoning",
     "ctra": "CTRA dead reckoning (constant turn rate and acceleration)",
+    "lanes": "lanes (CV plus the training vessels' mean departure from it where the vessel is)",
 }
 VERDICT_SQL = """
 with
@@ -70,13 +71,20 @@ def period_tested(con: duckdb.DuckDBPyConnection, facts: PreparedFacts | None) -
     return text + "."
 
 
+def targets_text(r: dict[str, Any]) -> str:
+    """`residual targets`, or `residual targets and the lanes context` for a model that reads
+    the traffic prior."""
+    context = r.get("context") or "none"
+    return f"{r['target']} targets" + ("" if context == "none" else f" and the {context} context")
+
+
 def _sentence(r: dict[str, Any], step_s: float) -> str:
     physics = ORDER_WORDS[r["physics_order"]] + (f" (λ {r['lam']:g})" if r["physics_order"] else "")
     baseline = BASELINE_NAMES.get(r["best_baseline"], r["best_baseline"])
     return (
         f"{minutes_text(r['horizon'], step_s)} minutes ahead, the best model (chosen on "
         "validation) is "
-        f"{r['architecture']} {r['size']} with {r['target']} targets and {physics}: ADE "
+        f"{r['architecture']} {r['size']} with {targets_text(r)} and {physics}: ADE "
         f"{r['ade_m']:,.0f} m, FDE {r['fde_m']:,.0f} m on {r['windows']:,} test windows; the best "
         f"baseline, {baseline}, scores ADE {r['best_baseline_ade_m']:,.0f} m, FDE "
         f"{r['best_baseline_fde_m']:,.0f} m: a skill of {r['skill_pct']:+.1f} %."
@@ -102,7 +110,7 @@ def _warning(r: dict[str, Any], step_s: float) -> str | None:
 BASELINE_COMPARISON_SQL = """
 select * from fct_comparisons
 where "case" = 'case1' and metric = 'ade' and comparison = 'baseline' and architecture = $a
-    and size = $s and target = $t and horizon = $h and treatment = $o
+    and size = $s and target = $t and context = $c and horizon = $h and treatment = $o
 """
 
 
@@ -121,6 +129,7 @@ def _against_baseline(con: duckdb.DuckDBPyConnection, r: dict[str, Any]) -> dict
     if not warehouse.has_relation(con, "fct_comparisons"):  # evaluated before comparisons existed
         return None
     params = {"a": r["architecture"], "s": r["size"], "t": r["target"], "h": r["horizon"]}
+    params["c"] = r.get("context") or "none"
     found = con.sql(
         BASELINE_COMPARISON_SQL, params=params | {"o": ORDER_LABELS[r["physics_order"]]}
     )
@@ -149,7 +158,7 @@ def physics_verdicts(con: duckdb.DuckDBPyConnection) -> list[dict[str, Any]]:
         entry = by_architecture.setdefault(
             c["architecture"], {"architecture": c["architecture"], "comparisons": []}
         )
-        entry |= {"size": c["size"], "target": c["target"], "vessels": c["vessels"]}
+        entry |= {k: c[k] for k in ("size", "target", "context", "vessels")}
         entry["comparisons"].append(c)
     return list(by_architecture.values())
 
@@ -161,9 +170,9 @@ def physics_sentence(entry: dict[str, Any]) -> str:
         + (" (low power)" if c["low_power"] else "")
         for c in entry["comparisons"]
     ]
-    return f"physics, {entry['architecture']} {entry['size']} {entry['target']}: " + "; ".join(
-        parts
-    )
+    context = "" if entry.get("context", "none") == "none" else f" + {entry['context']}"
+    name = f"{entry['architecture']} {entry['size']} {entry['target']}{context}"
+    return f"physics, {name}: " + "; ".join(parts)
 
 
 WARNINGS_SQL = {

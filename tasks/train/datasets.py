@@ -8,7 +8,8 @@ import torch
 from torch.utils.data import Dataset
 
 from tasks.dataset.encoding import Encoding
-from tasks.layout import WINDOWS_FILE, raw_file, scaled_file
+from tasks.layout import SEGMENTS_FILE, WINDOWS_FILE, raw_file, scaled_file
+from tasks.ship_types import ship_group_codes
 
 
 class WindowDataset(Dataset):
@@ -27,6 +28,8 @@ class WindowDataset(Dataset):
         self._first_id, self._ids = (int(ids[0]) if len(ids) else 0), (None if contiguous else ids)
         small = len(starts) == 0 or starts.max() < np.iinfo(np.int32).max
         self.starts = starts.astype(np.int32 if small else np.int64)
+        self.segment_ids = index["segment_id"].to_numpy()[:limit]
+        self.folder, self._groups = folder, None
         self.scaled = np.load(folder / scaled_file(split), mmap_mode="r")
         self.raw = np.load(folder / raw_file(split), mmap_mode="r")
         self.input_steps, self.horizon = input_steps, horizon
@@ -37,7 +40,19 @@ class WindowDataset(Dataset):
 
     def held_bytes(self) -> int:
         """Memory the dataset holds beyond the memory-mapped feature arrays it views."""
-        return self.starts.nbytes + (0 if self._ids is None else self._ids.nbytes)
+        held = self.starts.nbytes + self.segment_ids.nbytes
+        return held + (0 if self._ids is None else self._ids.nbytes)
+
+    def ship_groups(self, rows: np.ndarray) -> np.ndarray:
+        """The ship-type group (an index into SHIP_GROUPS) of each row's vessel."""
+        if self._groups is None:
+            segments = pl.read_parquet(self.folder / SEGMENTS_FILE, glob=False)
+            codes = ship_group_codes(segments["ship_type"].to_list())
+            ids = segments["segment_id"].to_numpy()
+            order = np.argsort(ids)
+            at = np.searchsorted(ids[order], self.segment_ids)
+            self._groups = np.asarray(codes, dtype=np.int8)[order][at]
+        return self._groups[rows]
 
     def __len__(self) -> int:
         return len(self.starts)
@@ -60,7 +75,8 @@ class WindowDataset(Dataset):
         """
         if encoding is not None and encoding.target != "absolute":
             raw = self.raw_block(rows)  # (B, W_in + W_out, 6)
-            x, y = encoding.inputs(raw[:, : self.input_steps]), encoding.outputs(raw)
+            groups = None if encoding.context == "none" else self.ship_groups(rows)
+            x, y = encoding.inputs(raw[:, : self.input_steps], groups), encoding.outputs(raw)
             state = np.ascontiguousarray(raw[:, self.input_steps - 1])
             return torch.from_numpy(x), torch.from_numpy(y), torch.from_numpy(state)
         starts = self.starts[rows].astype(np.int64)

@@ -38,14 +38,15 @@ def train_settings(train: TrainConfig) -> str:
 def run_id(spec: RunSpec, data_version: str, code: str, settings: str = "{}") -> str:
     """Stable id of a spec trained on a data version by a code version with these settings."""
     text = f"{spec.digest()}|{data_version}|{code}|{settings}"
+    target = spec.target if spec.context == "none" else f"{spec.target}-{spec.context}"
     return (
-        f"{spec.architecture}-{spec.size}-{spec.target}-o{spec.physics_order}-h{spec.horizon}-"
+        f"{spec.architecture}-{spec.size}-{target}-o{spec.physics_order}-h{spec.horizon}-"
         + hashlib.sha256(text.encode()).hexdigest()[:10]
     )
 
 
 def _spec(point: tuple, lam: float, physics: PhysicsConfig, encoding: EncodingConfig) -> RunSpec:
-    arch, size, target, order, horizon, seed = point
+    arch, size, target, context, order, horizon, seed = point
     relative = target != "absolute"  # the [encoding] settings apply to relative targets only
     return RunSpec(
         arch,
@@ -60,6 +61,7 @@ def _spec(point: tuple, lam: float, physics: PhysicsConfig, encoding: EncodingCo
         encoding.frame if relative else "north_east",
         encoding.step_inputs and relative,
         encoding.position_inputs and relative,
+        context=context if relative else "none",
     )
 
 
@@ -68,10 +70,19 @@ def expand_grid(config: Config, data_version: str) -> list[PlannedRun]:
     grid, code, settings, runs = config.grid, code_version(), train_settings(config.train), []
     shared = grid.shared_horizons and len(grid.horizons) > 1
     longest, losses = (max(grid.horizons), tuple(sorted(grid.horizons))) if shared else (None, None)
+    contexts = grid.contexts
     for point in itertools.product(
-        grid.architectures, grid.sizes, grid.targets, grid.orders, grid.horizons, grid.seeds
+        grid.architectures,
+        grid.sizes,
+        grid.targets,
+        contexts,
+        grid.orders,
+        grid.horizons,
+        grid.seeds,
     ):
-        for lam in grid.lambdas if point[3] > 0 else [0.0]:
+        if point[2] == "absolute" and point[3] != contexts[0]:
+            continue  # absolute targets read no context: one run, not one per context
+        for lam in grid.lambdas if point[4] > 0 else [0.0]:
             spec, trained_from = _spec(point, lam, config.physics, config.encoding), None
             spec = replace(spec, loss_horizons=losses)
             if longest is not None and spec.horizon < longest:
@@ -95,7 +106,7 @@ def why_train(run: PlannedRun, data_version: str, earlier: dict[str, Any] | None
     spec = asdict(run.spec)
     reasons += [
         f"{name} {earlier[name]} → {spec[name]}"
-        for name in ("earth", "kinematics", "frame", "step_inputs", "position_inputs")
+        for name in ("earth", "kinematics", "frame", "step_inputs", "position_inputs", "context")
         if name in earlier and earlier[name] != spec[name]
     ]
     before = json.loads(earlier.get("train_settings") or "{}")

@@ -9,8 +9,10 @@ import torch
 
 from models.physics import PhysicsTargets
 from tasks.dataset.encoding import Encoding
+from tasks.dataset.facts import load_prepared
 from tasks.dataset.scaling import load_scaler
 from tasks.dataset.target_stats import load_target_stats
+from tasks.dataset.traffic_prior import TrafficPrior, load_prior
 from tasks.layout import TARGET_STATS_FILE
 from tasks.train.datasets import WindowDataset
 from tasks.train.specs import PreparedWindows, RunSpec
@@ -57,7 +59,20 @@ def encoding_for(windows: PreparedWindows, spec: RunSpec) -> Encoding:
         spec.frame,
         spec.step_inputs,
         spec.position_inputs,
+        spec.context,
+        None if spec.context == "none" else _prior(folder),
     )
+
+
+def _prior(folder: Path) -> TrafficPrior:
+    """The traffic prior a `lanes` run reads: its data version's."""
+    prior = load_prior(folder, load_prepared(folder).prior())
+    if prior is None:
+        raise ValueError(
+            f"{folder}: no traffic prior (prepared by an older version): "
+            "run `vessel-pinn prepare` again to train with the lanes context"
+        )
+    return prior
 
 
 def load_split(

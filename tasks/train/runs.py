@@ -35,6 +35,7 @@ create table if not exists runs (
     frame varchar not null,
     step_inputs boolean not null,
     position_inputs boolean not null,
+    context varchar not null default 'none',
     trained_horizon integer,
     loss_horizons integer[],
     data_version varchar not null,
@@ -63,6 +64,7 @@ RUNS_MIGRATIONS = (
     "alter table runs add column if not exists code_version varchar",
     "alter table runs add column if not exists trained_horizon integer",
     "alter table runs add column if not exists loss_horizons integer[]",
+    "alter table runs add column if not exists context varchar default 'none'",
 )
 EPOCHS_DDL = """
 create table if not exists run_epochs (
@@ -145,14 +147,26 @@ def latest_runs(con: duckdb.DuckDBPyConnection) -> dict[tuple, dict[str, Any]]:
     if not warehouse.has_relation(con, "stg_runs"):
         return {}
     rows = con.sql("select * from stg_runs where kind = 'model' order by finished_at")
-    return {_spec_key(r): r for r in rows.to_arrow_table().to_pylist()}
+    return {
+        _spec_key(r | {"context": r.get("context") or "none"}): r
+        for r in rows.to_arrow_table().to_pylist()
+    }
 
 
 def _spec_key(row: dict[str, Any]) -> tuple:
     """A run's place in the grid; the other spec fields are what `why_train` compares."""
     return tuple(
         row[n]
-        for n in ("architecture", "size", "target", "physics_order", "lam", "horizon", "seed")
+        for n in (
+            "architecture",
+            "size",
+            "target",
+            "context",
+            "physics_order",
+            "lam",
+            "horizon",
+            "seed",
+        )
     )
 
 

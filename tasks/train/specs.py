@@ -23,6 +23,7 @@ class RunSpec:
     position_inputs: bool = False  # offset/residual: lat/lon of each step as inputs too
     trained_horizon: int | None = None  # set: scored at `horizon` by the model of this horizon
     loss_horizons: tuple[int, ...] | None = None  # set: a shared model's loss is their mean
+    context: str = "none"  # relative targets: "lanes" reads the traffic prior and ship type too
 
     @property
     def model_horizon(self) -> int:
@@ -31,8 +32,8 @@ class RunSpec:
 
     def digest(self) -> str:
         """A stable hash of the spec's fields (those added unset leave it as before)."""
-        added = ("trained_horizon", "loss_horizons")
-        fields = {k: v for k, v in asdict(self).items() if k not in added or v is not None}
+        unset = {"trained_horizon": None, "loss_horizons": None, "context": "none"}
+        fields = {k: v for k, v in asdict(self).items() if k not in unset or v != unset[k]}
         return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:12]
 
 

@@ -19,13 +19,15 @@ TABLES = [
     "baselines",
     "reduction",
 ]
-PLOTS = ["forest", "box", "steps", "lambda", "map", "epochs", "tracks"]
+PLOTS = ["forest", "box", "steps", "lambda", "map", "prior", "strata", "epochs", "tracks"]
 PROBE = """<script>
 const rect = (s) => { const e = document.querySelector(s); return e ? e.getBoundingClientRect() : null; };
 document.body.dataset.probe = JSON.stringify({
   verdict: rect("#verdict .verdict").bottom, table: rect("table").top, height: window.innerHeight,
   forest: document.querySelectorAll("#plot-forest svg rect").length,
   map: document.querySelectorAll("#plot-map svg polyline").length,
+  prior: document.querySelectorAll("#plot-prior svg circle").length,
+  strata: document.querySelectorAll("#plot-strata svg rect").length,
 });
 </script>"""
 

@@ -136,7 +136,7 @@ def test_prepare_and_grid_on_a_dask_cluster_match_the_process_pool(cluster, tmp_
     for name, table in pool_prepared.items():  # 3 buckets on Dask, 8 in the pool: the same data
         same = np.array_equal if name.endswith(".npy") else pl.DataFrame.equals
         assert same(table, dask_prepared[name]), name
-    assert on_dask == on_pool and len(on_dask) == 2 * (20 + 3)
-    assert sorted(dask_predictions) == sorted(pool_predictions) and len(pool_predictions) == 23
+    assert on_dask == on_pool and len(on_dask) == 2 * (20 + 4)
+    assert sorted(dask_predictions) == sorted(pool_predictions) and len(pool_predictions) == 24
     for run_id, frame in pool_predictions.items():  # the trained models agree to the bit
         assert frame.equals(dask_predictions[run_id]), run_id

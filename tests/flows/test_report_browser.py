@@ -63,6 +63,7 @@ def test_report_in_headless_chromium_without_network(report):
     assert layout["verdict"] <= layout["height"] <= 900  # the verdict is on the first screen
     assert layout["verdict"] < layout["table"]  # and above the first table
     assert layout["forest"] >= 3 and layout["map"] >= 10  # intervals drawn, tracks drawn
+    assert layout["prior"] >= 10 and layout["strata"] >= 4  # the prior's cells, strata bars
     shot = report.parent / "screenshot.png"
     subprocess.run(
         [*flags, f"--screenshot={shot}", report.as_uri()], capture_output=True, timeout=120

@@ -21,29 +21,29 @@ def test_every_run_is_trained_recorded_and_scored(trained):
     assert outcome["runs"] == len(planned) == 2 * 2 * (1 + 2 * 2)
     assert outcome["trained"] == len(planned)
     status = dict(query(data, "select status, count(*) from runs group by 1"))
-    assert status == {"completed": len(planned) + 3}  # + the stationary, CV and CTRA baselines
+    assert status == {"completed": len(planned) + 4}  # + stationary, CV, CTRA and lanes
     kinds = dict(query(data, "select kind, count(*) from runs group by 1"))
-    assert kinds == {"model": len(planned), "baseline": 3}
+    assert kinds == {"model": len(planned), "baseline": 4}
     epochs = query(data, "select count(distinct run_id), min(epoch), max(epoch) from run_epochs")
     assert epochs == [(len(planned), 1, 2)]
     per_run = query(
         data, "select run_id, count(*) from fct_metrics group by 1 having count(*) <> 2"
     )
     assert per_run == []
-    assert query(data, "select count(distinct run_id) from fct_metrics") == [(len(planned) + 3,)]
+    assert query(data, "select count(distinct run_id) from fct_metrics") == [(len(planned) + 4,)]
     cases = query(
         data, 'select "case", min(windows), max(windows) from fct_metrics group by 1 order by 1'
     )
     assert cases[0][0] == "case1" and cases[1][0] == "case2" and cases[1][2] < cases[0][1]
     assert query(data, "select count(*) from fct_metric_steps where step = 5") == [
-        (2 * (len(planned) + 3),)
+        (2 * (len(planned) + 4),)
     ]
     results = query(
         data,
         "select count(*), count(ade_reduction_pct), count(skill_pct) from fct_results "
         "where \"case\" = 'case1'",
     )
-    assert results == [(2 * 2 * 3 + 3, 2 * 2 * 3, 2 * 2 * 3 + 3)]
+    assert results == [(2 * 2 * 3 + 4, 2 * 2 * 3, 2 * 2 * 3 + 4)]
 
 
 def test_a_rerun_trains_nothing(trained):

@@ -41,6 +41,10 @@ REFUSED = {
     "nested_arrays": ("a = " + "[" * 5000 + "]" * 5000 + "\n", "nested too deeply"),
     "nested_tables": ("a = " + "{b = " * 3000 + "1" + "}" * 3000 + "\n", "nested too deeply"),
     "partial_fraction": ("[split]\npartial_month_fraction = 1.5\n", "split.partial_month"),
+    "no_sectors": ("[prior]\nsectors = 0\n", "prior.sectors"),
+    "nan_cell": ("[prior]\ncell_m = nan\n", "prior.cell_m"),
+    "unknown_context": ('[grid]\ncontexts = ["roads"]\n', "grid.contexts.0"),
+    "a_context_twice": ('[grid]\ncontexts = ["lanes", "lanes"]\n', "grid.contexts: .*repeated"),
 }
 
 

@@ -105,6 +105,7 @@ def test_an_untrained_residual_model_is_constant_velocity(name, frame, rich):
 
 
 def test_an_untrained_residual_model_on_real_windows_is_the_cv_baseline(ny_windows):
+    from tasks.dataset.baselines import baseline_rules
     from tasks.evaluate.scoring import baseline_predictions
     from tasks.train.datasets import WindowDataset
     from tasks.train.run_data import encoding_for
@@ -117,7 +118,7 @@ def test_an_untrained_residual_model_on_real_windows_is_the_cv_baseline(ny_windo
     model = new_model(spec, code)
     with torch.no_grad():
         pred = code.to_latlon(model(x).numpy() * code.gain, state.numpy())
-    frame, _ = baseline_predictions(data, "cv", STEP_S)
+    frame, _ = baseline_predictions(data, baseline_rules(Path(ny_windows.folder))["cv"], STEP_S)
     cv = frame.head(len(rows) * 10)[["lat", "lon"]].to_numpy().reshape(len(rows), 10, 2)
     assert haversine_m(pred[..., 0], pred[..., 1], cv[..., 0], cv[..., 1]).max() < 10.0
 

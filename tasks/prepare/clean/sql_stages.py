@@ -128,6 +128,7 @@ def table_counts(con: duckdb.DuckDBPyConnection) -> dict[str, int]:
         "fct_trip_points",
         "fct_segments",
         "fct_windows",
+        "fct_traffic_cells",
     ]
     return {name: _count(con, name) for name in names if warehouse.has_relation(con, name)}
 

@@ -10,7 +10,13 @@ import pandas as pd
 
 from tasks import progress, warehouse
 from tasks.config import Config, QualityConfig, SplitConfig, WarehouseConfig
-from tasks.layout import SEGMENTS_FILE, TRIP_POINTS_FILE, WINDOWS_FILE, scaled_file
+from tasks.layout import (
+    SEGMENTS_FILE,
+    TRAFFIC_CELLS_FILE,
+    TRIP_POINTS_FILE,
+    WINDOWS_FILE,
+    scaled_file,
+)
 from tasks.lazy_task import task
 from tasks.prepare.clean import clean_increment
 from tasks.prepare.quality.suites import (
@@ -41,6 +47,7 @@ def gate_params(config: Config) -> dict[str, Any]:
         "max_cog_rate_dps": config.segments.max_cog_rate_dps,
         "plausible_fraction": config.segments.plausible_fraction,
         "input_steps": config.windows.input_steps,
+        "sectors": config.prior.sectors,
         **split_gate_params(config.split),
     }
 
@@ -198,9 +205,38 @@ def fct_windows(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> GateSpec:
     return GateSpec("fct_windows", "train_features_scaled", expectations, exact, ("row",))
 
 
+def fct_traffic_cells(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> GateSpec:
+    """The traffic prior: counts and sectors in range, built from the training split alone."""
+    files = {
+        "fct_traffic_cells": TRAFFIC_CELLS_FILE,
+        "fct_trip_points": TRIP_POINTS_FILE,
+        "fct_segments": SEGMENTS_FILE,
+    }
+    _stage_views(con, Path(p["staging"]), files)
+    gxe = _gx()
+    between = gxe.ExpectColumnValuesToBeBetween
+    expectations = [
+        *_keys(gxe, ("cell_x", "cell_y", "sector", "ref_lat", "lat", "lon")),
+        between(column="sector", min_value=0, max_value=p["sectors"] - 1),
+        between(column="points", min_value=1),
+        between(column="vessels", min_value=1),
+        between(column="curve_points", min_value=0),
+    ]
+    exact = [("check_prior_from_training", p)]
+    keys = ("cell_x", "cell_y", "sector")
+    return GateSpec("fct_traffic_cells", "fct_traffic_cells", expectations, exact, keys)
+
+
 GATES: dict[str, Callable[[duckdb.DuckDBPyConnection, dict[str, Any]], GateSpec]] = {
     gate.__name__: gate
-    for gate in (stg_positions, int_positions_clean, int_trips, fct_trip_points, fct_windows)
+    for gate in (
+        stg_positions,
+        int_positions_clean,
+        int_trips,
+        fct_trip_points,
+        fct_windows,
+        fct_traffic_cells,
+    )
 }
 
 

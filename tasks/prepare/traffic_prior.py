@@ -1,0 +1,55 @@
+"""The traffic prior: `int_traffic_cells` over the staged training split, written to Parquet."""
+
+from pathlib import Path
+
+import duckdb
+
+from models.geodesy import EARTH_RADIUS_M
+from tasks import atomic, progress, warehouse
+from tasks.config import PriorConfig, WarehouseConfig
+from tasks.layout import SEGMENTS_FILE, TRAFFIC_CELLS_FILE, TRIP_POINTS_FILE
+from tasks.lazy_task import task
+
+
+def prior_params(staging: Path, config: PriorConfig, step_s: float, max_steps: int) -> dict:
+    """The bound parameters of `int_traffic_cells` for a staged version."""
+    return {
+        "trip_points_file": str(staging / TRIP_POINTS_FILE),
+        "segments_file": str(staging / SEGMENTS_FILE),
+        "cell_m": config.cell_m,
+        "sectors": config.sectors,
+        "step_s": step_s,
+        "max_steps": max_steps,
+        "min_speed_mps": config.min_speed_mps,
+        "earth_radius_m": EARTH_RADIUS_M,
+    }
+
+
+def build_traffic_prior(
+    staging: Path,
+    config: PriorConfig,
+    step_s: float,
+    max_steps: int,
+    resources: WarehouseConfig | None = None,
+) -> int:
+    """Write `traffic_cells.parquet` into a staged version from its training split; its rows.
+
+    One thread: the cells' means are then summed in one order, so a version's prior is the
+    same, bit for bit, however often it is built.
+    """
+    resources = resources or WarehouseConfig()
+    options = {"memory_limit": resources.memory_limit, "threads": 1}
+    target = Path(staging) / TRAFFIC_CELLS_FILE
+    with duckdb.connect(config=options) as con, atomic.replacing(target) as staged:
+        params = prior_params(Path(staging), config, step_s, max_steps)
+        warehouse.write_parquet(con, "int_traffic_cells", params, staged)
+        return warehouse.scalar(con, "select count(*) from read_parquet($f)", {"f": str(staged)})
+
+
+@task(task_run_name="traffic-prior")
+def traffic_prior_task(
+    staging: str, config: PriorConfig, step_s: float, max_steps: int, resources: WarehouseConfig
+) -> int:
+    """Prefect task over `build_traffic_prior`."""
+    progress.report("prepare: the traffic prior")
+    return build_traffic_prior(Path(staging), config, step_s, max_steps, resources)

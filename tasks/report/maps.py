@@ -1,0 +1,70 @@
+"""The report's SVG maps: tracks by split, and the traffic prior's cells, north up."""
+
+import math
+from collections.abc import Mapping, Sequence
+from html import escape
+
+from tasks.report.plots import COLOURS, PAD, H, W, _legend
+
+
+def map_chart(title: str, tracks: Mapping[str, Sequence[Sequence[tuple[float, float]]]]) -> str:
+    """Every track as a lon/lat polyline (x scaled by cos of the mid latitude), one colour a key."""
+    points = [p for lines in tracks.values() for line in lines for p in line]
+    if not points:
+        return ""
+    lats, lons = [p[0] for p in points], [p[1] for p in points]
+    squeeze = math.cos(math.radians((max(lats) + min(lats)) / 2))
+    width, height = (max(lons) - min(lons)) * squeeze or 1e-3, (max(lats) - min(lats)) or 1e-3
+    unit = min((W - 2 * PAD) / width, (H - 1.5 * PAD) / height)
+    x0, y0 = (W - width * unit) / 2, H - PAD / 2 - (H - 1.5 * PAD - height * unit) / 2
+    body = _legend(list(tracks))
+    for i, lines in enumerate(tracks.values()):
+        colour = COLOURS[i % len(COLOURS)]
+        for line in lines:
+            coords = " ".join(
+                f"{x0 + (lon - min(lons)) * squeeze * unit:.1f},{y0 - (lat - min(lats)) * unit:.1f}"
+                for lat, lon in line
+            )
+            body.append(
+                f'<polyline points="{coords}" fill="none" stroke="{colour}" stroke-width="1"/>'
+            )
+    body.append(
+        f'<text x="{W - 12}" y="{H - 6}" class="tick" text-anchor="end">lon {min(lons):.2f}…'
+        f"{max(lons):.2f}, lat {min(lats):.2f}…{max(lats):.2f}; north up, equal distances</text>"
+    )
+    return (
+        f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {W} {H}" role="img" class="chart">'
+        f"<title>{escape(title)}</title>{''.join(body)}</svg>"
+    )
+
+
+def density_map(title: str, cells: Sequence[Mapping[str, float]]) -> str:
+    """Cells as dots shaded by log points, each with a tick along its mean velocity."""
+    if not cells:
+        return ""
+    lats, lons = [c["lat"] for c in cells], [c["lon"] for c in cells]
+    squeeze = math.cos(math.radians((max(lats) + min(lats)) / 2))
+    width, height = (max(lons) - min(lons)) * squeeze or 1e-3, (max(lats) - min(lats)) or 1e-3
+    unit = min((W - 2 * PAD) / width, (H - 1.5 * PAD) / height)
+    x0, y0 = (W - width * unit) / 2, H - PAD / 2 - (H - 1.5 * PAD - height * unit) / 2
+    top = math.log1p(max(c["points"] for c in cells)) or 1.0
+    body = []
+    for c in cells:
+        x, y = x0 + (c["lon"] - min(lons)) * squeeze * unit, y0 - (c["lat"] - min(lats)) * unit
+        shade = math.log1p(c["points"]) / top
+        speed = math.hypot(c["east_mps"], c["north_mps"]) or 1.0
+        dx, dy = 5 * c["east_mps"] / speed, -5 * c["north_mps"] / speed
+        body.append(
+            f'<circle cx="{x:.1f}" cy="{y:.1f}" r="2" fill="{COLOURS[0]}" '
+            f'fill-opacity="{shade:.2f}"/><line x1="{x:.1f}" y1="{y:.1f}" x2="{x + dx:.1f}" '
+            f'y2="{y + dy:.1f}" stroke="#1d2330" stroke-opacity="{shade:.2f}" '
+            'stroke-width="0.6"/>'
+        )
+    body.append(
+        f'<text x="{W - 12}" y="{H - 6}" class="tick" text-anchor="end">{len(cells):,} busiest '
+        "cells; shade: log points; tick: mean velocity; north up, equal distances</text>"
+    )
+    return (
+        f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {W} {H}" role="img" class="chart">'
+        f"<title>{escape(title)}</title>{''.join(body)}</svg>"
+    )
