@@ -19,6 +19,12 @@ def scaled_file(split: str) -> str:
     return f"{split}_scaled.npy"
 
 
+def fold_cells_file(fold: int) -> str:
+    """The traffic prior without the training vessels of one fold (`mmsi % folds`): what that
+    fold's training windows read as context."""
+    return f"traffic_cells_fold{fold}.parquet"
+
+
 def raw_file(split: str) -> str:
     """The raw (unscaled) window features of one split, same shape as `scaled_file`."""
     return f"{split}_raw.npy"

@@ -197,3 +197,4 @@ class PriorConfig(Section):
     min_speed_mps: float = Field(1.0, gt=0.0)  # the floor of the CV distance residuals divide by
     neighbourhood: int = Field(1, ge=0, le=5)  # cells each side read around the last fix
     shrink_points: float = Field(1.0, ge=0.0)  # weight of "no residual" against the cells' points
+    folds: int = Field(5, ge=2, le=20)  # training windows read a prior without their vessel's fold

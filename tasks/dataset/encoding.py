@@ -54,6 +54,7 @@ class Encoding:
     position_inputs: bool = False
     context: str = "none"  # "lanes": the traffic prior and ship-type group as inputs too
     prior: TrafficPrior | None = None  # the data version's, for `lanes`
+    fold_priors: tuple[TrafficPrior, ...] = ()  # the prior without each fold of training vessels
 
     @property
     def features(self) -> int:
@@ -74,9 +75,12 @@ class Encoding:
             return 1.0
         return self.stats.output_scale_m[f"{self.target}-h{self.horizon}"] / self.stats.loss_scale_m
 
-    def inputs(self, raw_in: np.ndarray, groups: np.ndarray | None = None) -> np.ndarray:
-        """Model inputs (B, W_in, F) float32 of raw input steps (B, W_in, 6); `groups`, the
-        windows' ship-type groups (B,), for a context."""
+    def inputs(
+        self, raw_in: np.ndarray, groups: np.ndarray | None = None, folds: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Model inputs (B, W_in, F) float32 of raw input steps (B, W_in, 6); for a context, the
+        windows' ship-type groups (B,) and, for training windows, their vessels' folds (B,):
+        each reads the prior without its own fold, never its own track."""
         if self.target == "absolute":
             return self.scaler.scale(raw_in)
         columns = self._columns()
@@ -87,11 +91,21 @@ class Encoding:
             return x
         if self.prior is None or groups is None:
             raise ValueError("the lanes context needs the version's traffic prior and ship types")
-        unit_m = self.stats.output_scale_m[f"{self.target}-h{self.horizon}"]
-        args = (self.horizon, self.step_s, self.frame, unit_m)
-        context = lane_inputs(self.prior, raw_in[:, -1], groups, *args)  # (B, C)
+        context = self._context(raw_in[:, -1], groups, folds)  # (B, C)
         steps = np.broadcast_to(context[:, None], (len(x), x.shape[1], context.shape[1]))
         return np.concatenate([x, steps], axis=-1)
+
+    def _context(self, origin: np.ndarray, groups: np.ndarray, folds: np.ndarray | None):  # noqa: ANN202
+        unit_m = self.stats.output_scale_m[f"{self.target}-h{self.horizon}"]
+        args = (self.horizon, self.step_s, self.frame, unit_m)
+        if folds is None:
+            return lane_inputs(self.prior, origin, groups, *args)
+        out = np.empty((len(origin), context_width(self.context, self.horizon)), np.float32)
+        for fold in np.unique(folds):
+            rows = folds == fold
+            prior = self.prior if fold < 0 else self.fold_priors[fold]
+            out[rows] = lane_inputs(prior, origin[rows], groups[rows], *args)
+        return out
 
     def outputs(self, raw: np.ndarray) -> np.ndarray:
         """Training targets (B, H, 2) float32, in loss units, of raw windows (B, W_in + H, 6)."""

@@ -17,7 +17,7 @@ import polars as pl
 from models.geodesy import EARTH_RADIUS_M, from_local_m
 from tasks.config import PriorConfig
 from tasks.dataset.relative import COG, LAT, LON, SOG, cv_offsets_m, from_frame
-from tasks.layout import TRAFFIC_CELLS_FILE
+from tasks.layout import TRAFFIC_CELLS_FILE, fold_cells_file
 
 OFFSET = 1 << 23  # cell indices fit ±2^23 at a 10 m cell; a key packs x, y and sector
 SECTOR_BITS = 7
@@ -41,9 +41,10 @@ class TrafficPrior:
         return self.ratios.shape[1]
 
 
-def load_prior(folder: Path, config: PriorConfig) -> TrafficPrior | None:
-    """The prior of a version folder, or None for a version prepared without one."""
-    path = Path(folder) / TRAFFIC_CELLS_FILE
+def load_prior(folder: Path, config: PriorConfig, fold: int | None = None) -> TrafficPrior | None:
+    """The prior of a version folder (with `fold`, the one without that fold of training
+    vessels), or None for a version prepared without it."""
+    path = Path(folder) / (TRAFFIC_CELLS_FILE if fold is None else fold_cells_file(fold))
     if not path.exists():
         return None
     cells = pl.read_parquet(path, glob=False).filter(pl.col("curve_points") > 0)

@@ -7,12 +7,15 @@ import duckdb
 from models.geodesy import EARTH_RADIUS_M
 from tasks import atomic, progress, warehouse
 from tasks.config import PriorConfig, WarehouseConfig
-from tasks.layout import SEGMENTS_FILE, TRAFFIC_CELLS_FILE, TRIP_POINTS_FILE
+from tasks.layout import SEGMENTS_FILE, TRAFFIC_CELLS_FILE, TRIP_POINTS_FILE, fold_cells_file
 from tasks.lazy_task import task
 
 
-def prior_params(staging: Path, config: PriorConfig, step_s: float, max_steps: int) -> dict:
-    """The bound parameters of `int_traffic_cells` for a staged version."""
+def prior_params(
+    staging: Path, config: PriorConfig, step_s: float, max_steps: int, left_out: int = -1
+) -> dict:
+    """The bound parameters of `int_traffic_cells` for a staged version (`left_out`: the fold
+    of training vessels to leave out, -1 for none)."""
     return {
         "trip_points_file": str(staging / TRIP_POINTS_FILE),
         "segments_file": str(staging / SEGMENTS_FILE),
@@ -22,6 +25,8 @@ def prior_params(staging: Path, config: PriorConfig, step_s: float, max_steps: i
         "max_steps": max_steps,
         "min_speed_mps": config.min_speed_mps,
         "earth_radius_m": EARTH_RADIUS_M,
+        "folds": config.folds,
+        "left_out_fold": left_out,
     }
 
 
@@ -32,18 +37,22 @@ def build_traffic_prior(
     max_steps: int,
     resources: WarehouseConfig | None = None,
 ) -> int:
-    """Write `traffic_cells.parquet` into a staged version from its training split; its rows.
+    """Write `traffic_cells.parquet` into a staged version from its training split, and one
+    prior per fold of training vessels left out; the whole prior's rows.
 
     One thread: the cells' means are then summed in one order, so a version's prior is the
     same, bit for bit, however often it is built.
     """
     resources = resources or WarehouseConfig()
     options = {"memory_limit": resources.memory_limit, "threads": 1}
-    target = Path(staging) / TRAFFIC_CELLS_FILE
-    with duckdb.connect(config=options) as con, atomic.replacing(target) as staged:
-        params = prior_params(Path(staging), config, step_s, max_steps)
-        warehouse.write_parquet(con, "int_traffic_cells", params, staged)
-        return warehouse.scalar(con, "select count(*) from read_parquet($f)", {"f": str(staged)})
+    files = {-1: TRAFFIC_CELLS_FILE} | {k: fold_cells_file(k) for k in range(config.folds)}
+    with duckdb.connect(config=options) as con:
+        for left_out, name in files.items():
+            params = prior_params(Path(staging), config, step_s, max_steps, left_out)
+            with atomic.replacing(Path(staging) / name) as staged:
+                warehouse.write_parquet(con, "int_traffic_cells", params, staged)
+        whole = str(Path(staging) / TRAFFIC_CELLS_FILE)
+        return warehouse.scalar(con, "select count(*) from read_parquet($f)", {"f": whole})
 
 
 @task(task_run_name="traffic-prior")

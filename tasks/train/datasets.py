@@ -29,7 +29,7 @@ class WindowDataset(Dataset):
         small = len(starts) == 0 or starts.max() < np.iinfo(np.int32).max
         self.starts = starts.astype(np.int32 if small else np.int64)
         self.segment_ids = index["segment_id"].to_numpy()[:limit]
-        self.folder, self._groups = folder, None
+        self.folder, self.split, self._vessels = folder, split, None
         self.scaled = np.load(folder / scaled_file(split), mmap_mode="r")
         self.raw = np.load(folder / raw_file(split), mmap_mode="r")
         self.input_steps, self.horizon = input_steps, horizon
@@ -43,16 +43,25 @@ class WindowDataset(Dataset):
         held = self.starts.nbytes + self.segment_ids.nbytes
         return held + (0 if self._ids is None else self._ids.nbytes)
 
-    def ship_groups(self, rows: np.ndarray) -> np.ndarray:
-        """The ship-type group (an index into SHIP_GROUPS) of each row's vessel."""
-        if self._groups is None:
+    def _vessel_facts(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each window's vessel's ship-type group and MMSI, read once from the segments."""
+        if self._vessels is None:
             segments = pl.read_parquet(self.folder / SEGMENTS_FILE, glob=False)
-            codes = ship_group_codes(segments["ship_type"].to_list())
+            codes = np.asarray(ship_group_codes(segments["ship_type"].to_list()), dtype=np.int8)
             ids = segments["segment_id"].to_numpy()
             order = np.argsort(ids)
-            at = np.searchsorted(ids[order], self.segment_ids)
-            self._groups = np.asarray(codes, dtype=np.int8)[order][at]
-        return self._groups[rows]
+            at = order[np.searchsorted(ids[order], self.segment_ids)]
+            self._vessels = codes[at], segments["mmsi"].to_numpy()[at]
+        return self._vessels
+
+    def ship_groups(self, rows: np.ndarray) -> np.ndarray:
+        """The ship-type group (an index into SHIP_GROUPS) of each row's vessel."""
+        return self._vessel_facts()[0][rows]
+
+    def vessel_folds(self, rows: np.ndarray, folds: int) -> np.ndarray | None:
+        """Training rows' vessel folds (`mmsi % folds`, as `int_traffic_cells`); None elsewhere:
+        validation and test windows read the whole prior."""
+        return None if self.split != "train" else self._vessel_facts()[1][rows] % folds
 
     def __len__(self) -> int:
         return len(self.starts)
@@ -75,8 +84,11 @@ class WindowDataset(Dataset):
         """
         if encoding is not None and encoding.target != "absolute":
             raw = self.raw_block(rows)  # (B, W_in + W_out, 6)
-            groups = None if encoding.context == "none" else self.ship_groups(rows)
-            x, y = encoding.inputs(raw[:, : self.input_steps], groups), encoding.outputs(raw)
+            groups, folds = None, None
+            if encoding.context != "none":
+                groups = self.ship_groups(rows)
+                folds = self.vessel_folds(rows, len(encoding.fold_priors))
+            x, y = encoding.inputs(raw[:, : self.input_steps], groups, folds), encoding.outputs(raw)
             state = np.ascontiguousarray(raw[:, self.input_steps - 1])
             return torch.from_numpy(x), torch.from_numpy(y), torch.from_numpy(state)
         starts = self.starts[rows].astype(np.int64)

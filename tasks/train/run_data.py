@@ -60,19 +60,21 @@ def encoding_for(windows: PreparedWindows, spec: RunSpec) -> Encoding:
         spec.step_inputs,
         spec.position_inputs,
         spec.context,
-        None if spec.context == "none" else _prior(folder),
+        *(_priors(folder) if spec.context != "none" else (None, ())),
     )
 
 
-def _prior(folder: Path) -> TrafficPrior:
-    """The traffic prior a `lanes` run reads: its data version's."""
-    prior = load_prior(folder, load_prepared(folder).prior())
-    if prior is None:
+def _priors(folder: Path) -> tuple[TrafficPrior, tuple[TrafficPrior, ...]]:
+    """The traffic prior a `lanes` run reads, its data version's, and the prior without each
+    fold of training vessels (what that fold's training windows read)."""
+    config = load_prepared(folder).prior()
+    priors = [load_prior(folder, config, fold) for fold in (None, *range(config.folds))]
+    if any(prior is None for prior in priors):
         raise ValueError(
-            f"{folder}: no traffic prior (prepared by an older version): "
+            f"{folder}: no traffic prior or not one per fold (prepared by an older version): "
             "run `vessel-pinn prepare` again to train with the lanes context"
         )
-    return prior
+    return priors[0], tuple(priors[1:])
 
 
 def load_split(

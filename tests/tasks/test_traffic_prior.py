@@ -16,7 +16,7 @@ from tasks.config import PriorConfig
 from tasks.dataset.baselines import baseline_rules
 from tasks.dataset.relative import cv_positions_deg
 from tasks.dataset.traffic_prior import lanes_forecast, load_prior
-from tasks.layout import SEGMENTS_FILE, TRAFFIC_CELLS_FILE, TRIP_POINTS_FILE
+from tasks.layout import SEGMENTS_FILE, TRAFFIC_CELLS_FILE, TRIP_POINTS_FILE, fold_cells_file
 from tasks.prepare.traffic_prior import build_traffic_prior
 
 STEP_S = 120.0
@@ -153,3 +153,44 @@ def test_a_version_with_a_prior_offers_the_lanes_baseline(ny_windows, tmp_path):
     shutil.copytree(ny_windows.folder, bare)
     (bare / TRAFFIC_CELLS_FILE).unlink()
     assert set(baseline_rules(bare)) == {"stationary", "cv", "ctra"}
+
+
+def test_each_fold_prior_leaves_out_exactly_its_fold_of_training_vessels(ny_windows, tmp_path):
+    folder = _copy_version(Path(ny_windows.folder), tmp_path / "v")
+    config = PriorConfig(folds=3)
+    build_traffic_prior(folder, config, STEP_S, 5)
+    segments = pl.read_parquet(folder / SEGMENTS_FILE).filter(pl.col("split") == "train")
+    points = pl.read_parquet(folder / TRIP_POINTS_FILE).join(
+        segments.select("segment_id"), on="segment_id"
+    )
+    for fold in range(3):
+        cells = pl.read_parquet(folder / fold_cells_file(fold))
+        kept = points.filter(pl.col("mmsi") % 3 != fold).height
+        assert cells["points"].sum() == kept < points.height
+
+
+def test_training_windows_read_the_prior_without_their_own_vessel(ny_windows):
+    from tasks.dataset.context import lane_inputs
+    from tasks.train.datasets import WindowDataset
+    from tasks.train.run_data import encoding_for
+    from tasks.train.specs import RunSpec
+
+    spec = RunSpec("lstm", "basic", 0, 0.0, 10, 0, target="residual", frame="course")
+    code = encoding_for(ny_windows, RunSpec(**{**spec.__dict__, "context": "lanes"}))
+    plain = encoding_for(ny_windows, spec).features
+    train = WindowDataset(Path(ny_windows.folder), "train", 10, 15)
+    rows = np.arange(min(len(train), 300))
+    x, _, state = train.batch(rows, code)
+    folds = train.vessel_folds(rows, len(code.fold_priors))
+    groups = train.ship_groups(rows)
+    unit = code.stats.output_scale_m["residual-h10"]
+    fold = int(folds[0])
+    mine = folds == fold
+    own = lane_inputs(
+        code.fold_priors[fold], state.numpy()[mine], groups[mine], 10, STEP_S, "course", unit
+    )
+    whole = lane_inputs(code.prior, state.numpy()[mine], groups[mine], 10, STEP_S, "course", unit)
+    np.testing.assert_array_equal(x[mine, -1, plain:].numpy(), own)
+    assert not np.array_equal(own, whole)  # the whole prior holds the vessel's own track
+    test = WindowDataset(Path(ny_windows.folder), "test", 10, 15)
+    assert test.vessel_folds(np.arange(3), 5) is None  # held-out windows read the whole prior

@@ -4,12 +4,18 @@
 -- velocity and speed quantiles of every point; for the points with $max_steps steps ahead in
 -- their segment, the mean residual over constant velocity at each step 1..$max_steps in the
 -- course frame (along, across to starboard), as a fraction of the CV distance (speed floored at
--- $min_speed_mps): what the `lanes` baseline adds to a vessel's own CV track.
+-- $min_speed_mps): what the `lanes` baseline adds to a vessel's own CV track. With
+-- $left_out_fold ≥ 0, the vessels whose mmsi % $folds is that fold are left out: the prior a
+-- training window of that fold reads as a context input (never its own vessel's track).
 -- params: $trip_points_file, $segments_file, $cell_m, $sectors, $step_s, $max_steps,
--- $min_speed_mps, $earth_radius_m (models.geodesy's, which the lookup uses too)
+-- $min_speed_mps, $earth_radius_m (models.geodesy's, which the lookup uses too), $folds,
+-- $left_out_fold
 -- materialized: query
 with
-training as (select segment_id from read_parquet($segments_file) where split = 'train'),
+training as (
+    select segment_id from read_parquet($segments_file)
+    where split = 'train' and ($left_out_fold < 0 or mmsi % $folds <> $left_out_fold)
+),
 points as (
     select
         p.segment_id,
