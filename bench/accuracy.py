@@ -104,6 +104,9 @@ from fct_results as f
 join spread using (kind, architecture, target, context, physics_order, lam, "case")
 order by f."case", f.kind desc, f.ade_m
 """
+STRATA_COMPARISONS_SQL = """
+select * from fct_strata_comparisons order by dimension, stratum, context, physics_order
+"""
 SPLITS_SQL = "select split, vessels, segments, windows from fct_split_summary"
 TRAINED_SQL = "select coalesce(sum(seconds), 0) from runs semi join evaluated_runs using (run_id)"
 COMPARISONS_SQL = """
@@ -183,6 +186,7 @@ def run_part(region: str, part: str, args: argparse.Namespace, data: Path, tmp: 
         rows = con.sql(RESULTS_SQL).to_arrow_table().to_pylist()
         comparisons = con.sql(COMPARISONS_SQL).to_arrow_table().to_pylist()
         strata = con.sql(STRATA_SQL).to_arrow_table().to_pylist()
+        strata_comparisons = con.sql(STRATA_COMPARISONS_SQL).to_arrow_table().to_pylist()
         trained_s = con.execute(TRAINED_SQL).fetchall()[0][0]
         splits = con.sql(SPLITS_SQL).to_arrow_table().to_pylist()
     finally:
@@ -191,6 +195,7 @@ def run_part(region: str, part: str, args: argparse.Namespace, data: Path, tmp: 
         "rows": rows,
         "comparisons": comparisons,
         "strata": strata,
+        "strata_comparisons": strata_comparisons,
         "splits": splits,
         "wall_s": wall,
         "trained_s": trained_s,

@@ -61,6 +61,26 @@ def _strata(strata: list[dict]) -> list[str]:
     ]
 
 
+def _strata_comparisons(rows: list[dict]) -> list[str]:
+    names = {0: "none", 1: "first", 2: "second"}
+    return [
+        "Each selected model against the best baseline within each stratum "
+        "(`fct_strata_comparisons`: model − baseline ADE, 95 % interval over vessels; † fewer "
+        "than 10 vessels).",
+        "",
+        "| dimension | stratum | model | baseline | Δ ADE (m) | 95 % interval | vessels |",
+        "|---|---|---|---|---:|---:|---:|",
+        *(
+            f"| {r['dimension']} | {r['stratum']} | {r['architecture']} {_target(r)}, "
+            f"{names[r['physics_order']]} | {r['control']} | {r['mean_diff_m']:+,.1f} | "
+            f"[{r['ci_low_m']:+,.1f}, {r['ci_high_m']:+,.1f}]{' †' if r['low_power'] else ''} | "
+            f"{r['vessels']} |"
+            for r in rows
+        ),
+        "",
+    ]
+
+
 def _section(part: str, outcome: dict, titles: dict[str, str]) -> list[str]:
     rows = outcome["rows"]
     return [
@@ -90,6 +110,7 @@ def _section(part: str, outcome: dict, titles: dict[str, str]) -> list[str]:
         *(_comparison(c) for c in outcome["comparisons"]),
         "",
         *_strata(outcome["strata"]),
+        *_strata_comparisons(outcome["strata_comparisons"]),
         "```toml",
         outcome["config"].strip(),
         "```",

@@ -1,5 +1,6 @@
 """The traffic prior: `int_traffic_cells` over the staged training split, written to Parquet."""
 
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import duckdb
@@ -9,6 +10,8 @@ from tasks import atomic, progress, warehouse
 from tasks.config import PriorConfig, WarehouseConfig
 from tasks.layout import SEGMENTS_FILE, TRAFFIC_CELLS_FILE, TRIP_POINTS_FILE, fold_cells_file
 from tasks.lazy_task import task
+
+BUILDS_AT_ONCE = 2  # DuckDB frees the GIL: two single-threaded builds fill two cores
 
 
 def prior_params(
@@ -46,12 +49,20 @@ def build_traffic_prior(
     resources = resources or WarehouseConfig()
     options = {"memory_limit": resources.memory_limit, "threads": 1}
     files = {-1: TRAFFIC_CELLS_FILE} | {k: fold_cells_file(k) for k in range(config.folds)}
-    with duckdb.connect(config=options) as con:
-        for left_out, name in files.items():
-            params = prior_params(Path(staging), config, step_s, max_steps, left_out)
-            with atomic.replacing(Path(staging) / name) as staged:
-                warehouse.write_parquet(con, "int_traffic_cells", params, staged)
-        whole = str(Path(staging) / TRAFFIC_CELLS_FILE)
+
+    def build(left_out: int) -> None:  # one connection per build: two run side by side
+        params = prior_params(Path(staging), config, step_s, max_steps, left_out)
+        with (
+            duckdb.connect(config=options) as con,
+            atomic.replacing(staging / files[left_out]) as out,
+        ):
+            warehouse.write_parquet(con, "int_traffic_cells", params, out)
+
+    staging = Path(staging)
+    with ThreadPoolExecutor(max_workers=BUILDS_AT_ONCE) as pool:
+        list(pool.map(build, files))
+    with duckdb.connect() as con:
+        whole = str(staging / TRAFFIC_CELLS_FILE)
         return warehouse.scalar(con, "select count(*) from read_parquet($f)", {"f": whole})
 
 

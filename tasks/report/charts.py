@@ -132,8 +132,8 @@ def prior_map(con: duckdb.DuckDBPyConnection, max_cells: int) -> str:
 
 def strata(con: duckdb.DuckDBPyConnection, name: str) -> dict[str, str]:
     """Skill against the best baseline by manoeuvre and by ship-type group, one chart each."""
-    if not warehouse.has_relation(con, "fct_strata"):
-        return {}
+    if not all(warehouse.has_relation(con, t) for t in ("fct_strata", "fct_strata_comparisons")):
+        return {}  # evaluated before strata existed: `vessel-pinn train` scores them
     groups: dict[str, dict[str, dict[str, float]]] = {}
     whiskers: dict[str, dict[tuple[str, str], tuple[float, float]]] = {}
     for r in warehouse.run_query(con, "report_strata", {}).to_pylist():

@@ -119,7 +119,7 @@ def why_train(run: PlannedRun, data_version: str, earlier: dict[str, Any] | None
     return "; ".join(reasons) or "not trained yet"
 
 
-ROW = "{:<54} {:<12} {:<8} {:<9} {:>5} {:>8} {:>3} {:>4}  {}"
+ROW = "{:<54} {:<12} {:<8} {:<15} {:>5} {:>8} {:>3} {:>4}  {}"
 
 
 def describe_plan(
@@ -135,7 +135,7 @@ def describe_plan(
         fields = (
             s.architecture,
             s.size,
-            s.target,
+            s.target if s.context == "none" else f"{s.target}+{s.context}",
             s.physics_order,
             f"{s.lam:g}",
             s.horizon,

@@ -122,16 +122,19 @@ def test_an_untrained_lanes_model_is_constant_velocity_and_reads_the_prior(lanes
     assert haversine_m(pred[..., 0], pred[..., 1], cv[..., 0], cv[..., 1]).max() < 1e-3
 
 
-def test_predict_with_a_lanes_run(lanes, tmp_path):
+@pytest.mark.parametrize("kind", ["model", "baseline"])
+def test_predict_with_a_lanes_run(lanes, tmp_path, kind):
     from typer.testing import CliRunner
 
     from flows.cli import app
 
     folder, _, _ = lanes
     data = folder / "data"
-    [(run_id,)] = query(
-        data, "select run_id from runs where context = 'lanes' and physics_order = 0"
-    )
+    which = {
+        "model": "context = 'lanes' and physics_order = 0",
+        "baseline": "kind = 'baseline' and architecture = 'lanes'",
+    }
+    [(run_id,)] = query(data, f"select run_id from runs where {which[kind]}")
     out = tmp_path / "next.parquet"
     day = sample_dir() / "NYHarbor_2020_12_08.traj"
     args = ["predict", "--run", run_id, "--input", str(day), "--out", str(out)]

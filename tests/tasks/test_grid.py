@@ -62,3 +62,15 @@ def test_the_plan_says_why_a_run_is_to_be_trained():
     assert why_train(run, "v1", None) == "new spec"
     assert why_train(later[0], "v2", earlier) == "data version v1 → v2; train.epochs 2 → 5"
     assert why_train(run, "v1", earlier | {"code_version": "old"}) == "training code changed"
+
+
+def test_the_lanes_context_adds_runs_for_relative_targets_and_keeps_every_other_id():
+    smoke = load_config(CONFIGS / "smoke.toml")
+    grid = with_section(smoke, "grid", targets=["absolute", "residual"])
+    both = with_section(grid, "grid", contexts=["none", "lanes"])
+    before, after = expand_grid(grid, "v1"), expand_grid(both, "v1")
+    assert {r.run_id for r in before} <= {r.run_id for r in after}  # "none" ids are as they were
+    lanes = [r for r in after if r.spec.context == "lanes"]
+    assert len(after) == len(before) + len(lanes) > len(before)
+    assert {r.spec.target for r in lanes} == {"residual"}  # absolute targets read no context
+    assert all("-residual-lanes-" in r.run_id for r in lanes)
