@@ -20,12 +20,13 @@ def errors(con):
     add_run(con, "m1a", "model", "lstm", "residual", 1, 0.01, val_ade_m=440, ade_m=300)
     add_run(con, "m1b", "model", "lstm", "residual", 1, 0.1, val_ade_m=460, ade_m=300)
     con.execute(
-        "create table fct_segments as select * from (values (1, 211000001), (2, 211000002)) "
-        "as s(segment_id, mmsi)"
+        "create table fct_segments as select * from (values (1, 211000001, 70), "
+        "(2, 211000002, 31)) as s(segment_id, mmsi, ship_type)"
     )
     con.execute(
-        "create table fct_windows as select * from (values (10, 1, 'begin'), (11, 1, null), "
-        "(20, 2, 'middle')) as w(window_id, segment_id, case2_position)"
+        "create table fct_windows as select * from (values (10, 1, 'begin', 'straight'), "
+        "(11, 1, null, 'turning'), (20, 2, 'middle', 'straight')) "
+        "as w(window_id, segment_id, case2_position, manoeuvre)"
     )
     con.execute(
         "create table stg_predictions (run_id varchar, window_id bigint, step integer, lat double, "

@@ -4,15 +4,15 @@ import numpy as np
 import polars as pl
 import pytest
 
-from tasks.evaluate.comparison_mart import comparison_plan, comparison_rows
+from tasks.evaluate.comparison_mart import comparison_plan, comparison_rows, strata_rows
 
 SELECTED = [
-    {"kind": "model", "architecture": "lstm", "size": "basic", "target": "offset", "physics_order": o,
-     "horizon": 10, "lam": lam}
+    {"kind": "model", "architecture": "lstm", "size": "basic", "target": "offset",
+     "context": "none", "physics_order": o, "horizon": 10, "lam": lam}
     for o, lam in ((0, 0.0), (1, 0.1), (2, 0.01))
 ] + [
-    {"kind": "baseline", "architecture": b, "size": "", "target": "", "physics_order": 0, "horizon": 10,
-     "lam": 0.0}
+    {"kind": "baseline", "architecture": b, "size": "", "target": "", "context": "none",
+     "physics_order": 0, "horizon": 10, "lam": 0.0}
     for b in ("cv", "stationary")
 ]  # fmt: skip
 SHIFT_M = {0: 0.0, 1: -10.0, 2: 0.0}  # first order is 10 m better everywhere, second the same
@@ -33,13 +33,14 @@ def window_errors(vessels: int = 12, seeds: int = 3) -> pl.DataFrame:
                 error = base + 250.0 * seed + SHIFT_M[run["physics_order"]]
                 if run["kind"] == "baseline":
                     error = base + (100.0 if run["architecture"] == "cv" else 900.0)
-                key = {
-                    k: run[k] for k in ("kind", "architecture", "size", "target", "physics_order")
-                }
+                names = ("kind", "architecture", "size", "target", "context", "physics_order")
+                key = {k: run[k] for k in names}
                 rows.append(
                     key
                     | {"horizon": 10, "lam": run["lam"], "seed": seed, "mmsi": mmsi}
                     | {"window_id": window_id, "in_case2": in_case2}
+                    | {"manoeuvre": "straight" if window_id % 3 else "turning"}
+                    | {"ship_group": "cargo" if mmsi % 2 else "towing"}
                     | {"ade_m": error, "fde_m": 2 * error}
                 )
     return pl.DataFrame(rows).with_columns(
@@ -104,3 +105,20 @@ def test_case_two_uses_only_its_windows_and_flags_low_power():
     expected = errors.filter(pl.col("in_case2"))["window_id"].n_unique()
     assert case2["windows"] == expected < one(rows, "first order", "no physics")["windows"]
     assert rows["low_power"].all()
+
+
+def test_each_model_meets_the_best_baseline_within_every_stratum():
+    errors = window_errors()
+    plan = comparison_plan(SELECTED, {10: "cv"})
+    rows = strata_rows(errors, plan)
+    assert rows.height == 3 * (2 + 2)  # three models × (two manoeuvres + two ship groups)
+    cargo = rows.filter((pl.col("stratum") == "cargo") & (pl.col("physics_order") == 0))
+    assert cargo["vessels"].to_list() == [6] and cargo["control"].to_list() == ["cv"]
+    expected = errors.filter(pl.col("ship_group") == "cargo", pl.col("architecture") == "lstm")
+    windows = expected.filter(pl.col("seed") == 0, pl.col("physics_order") == 0)["window_id"]
+    assert cargo["windows"].to_list() == [windows.n_unique()]
+    assert set(rows["dimension"]) == {"manoeuvre", "ship_group"}
+    groups = rows.filter(pl.col("dimension") == "ship_group")
+    manoeuvres = rows.filter(pl.col("dimension") == "manoeuvre")
+    assert groups["low_power"].all() and set(groups["vessels"]) == {6}  # below 10: no interval
+    assert not manoeuvres["low_power"].any() and set(manoeuvres["vessels"]) == {12}

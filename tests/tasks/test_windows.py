@@ -58,7 +58,12 @@ def test_split_arrays_sort_shuffled_points_and_leave_out_segments_not_kept():
     assert train.offset.tolist() == [0, 25] and train.raw[25, 0] == 4000.0  # segment 4's first
     assert ordered["test"].segment_id.tolist() == [3] and len(ordered["validation"].raw) == 0
     empty = window_index(ordered["validation"], input_steps=15, horizon=5)
-    assert empty.height == 0 and empty.columns == ["segment_id", "start_idx", "case2_position"]
+    assert empty.height == 0 and empty.columns == [
+        "segment_id",
+        "start_idx",
+        "manoeuvre",
+        "case2_position",
+    ]
     for split, arrays in ordered.items():
         for field in ("raw", "segment_id", "offset", "length"):
             assert np.array_equal(getattr(arrays, field), getattr(shuffled[split], field)), split
