@@ -39,3 +39,32 @@ def query(data_dir: Path, sql: str, params: dict | None = None) -> list[tuple]:
         return con.execute(sql, params or {}).fetchall()
     finally:
         con.close()
+
+
+def train_edited_sample(folder: Path, name: str, edits: dict) -> tuple:
+    """The smoke config with `edits` as `folder/name.toml`, the bundled sample ingested,
+    prepared and its grid trained into `folder/data`: (config, the train outcome)."""
+    from flows.ingest import ingest_flow
+    from flows.prepare import prepare_flow
+    from flows.train_grid import train_flow
+    from tasks.samples import bundled_sample_path
+    from tests.configs import edited_config
+
+    config = edited_config(Path(SMOKE), folder / f"{name}.toml", edits)
+    ingest_flow([str(bundled_sample_path())], config, folder / "data")
+    prepare_flow(config, folder / "data")
+    return config, train_flow(config, folder / "data")
+
+
+def predict_next_day(folder: Path, name: str, run_id: str, out: Path):  # noqa: ANN201
+    """`vessel-pinn predict` of the bundled next day with `run_id` (config `folder/name.toml`,
+    data `folder/data`): the CLI's result."""
+    from typer.testing import CliRunner
+
+    from flows.cli import app
+    from tasks.samples import sample_dir
+
+    day = sample_dir() / "NYHarbor_2020_12_08.traj"
+    args = ["predict", "--run", run_id, "--input", str(day), "--out", str(out)]
+    args += ["--config", str(folder / f"{name}.toml"), "--data-dir", str(folder / "data")]
+    return CliRunner().invoke(app, args)

@@ -1,6 +1,7 @@
 """`[grid] contexts = ["none", "lanes"]`: models that read the traffic prior, compared with those
 that do not; the lanes baseline and the strata mart on the same windows."""
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -8,23 +9,16 @@ import polars as pl
 import pytest
 import torch
 
-from flows.ingest import ingest_flow
-from flows.prepare import prepare_flow
-from flows.train_grid import train_flow
 from models.geodesy import haversine_m
 from tasks.dataset.relative import cv_positions_deg
 from tasks.paths import DataDir
-from tasks.samples import bundled_sample_path, sample_dir
 from tasks.ship_types import SHIP_GROUPS
 from tasks.train.datasets import WindowDataset
 from tasks.train.run_data import encoding_for
 from tasks.train.specs import PreparedWindows, RunSpec
 from tasks.train.train import new_model
-from tests.configs import edited_config
-from tests.conftest import CONFIGS
-from tests.flows.smoke import query
+from tests.flows.smoke import predict_next_day, query, train_edited_sample
 
-SMOKE = CONFIGS / "smoke.toml"
 GRID = {"architectures": ["lstm"], "targets": ["residual"], "orders": [0, 1], "lambdas": [0.1]}
 LANES = {
     "windows": {"horizons": [5]},
@@ -36,10 +30,7 @@ LANES = {
 def lanes(tmp_path_factory):
     """The bundled sample prepared with its traffic prior, the grid trained with both contexts."""
     folder = tmp_path_factory.mktemp("lanes")
-    config = edited_config(SMOKE, folder / "lanes.toml", LANES)
-    ingest_flow([str(bundled_sample_path())], config, folder / "data")
-    prepare_flow(config, folder / "data")
-    return folder, config, train_flow(config, folder / "data")
+    return folder, *train_edited_sample(folder, "lanes", LANES)
 
 
 def test_each_context_is_its_own_run_result_and_comparison(lanes):
@@ -106,7 +97,8 @@ def test_an_untrained_lanes_model_is_constant_velocity_and_reads_the_prior(lanes
     windows = PreparedWindows(str(prepared), 15, 120.0)
     spec = RunSpec("lstm", "basic", 0, 0.0, 5, 0, target="residual", frame="course")
     plain = encoding_for(windows, spec)
-    code = encoding_for(windows, RunSpec(**{**spec.__dict__, "context": "lanes"}))
+    lanes_spec = replace(spec, context="lanes")
+    code = encoding_for(windows, lanes_spec)
     assert code.features == plain.features + 2 * 5 + 3 + len(SHIP_GROUPS)
     data = WindowDataset(Path(prepared), "test", 5, 15)
     rows = np.arange(min(len(data), 400))
@@ -115,7 +107,7 @@ def test_an_untrained_lanes_model_is_constant_velocity_and_reads_the_prior(lanes
     assert float(lanes_part.abs().max()) > 0  # the prior says something about these windows
     assert torch.equal(x[:, 0, plain.features :], x[:, -1, plain.features :])  # every step
     torch.manual_seed(0)
-    model = new_model(RunSpec(**{**spec.__dict__, "context": "lanes"}), code)
+    model = new_model(lanes_spec, code)
     with torch.no_grad():
         pred = code.to_latlon(model(x).numpy() * code.gain, state.numpy())
     cv = cv_positions_deg(state.numpy(), 5, 120.0)
@@ -124,10 +116,6 @@ def test_an_untrained_lanes_model_is_constant_velocity_and_reads_the_prior(lanes
 
 @pytest.mark.parametrize("kind", ["model", "baseline"])
 def test_predict_with_a_lanes_run(lanes, tmp_path, kind):
-    from typer.testing import CliRunner
-
-    from flows.cli import app
-
     folder, _, _ = lanes
     data = folder / "data"
     which = {
@@ -136,10 +124,7 @@ def test_predict_with_a_lanes_run(lanes, tmp_path, kind):
     }
     [(run_id,)] = query(data, f"select run_id from runs where {which[kind]}")
     out = tmp_path / "next.parquet"
-    day = sample_dir() / "NYHarbor_2020_12_08.traj"
-    args = ["predict", "--run", run_id, "--input", str(day), "--out", str(out)]
-    args += ["--config", str(folder / "lanes.toml"), "--data-dir", str(data)]
-    result = CliRunner().invoke(app, args)
+    result = predict_next_day(folder, "lanes", run_id, out)
     assert result.exit_code == 0, result.output
     predicted = pl.read_parquet(out).filter(pl.col("status") == "predicted")
     assert predicted.height > 0 and predicted["lat"].is_finite().all()

@@ -3,16 +3,13 @@
 import polars as pl
 import pytest
 
-from flows.ingest import ingest_flow
-from flows.prepare import prepare_flow
 from flows.train_grid import train_flow
 from tasks.config import load_config
 from tasks.layout import WINDOWS_FILE
 from tasks.paths import DataDir
-from tasks.samples import bundled_sample_path
 from tests.configs import edited_config
 from tests.conftest import CONFIGS
-from tests.flows.smoke import query
+from tests.flows.smoke import predict_next_day, query, train_edited_sample
 
 SMOKE = CONFIGS / "smoke.toml"
 GRID = {"architectures": ["lstm"], "targets": ["residual"], "orders": [0, 1], "lambdas": [0.1]}
@@ -26,10 +23,7 @@ SHARED = {
 def shared(tmp_path_factory):
     """The bundled sample prepared for horizons 3 and 5, its grid trained with shared models."""
     folder = tmp_path_factory.mktemp("shared")
-    config = edited_config(SMOKE, folder / "shared.toml", SHARED)
-    ingest_flow([str(bundled_sample_path())], config, folder / "data")
-    prepare_flow(config, folder / "data")
-    return folder, config, train_flow(config, folder / "data")
+    return folder, *train_edited_sample(folder, "shared", SHARED)
 
 
 def test_one_model_per_grid_point_is_trained_and_scored_at_every_horizon(shared):
@@ -102,21 +96,13 @@ def test_a_shared_models_loss_is_the_mean_of_each_horizons_loss():
 
 
 def test_predict_with_a_scored_run_gives_its_horizon(shared, tmp_path):
-    from typer.testing import CliRunner
-
-    from flows.cli import app
-    from tasks.samples import sample_dir
-
     folder, _, _ = shared
     data = folder / "data"
     [(run_id,)] = query(
         data, "select run_id from runs where trained_horizon = 5 and physics_order = 0"
     )
     out = tmp_path / "next.parquet"
-    day = sample_dir() / "NYHarbor_2020_12_08.traj"
-    args = ["predict", "--run", run_id, "--input", str(day), "--out", str(out)]
-    args += ["--config", str(folder / "shared.toml"), "--data-dir", str(data)]
-    result = CliRunner().invoke(app, args)
+    result = predict_next_day(folder, "shared", run_id, out)
     assert result.exit_code == 0, result.output
     predicted = pl.read_parquet(out).filter(pl.col("status") == "predicted")
     assert predicted.height > 0
