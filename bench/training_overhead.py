@@ -71,7 +71,8 @@ def bare_epoch(windows: object, name: str, horizon: int, epochs: int) -> float:
     import torch
 
     from models.physics import PhysicsTargets, physics_loss
-    from tasks.train.train import data_loss, new_model
+    from tasks.train.forecasts import new_model
+    from tasks.train.train import data_loss
 
     spec, config = _spec(name, horizon), _config(epochs)
     torch.manual_seed(0)
@@ -105,7 +106,7 @@ def flops_per_window(windows: object, name: str, horizon: int) -> float:
     """FLOPs of one training step (forward and backward) per window."""
     from torch.utils.flop_counter import FlopCounterMode
 
-    from tasks.train.train import new_model
+    from tasks.train.forecasts import new_model
 
     spec, config = _spec(name, horizon), _config(2)
     (x, y, _), _, encoding = _bare_tensors(windows, spec, config)

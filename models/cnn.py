@@ -21,12 +21,12 @@ class ConvForecaster(nn.Module):
                 nn.ReLU(),
             ]
         self.body = nn.Sequential(*layers)
-        self.head = nn.Linear(CHANNELS * shape.input_steps, shape.horizon * 2)
-        self.horizon = shape.horizon
+        self.head = nn.Linear(CHANNELS * shape.input_steps, shape.horizon * shape.outputs)
+        self.horizon, self.outputs = shape.horizon, shape.outputs
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         features = self.body(x.transpose(1, 2))  # (B, C, T)
-        return self.head(features.flatten(1)).view(-1, self.horizon, 2)  # (B, H, 2)
+        return self.head(features.flatten(1)).view(-1, self.horizon, self.outputs)  # (B, H, O)
 
 
 @register("cnn")

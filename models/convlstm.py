@@ -42,14 +42,14 @@ class ConvLSTMForecaster(nn.Module):
             ConvLSTMCell(in_channels=channels[i], filters=channels[i + 1])
             for i in range(len(filters))
         )
-        self.head = nn.Linear(filters[-1] * shape.features, shape.horizon * 2)
-        self.horizon = shape.horizon
+        self.head = nn.Linear(filters[-1] * shape.features, shape.horizon * shape.outputs)
+        self.horizon, self.outputs = shape.horizon, shape.outputs
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         states = x.unsqueeze(2)  # (B, T, 1, F)
         for layer in self.layers:
             states = layer(states)  # (B, T, filters, F)
-        return self.head(states[:, -1].flatten(1)).view(-1, self.horizon, 2)  # (B, H, 2)
+        return self.head(states[:, -1].flatten(1)).view(-1, self.horizon, self.outputs)  # (B, H, O)
 
 
 @register("convlstm")

@@ -19,13 +19,13 @@ class RecurrentForecaster(nn.Module):
         self.layers = nn.ModuleList(
             cell(sizes[i], sizes[i + 1], batch_first=True) for i in range(len(widths))
         )
-        self.head = nn.Linear(widths[-1], shape.horizon * 2)
-        self.horizon = shape.horizon
+        self.head = nn.Linear(widths[-1], shape.horizon * shape.outputs)
+        self.horizon, self.outputs = shape.horizon, shape.outputs
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         for layer in self.layers:
             x, _ = layer(x)  # (B, T, width)
-        return self.head(x[:, -1]).view(-1, self.horizon, 2)  # (B, H, 2)
+        return self.head(x[:, -1]).view(-1, self.horizon, self.outputs)  # (B, H, O)
 
 
 @register("lstm")

@@ -10,11 +10,13 @@ SIZES = ("basic", "complex")
 
 @dataclass(frozen=True)
 class ModelShape:
-    """What every architecture is built for: `x[B, input_steps, features] → y[B, horizon, 2]`."""
+    """What every architecture is built for: `x[B, input_steps, features] → y[B, horizon, O]`,
+    O = 2 (a point: the position) or 5 (a Gaussian: its mean and Cholesky factor)."""
 
     input_steps: int
     horizon: int
     features: int
+    outputs: int = 2
 
 
 Builder = Callable[[ModelShape, str], nn.Module]

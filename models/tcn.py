@@ -44,12 +44,12 @@ class TCNForecaster(nn.Module):
                 for i, d in enumerate(DILATIONS)
             )
         )
-        self.head = nn.Linear(channels, shape.horizon * 2)
-        self.horizon = shape.horizon
+        self.head = nn.Linear(channels, shape.horizon * shape.outputs)
+        self.horizon, self.outputs = shape.horizon, shape.outputs
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         features = self.blocks(x.transpose(1, 2))  # (B, C, T)
-        return self.head(features[:, :, -1]).view(-1, self.horizon, 2)  # (B, H, 2)
+        return self.head(features[:, :, -1]).view(-1, self.horizon, self.outputs)  # (B, H, O)
 
 
 @register("tcn")

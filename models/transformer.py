@@ -29,12 +29,12 @@ class TransformerForecaster(nn.Module):
         self.register_buffer("positions", sinusoidal_encoding(shape.input_steps, D_MODEL))
         block = nn.TransformerEncoderLayer(D_MODEL, HEADS, FEED_FORWARD, DROPOUT, batch_first=True)
         self.encoder = nn.TransformerEncoder(block, layers, enable_nested_tensor=False)
-        self.head = nn.Linear(D_MODEL, shape.horizon * 2)
-        self.horizon = shape.horizon
+        self.head = nn.Linear(D_MODEL, shape.horizon * shape.outputs)
+        self.horizon, self.outputs = shape.horizon, shape.outputs
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         encoded = self.encoder(self.embed(x) + self.positions)  # (B, T, D)
-        return self.head(encoded[:, -1]).view(-1, self.horizon, 2)  # (B, H, 2)
+        return self.head(encoded[:, -1]).view(-1, self.horizon, self.outputs)  # (B, H, O)
 
 
 @register("transformer")

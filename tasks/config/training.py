@@ -31,10 +31,13 @@ class TrainConfig(Section):
     epoch_windows: int | None = Field(None, ge=1)  # a fresh seeded draw of the pool each epoch
     device: Literal["cpu", "cuda", "auto"] = "cpu"  # auto: cuda where torch sees a GPU
     threads: int = Field(1, ge=1)
+    # "gaussian": a mean and a course-frame covariance per step, trained by its likelihood
+    output: Literal["point", "gaussian"] = "point"
 
     def result_settings(self) -> dict[str, Any]:
         """The settings that change a trained model (device and threads change only its speed)."""
         unset = {"epoch_windows"} if self.epoch_windows is None else set()  # ids stay as before
+        unset |= {"output"} if self.output == "point" else set()
         return self.model_dump(mode="json", exclude={"device", "threads"} | unset)
 
     def validation_limit(self) -> int | None:

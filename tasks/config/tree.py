@@ -75,6 +75,15 @@ class Config(Section):
         return self
 
     @model_validator(mode="after")
+    def _gaussian_relative_targets(self) -> "Config":
+        if self.train.output == "gaussian" and "absolute" in self.grid.targets:
+            raise ValueError(
+                'train.output = "gaussian" needs metric targets: grid.targets has "absolute" '
+                '(use "offset" or "residual", or train.output = "point")'
+            )
+        return self
+
+    @model_validator(mode="after")
     def _horizons_prepared(self) -> "Config":
         missing = sorted(set(self.grid.horizons) - set(self.windows.horizons))
         if missing:

@@ -3,6 +3,7 @@
 import itertools
 import json
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -13,49 +14,54 @@ import polars as pl
 from models.geodesy import haversine_m
 from tasks import atomic, warehouse
 from tasks.dataset.baselines import Rule, baseline_rules
+from tasks.dataset.regions import Regions
 from tasks.evaluate.comparison_mart import build_comparisons
 from tasks.lazy_task import task
 from tasks.train.datasets import WindowDataset
+from tasks.train.forecasts import Forecasts, fit_regions, predictions_frame
 from tasks.train.grid import PlannedRun, code_version
 from tasks.train.runs import finished_on_disk, record_run, refresh_predictions, runs_dir
 from tasks.train.specs import PreparedWindows, RunSpec
 
 
-def baseline_predictions(
-    data: WindowDataset, rule: Rule, step_s: float
-) -> tuple[pl.DataFrame, float]:
-    """A baseline's denormalised predictions on every window of `data`, and its mean ADE (m)."""
-    frames, ade_sum = [], 0.0
+def baseline_forecasts(data: WindowDataset, rule: Rule, step_s: float) -> Iterator[Forecasts]:
+    """A baseline's forecasts of every window of `data`, in batches (lat/lon degrees)."""
     for start in range(0, len(data), 4096):
         rows = np.arange(start, min(start + 4096, len(data)))
         _, _, state = data.batch(rows)
-        pred = rule(state.numpy(), data.horizon, step_s)  # (B, H, 2) degrees
+        state = state.numpy()
+        pred = rule(state, data.horizon, step_s)  # (B, H, 2) degrees
         block = np.asarray(data.raw)[
             data.starts[rows, None].astype(np.int64) + data.input_steps + np.arange(data.horizon)
         ]
-        true = block[..., :2]  # (B, H, 2) raw lat/lon
-        ade_sum += (
-            haversine_m(pred[..., 0], pred[..., 1], true[..., 0], true[..., 1]).mean(axis=1).sum()
-        )
-        steps = data.horizon
-        frames.append(
-            pl.DataFrame(
-                {
-                    "window_id": np.repeat(data.window_ids(rows), steps),
-                    "step": np.tile(np.arange(1, steps + 1, dtype=np.int32), len(rows)),
-                    "lat": pred[..., 0].ravel(),
-                    "lon": pred[..., 1].ravel(),
-                    "lat_true": true[..., 0].ravel(),
-                    "lon_true": true[..., 1].ravel(),
-                }
-            )
-        )
-    return pl.concat(frames), ade_sum / max(len(data), 1)
+        yield Forecasts(pred, block[..., :2], state, rows, None)  # truth: raw lat/lon
 
 
-def _write_baseline(folder: Path, frame: pl.DataFrame, result: dict[str, Any]) -> None:
+def mean_ade_m(batches: list[Forecasts]) -> float:
+    """The mean over windows of the per-window mean great-circle error (m)."""
+    errors = [
+        haversine_m(b.pred[..., 0], b.pred[..., 1], b.true[..., 0], b.true[..., 1]) for b in batches
+    ]
+    return float(np.concatenate([e.mean(axis=1) for e in errors]).mean()) if errors else 0.0
+
+
+def baseline_predictions(
+    validation: WindowDataset, test: WindowDataset, rule: Rule, step_s: float
+) -> tuple[pl.DataFrame, Regions, float]:
+    """A baseline's test predictions with regions calibrated on validation, those regions, and
+    its validation ADE (m)."""
+    val = list(baseline_forecasts(validation, rule, step_s))
+    regions = fit_regions(val, step_s)
+    frame = predictions_frame(baseline_forecasts(test, rule, step_s), test, regions, step_s)
+    return frame, regions, mean_ade_m(val)
+
+
+def _write_baseline(
+    folder: Path, frame: pl.DataFrame, regions: Regions, result: dict[str, Any]
+) -> None:
     with atomic.replacing(folder, folder=True) as staging:
         frame.write_parquet(staging / "predictions.parquet")
+        regions.write(staging)
         (staging / "result.json").write_text(json.dumps({"result": result}, indent=1))
 
 
@@ -81,9 +87,8 @@ def score_baselines(
             started = time.perf_counter()
             folder = Path(windows.folder)
             val = WindowDataset(folder, "validation", horizon, windows.input_steps)
-            _, val_ade = baseline_predictions(val, rule, windows.step_s)
             test = WindowDataset(folder, "test", horizon, windows.input_steps)
-            frame, _ = baseline_predictions(test, rule, windows.step_s)
+            frame, regions, val_ade = baseline_predictions(val, test, rule, windows.step_s)
             out = runs_dir(data_dir) / run.run_id
             result = {
                 "seconds": time.perf_counter() - started,
@@ -94,7 +99,7 @@ def score_baselines(
                 "val_ade_m": val_ade,
                 "folder": str(out),
             }
-            _write_baseline(out, frame, result)
+            _write_baseline(out, frame, regions, result)
         record_run(con, run, data_version, result, None)
         ids.append(run.run_id)
     return ids
@@ -128,8 +133,21 @@ def build_metrics(con: duckdb.DuckDBPyConnection, run_ids: list[str] | None = No
         warehouse.build(con, "fct_best_baselines", params)
         warehouse.build(con, "fct_results", params)
         warehouse.build(con, "fct_strata", params)
+        _build_calibration(con)
         build_comparisons(con)
     return rows
+
+
+def _build_calibration(con: duckdb.DuckDBPyConnection) -> None:
+    """`fct_calibration`, where runs have prediction regions (runs from before them have none)."""
+    regions = (
+        "select count(*) from duckdb_columns()"
+        " where table_name = 'stg_predictions' and column_name = 'r90'"
+    )
+    if warehouse.has_relation(con, "stg_predictions") and warehouse.scalar(con, regions):
+        warehouse.build(con, "fct_calibration", {})
+    else:
+        con.execute("drop table if exists fct_calibration")
 
 
 ARTIFACT_ROWS = 1000  # the headline artifact: every Case 1 result of a grid this size

@@ -14,10 +14,19 @@ import polars as pl
 import pyarrow.parquet as pq
 import torch
 
+from models.gaussian import forecast
 from tasks import atomic, warehouse
 from tasks.config import Config
 from tasks.dataset.baselines import baseline_rules
 from tasks.dataset.facts import load_prepared
+from tasks.dataset.regions import (
+    ELLIPSE_COLUMNS,
+    REGION_COLUMNS,
+    Regions,
+    ellipse_axes,
+    load_regions,
+    region_columns,
+)
 from tasks.dataset.version import current_version
 from tasks.ingest.files import ingest_file
 from tasks.outputs import OutputError, check_output, marker, parquet_written_by
@@ -25,9 +34,9 @@ from tasks.paths import DataDir
 from tasks.prepare.clean import sql_stages
 from tasks.prepare.trip_points.build import read_tracks
 from tasks.ship_types import ship_group_codes
+from tasks.train.forecasts import course_covariance_m, load_model, region_parts
 from tasks.train.run_data import encoding_for
 from tasks.train.specs import PreparedWindows, RunSpec
-from tasks.train.train import new_model
 from tasks.trajectory.interpolate import Tracks, interpolate_tracks
 from tasks.trajectory.kinematics import FEATURES, add_features
 
@@ -106,16 +115,17 @@ def _ready_vessels(
     return ready, skipped
 
 
-def _predictor(
-    data: DataDir, chosen: dict[str, Any], config: Config
-) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
-    """raw (V, W_in, 6) features and ship-type groups (V,) → (V, H, 2) predicted lat/lon, for a
-    model or a baseline run."""
+Predictor = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray | None]]
+
+
+def _predictor(data: DataDir, chosen: dict[str, Any], config: Config) -> Predictor:
+    """raw (V, W_in, 6) features and ship-type groups (V,) → (V, H, 2) predicted lat/lon and,
+    for a Gaussian model, Σ (V, H, 2, 2) in course-frame metres, for a model or a baseline run."""
     horizon, step_s = chosen["horizon"], config.interpolate.step_s
     folder = str(data.prepared(chosen["data_version"]))  # not a stored folder: a copied dir works
     if chosen["kind"] == "baseline":  # `lanes` reads the prior of the version it was scored on
         rule = baseline_rules(Path(folder))[chosen["architecture"]]
-        return lambda raw, _: rule(np.ascontiguousarray(raw[:, -1]), horizon, step_s)
+        return lambda raw, _: (rule(np.ascontiguousarray(raw[:, -1]), horizon, step_s), None)
     windows = PreparedWindows(folder, config.windows.input_steps, step_s)
     fields = (
         "architecture",
@@ -132,18 +142,33 @@ def _predictor(
     context = chosen.get("context") or "none"
     spec = replace(spec, trained_horizon=chosen.get("trained_horizon"), context=context)
     encoding = encoding_for(windows, spec)
-    model = new_model(spec, encoding)
-    weights = data.run(chosen["run_id"]) / "model.pt"
-    model.load_state_dict(torch.load(weights, weights_only=True))
+    model = load_model(spec, encoding, data.run(chosen["run_id"]))
     model.eval()
 
-    def predict(raw: np.ndarray, groups: np.ndarray) -> np.ndarray:
+    def predict(raw: np.ndarray, groups: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        state = np.ascontiguousarray(raw[:, -1])
         with torch.no_grad():
-            out = model(torch.from_numpy(encoding.inputs(raw, groups)))[:, :horizon].numpy()
-            out = out * encoding.gain  # (V, H, 2): a longer model's first `horizon` steps
-        return encoding.to_latlon(out, np.ascontiguousarray(raw[:, -1]))
+            mean, chol = forecast(
+                model(torch.from_numpy(encoding.inputs(raw, groups))), encoding.gain
+            )
+        chol = None if chol is None else chol[:, :horizon]  # a longer model's first steps
+        sigma = course_covariance_m(chol, encoding, state)
+        return encoding.to_latlon(mean[:, :horizon].numpy(), state), sigma
 
     return predict
+
+
+def _regions(
+    regions: Regions | None, sigma: np.ndarray | None, raw: np.ndarray, step_s: float
+) -> pl.DataFrame | None:
+    """The region columns and 90 % ellipse axes of every vessel and step (V × H rows)."""
+    if regions is None:
+        return None  # a run from before regions
+    state = np.ascontiguousarray(raw[:, -1])
+    parts = region_parts(sigma, state, regions.shape, step_s)
+    frame = pl.DataFrame(region_columns(parts, state, regions))
+    axes = ellipse_axes(frame).rename(lambda c: f"ellipse90_{c}")
+    return pl.concat([frame, axes], how="horizontal")
 
 
 def _stale(latest: LatestSteps, max_age_s: float) -> dict[int, str]:
@@ -191,13 +216,19 @@ def predict_file(
         mmsis = sorted(ready)
         raw = np.stack([ready[m].select(FEATURES).to_numpy() for m in mmsis])  # (V, W_in, 6)
         groups = np.asarray(ship_group_codes([latest.ship_types.get(m) for m in mmsis]))
-        pred = predict(raw, groups)  # (V, H, 2)
+        pred, sigma = predict(raw, groups)  # (V, H, 2), (V, H, 2, 2) or None
+        regions = load_regions(data.run(chosen["run_id"]))
+        region = _regions(regions, sigma, raw, config.interpolate.step_s)
         for i, mmsi in enumerate(mmsis):
             rows += _vessel_rows(mmsi, pred[i], ready[mmsi]["t_s"][-1], latest, config)
+        if region is not None:  # window-major, like the rows
+            rows = [
+                row | extra for row, extra in zip(rows, region.iter_rows(named=True), strict=True)
+            ]
     for mmsi, reason in sorted((latest.skipped | stale).items()):
         last = latest.ready[mmsi]["t_s"][-1] if mmsi in latest.ready else None
         rows.append(_row(mmsi, None, None, None, None, "skipped", reason, *_age(last, latest)))
-    frame = pl.DataFrame(rows, schema=OUTPUT_SCHEMA)
+    frame = pl.DataFrame(rows, schema=OUTPUT_SCHEMA | REGION_SCHEMA)
     return frame.with_columns(
         pl.lit(chosen["run_id"]).alias("run_id"),
         pl.lit(chosen["data_version"]).alias("data_version"),
@@ -234,6 +265,11 @@ OUTPUT_SCHEMA = {
     "last_fix_ts": pl.Datetime("us"),
     "last_fix_age_s": pl.Float64,
 }
+
+
+REGION_SCHEMA = dict.fromkeys(
+    (*REGION_COLUMNS, *(f"ellipse90_{c}" for c in ELLIPSE_COLUMNS)), pl.Float64
+)
 
 
 def _row(*values: Any) -> dict[str, Any]:

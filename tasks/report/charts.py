@@ -5,10 +5,12 @@ from typing import Any
 
 import duckdb
 import numpy as np
+import polars as pl
 
 from models.geodesy import to_local_m
 from tasks import warehouse
 from tasks.config import ReportConfig
+from tasks.dataset.regions import REGION_COLUMNS, ellipse_axes
 from tasks.dataset.target_stats import load_target_stats
 from tasks.evaluate.labels import ORDER_LABELS
 from tasks.layout import TARGET_STATS_FILE, raw_file
@@ -61,6 +63,26 @@ def steps(con: duckdb.DuckDBPyConnection, name: str, step_s: float) -> str:
     return plots.line_chart(title, series, "minutes ahead", "mean error (m)")
 
 
+def calibration(con: duckdb.DuckDBPyConnection, name: str, step_s: float) -> str:
+    """Observed coverage of the calibrated 90 % and 50 % regions by minutes ahead, against
+    nominal, for the best model's physics orders and the baselines."""
+    if not warehouse.has_relation(con, "fct_calibration"):
+        return ""  # evaluated before regions existed
+    series: dict[str, tuple[list, list]] = {}
+    for r in warehouse.run_query(con, "report_calibration", {}).to_pylist():
+        for level in (90, 50):
+            xs, ys = series.setdefault(f"{r['label']}, {level} %", ([], []))
+            xs.append(r["step"] * step_s / 60.0)
+            ys.append(100 * r[f"coverage_{level}"])
+    if not series:
+        return ""
+    minutes = sorted({x for xs, _ in series.values() for x in xs})
+    for level in (90, 50):
+        series[f"nominal {level} %"] = (minutes, [float(level)] * len(minutes))
+    title = f"Calibration (test windows): observed coverage of the {name} and baseline regions"
+    return plots.line_chart(title, series, "minutes ahead", "positions inside (%)")
+
+
 def forest(con: duckdb.DuckDBPyConnection) -> str:
     """Each architecture's physics comparisons: mean difference in ADE and its interval."""
     entries = [
@@ -101,11 +123,14 @@ def tracks(con: duckdb.DuckDBPyConnection, prepared: Path | None, name: str) -> 
     raw = np.load(prepared / raw_file("test"), mmap_mode="r")
     by_window: dict[int, dict[str, list]] = {}
     starts: dict[int, int] = {}
+    last_regions: dict[int, dict[str, dict]] = {}
     for r in rows(con, "select * from report_tracks"):
         starts[r["window_id"]] = r["start_idx"]
         by_window.setdefault(r["window_id"], {}).setdefault(r["series"], []).append(
             (r["lat"], r["lon"])
         )
+        if r.get("r90") is not None:  # the last step's region is the one drawn
+            last_regions.setdefault(r["window_id"], {})[r["series"]] = r
     charts = []
     for window_id, series in by_window.items():
         history = np.asarray(raw[starts[window_id] : starts[window_id] + input_steps, :2])
@@ -117,8 +142,20 @@ def tracks(con: duckdb.DuckDBPyConnection, prepared: Path | None, name: str) -> 
         for label, points in shown.items():
             north, east = to_local_m(points[:, 0], points[:, 1], origin[0], origin[1])
             metres[label] = list(zip(east.tolist(), north.tolist(), strict=True))
-        charts.append(plots.track_chart(f"Test window {window_id}: {name}", metres))
+        ellipses = _ellipses(last_regions.get(window_id, {}), origin, list(shown))
+        charts.append(maps.track_chart(f"Test window {window_id}: {name}", metres, ellipses))
     return charts
+
+
+def _ellipses(last: dict[str, dict], origin: np.ndarray, labels: list[str]) -> list[tuple]:
+    """The calibrated 90 % ellipse at each series' last step: (series index, east m, north m,
+    semi-major m, semi-minor m, bearing°)."""
+    out = []
+    for label, r in last.items():
+        axes = ellipse_axes(pl.DataFrame([{k: r[k] for k in REGION_COLUMNS}])).row(0)
+        north, east = to_local_m(np.array(r["lat"]), np.array(r["lon"]), origin[0], origin[1])
+        out.append((labels.index(label), float(east), float(north), *axes))
+    return out
 
 
 def prior_map(con: duckdb.DuckDBPyConnection, max_cells: int) -> str:
@@ -174,6 +211,7 @@ def gather_charts(
         ),
         "lambda": lambda_sweep(con),
         "steps": steps(con, name, step_s),
+        "calibration": calibration(con, name, step_s),
         "forest": forest(con),
         "map": track_map(con, settings.map_points),
         "prior": prior_map(con, settings.prior_cells),

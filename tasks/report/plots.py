@@ -214,32 +214,6 @@ def bar_chart(title: str, values: Mapping[str, float], y_label: str) -> str:
     return _frame(title, "", y_label, body, (0.0, top))
 
 
-def track_chart(title: str, tracks: Mapping[str, Sequence[tuple[float, float]]]) -> str:
-    """Tracks of (east, north) metres on equal axes; the origin (last observed point) marked."""
-    points = [p for track in tracks.values() for p in track]
-    if not points:
-        return ""
-    xs, ys = [p[0] for p in points], [p[1] for p in points]
-    span = max(max(xs) - min(xs), max(ys) - min(ys)) * 1.08 or 100.0
-    cx, cy = (max(xs) + min(xs)) / 2, (max(ys) + min(ys)) / 2
-    size = min(W - 2 * PAD, H - 1.5 * PAD)
-    sx = _scale(cx - span / 2, cx + span / 2, W / 2 - size / 2, W / 2 + size / 2)
-    sy = _scale(cy - span / 2, cy + span / 2, H - PAD, H - PAD - size)
-    body = _legend(list(tracks))
-    for i, track in enumerate(tracks.values()):
-        coords = " ".join(f"{sx(x):.1f},{sy(y):.1f}" for x, y in track)
-        dash = ' stroke-dasharray="4 3"' if i > 1 else ""
-        body.append(
-            f'<polyline points="{coords}" fill="none" stroke="{COLOURS[i % len(COLOURS)]}" stroke-width="2"{dash}/>'
-        )
-    body.append(f'<circle cx="{sx(0.0):.1f}" cy="{sy(0.0):.1f}" r="3.5" fill="#1d2330"/>')
-    body.append(
-        f'<text x="{W - 20}" y="{H - 8}" class="tick" text-anchor="end">box side {span:,.0f} m; '
-        "north up, equal axes; dot: last observed position</text>"
-    )
-    return f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {W} {H}" role="img" class="chart"><title>{escape(title)}</title>{"".join(body)}</svg>'
-
-
 def _whisker(x: float, y_low: float, y_high: float) -> str:
     return (
         f'<line x1="{x:.1f}" x2="{x:.1f}" y1="{y_low:.1f}" y2="{y_high:.1f}" stroke="#1d2330" '

@@ -7,14 +7,13 @@ import time
 from dataclasses import asdict, replace
 from pathlib import Path
 
-import torch
-
 from tasks import atomic
 from tasks.config import TrainConfig
 from tasks.lazy_task import task
+from tasks.train.forecasts import forecast_run, load_model
 from tasks.train.run_data import encoding_for, load_split
 from tasks.train.specs import PreparedWindows, RunSpec, TrainResult
-from tasks.train.train import Fit, new_model, predict_test, seed_everything, training_device
+from tasks.train.train import Fit, seed_everything, training_device
 from tasks.train.train import validate as validation_scores
 
 
@@ -37,15 +36,17 @@ def derive_one(
     fit = Fit(scored, config, encoding_for(windows, spec))
     validation = load_split(windows, "validation", scored, config.validation_limit(), fit.encoding)
     test = load_split(windows, "test", scored, None, fit.encoding)
-    model = new_model(spec, fit.encoding)
-    model.load_state_dict(torch.load(Path(trained) / "model.pt", weights_only=True))
-    model = model.to(config.device)
+    model = load_model(spec, fit.encoding, Path(trained)).to(config.device)
     val_loss, val_ade = validation_scores(model, validation, fit)
+    regions, predictions = forecast_run(
+        model, validation, test, fit.encoding, config.device, spec.horizon
+    )
     source = json.loads((Path(trained) / "result.json").read_text())["result"]
     out_dir = Path(out_dir)
     with atomic.replacing(out_dir, folder=True) as staging:
         _link_or_copy(Path(trained) / "model.pt", staging / "model.pt")
-        predict_test(model, test, fit).write_parquet(staging / "predictions.parquet")
+        predictions.write_parquet(staging / "predictions.parquet")
+        regions.write(staging)
         result = TrainResult(
             epochs=source["epochs"],
             best_epoch=source["best_epoch"],

@@ -39,8 +39,9 @@ def run_id(spec: RunSpec, data_version: str, code: str, settings: str = "{}") ->
     """Stable id of a spec trained on a data version by a code version with these settings."""
     text = f"{spec.digest()}|{data_version}|{code}|{settings}"
     target = spec.target if spec.context == "none" else f"{spec.target}-{spec.context}"
+    output = "-gaussian" if json.loads(settings).get("output") == "gaussian" else ""
     return (
-        f"{spec.architecture}-{spec.size}-{target}-o{spec.physics_order}-h{spec.horizon}-"
+        f"{spec.architecture}-{spec.size}-{target}-o{spec.physics_order}-h{spec.horizon}{output}-"
         + hashlib.sha256(text.encode()).hexdigest()[:10]
     )
 

@@ -11,14 +11,15 @@ import numpy as np
 import polars as pl
 import torch
 
-from models import build_model, count_parameters
+from models import count_parameters
+from models.gaussian import forecast, nll_per_step, outputs_per_step
 from models.geodesy import haversine_m
 from models.physics import PhysicsTargets, physics_loss
-from models.registry import ModelShape, zero_head
 from tasks import atomic, progress
 from tasks.config import TrainConfig
 from tasks.dataset.encoding import Encoding
 from tasks.lazy_task import task
+from tasks.train.forecasts import forecast_run, new_model
 from tasks.train.run_data import RunSplit, batches, encoding_for, epoch_order, load_split
 from tasks.train.specs import PreparedWindows, RunSpec, TrainResult
 
@@ -60,17 +61,18 @@ def step_weights(loss_horizons: tuple[int, ...] | None, steps: int) -> torch.Ten
     return sum((step <= h).float() / h for h in loss_horizons) / len(loss_horizons)
 
 
-def _forward(model: torch.nn.Module, x: torch.Tensor, gain: float) -> torch.Tensor:
-    """Predictions (B, H, 2) in loss units: the standardised outputs times the target's gain."""
-    pred = model(x)  # (B, H, 2)
-    return pred if gain == 1.0 else pred * gain
-
-
 def data_loss(
-    pred: torch.Tensor, y: torch.Tensor, kind: str, weights: torch.Tensor | None = None
+    pred: torch.Tensor,
+    y: torch.Tensor,
+    kind: str,
+    weights: torch.Tensor | None = None,
+    chol: torch.Tensor | None = None,
 ) -> torch.Tensor:
     """`mse` (the paper) or `distance`: the mean length of the error vector, which ADE averages;
     with `weights` (H,), the steps' means weighted instead of averaged."""
+    if chol is not None:  # a Gaussian model: its negative log-likelihood instead
+        per_step = nll_per_step(pred, chol, y)  # (B, H)
+        return per_step.mean() if weights is None else (per_step * weights).sum(dim=-1).mean()
     if weights is not None:
         squared = (pred - y).pow(2)  # (B, H, 2)
         per_step = squared.mean(dim=-1) if kind == "mse" else torch.sqrt(squared.sum(-1) + 1e-12)
@@ -89,10 +91,13 @@ def _losses(
     loss: str = "mse",
     weights: torch.Tensor | None = None,
 ) -> tuple[torch.Tensor, torch.Tensor | None, torch.Tensor]:
-    """Data loss, physics loss (None without physics) and the predictions, in loss units."""
-    pred = _forward(model, x, gain)[:, : y.shape[1]]  # a longer model scored at y's horizon
+    """Data loss, physics loss (on the mean; None without physics) and the mean predictions, in
+    loss units."""
+    mean, chol = forecast(model(x), gain)
+    pred = mean[:, : y.shape[1]]  # a longer model scored at y's horizon
+    chol = None if chol is None else chol[:, : y.shape[1]]
     physics = None if targets is None else physics_loss(pred, targets)
-    return data_loss(pred, y, loss, weights), physics, pred
+    return data_loss(pred, y, loss, weights, chol), physics, pred
 
 
 def _train_epoch(
@@ -189,41 +194,6 @@ def _fit(
     return history, best[1]
 
 
-@torch.no_grad()
-def predict_test(model: torch.nn.Module, test: RunSplit, fit: Fit) -> pl.DataFrame:
-    """Predicted and observed lat/lon (degrees) of every test window and step."""
-    model.eval()
-    frames = []
-    for start in range(0, len(test.rows), 1024):
-        rows = test.rows[start : start + 1024]
-        x, y, state = test.data.batch(rows, fit.encoding)
-        pred = _forward(model, x.to(fit.config.device), fit.encoding.gain)[:, : y.shape[1]]
-        pred = pred.cpu().numpy()
-        pred = fit.encoding.to_latlon(pred, state.numpy())  # (B, H, 2) degrees
-        true = fit.encoding.to_latlon(y.numpy(), state.numpy())
-        steps = pred.shape[1]
-        frames.append(
-            pl.DataFrame(
-                {
-                    "window_id": np.repeat(test.data.window_ids(rows), steps),
-                    "step": np.tile(np.arange(1, steps + 1, dtype=np.int32), len(rows)),
-                    "lat": pred[..., 0].ravel(),
-                    "lon": pred[..., 1].ravel(),
-                    "lat_true": true[..., 0].ravel(),
-                    "lon_true": true[..., 1].ravel(),
-                }
-            )
-        )
-    return pl.concat(frames)
-
-
-def new_model(spec: RunSpec, encoding: Encoding) -> torch.nn.Module:
-    """The untrained model of a spec; a `residual` model starts at zero: at constant velocity."""
-    shape = ModelShape(encoding.input_steps, spec.model_horizon, encoding.features)
-    model = build_model(spec.architecture, spec.size, shape)
-    return zero_head(model) if spec.target == "residual" else model
-
-
 def train_one(
     spec: RunSpec, windows: PreparedWindows, config: TrainConfig, out_dir: Path
 ) -> TrainResult:
@@ -237,13 +207,18 @@ def train_one(
     train = load_split(windows, "train", spec, config.max_train_windows, fit.encoding)
     validation = load_split(windows, "validation", spec, config.validation_limit(), fit.encoding)
     test = load_split(windows, "test", spec, None, fit.encoding)
-    model = new_model(spec, fit.encoding).to(config.device)
+    outputs = outputs_per_step(config.output)
+    model = new_model(spec, fit.encoding, outputs).to(config.device)
     history, best_epoch = _fit(model, train, validation, fit)
+    regions, predictions = forecast_run(
+        model, validation, test, fit.encoding, config.device, spec.horizon
+    )
     out_dir = Path(out_dir)
     with atomic.replacing(out_dir, folder=True) as staging:
         torch.save(model.state_dict(), staging / "model.pt")
         pl.DataFrame(history).write_parquet(staging / "history.parquet")
-        predict_test(model, test, fit).write_parquet(staging / "predictions.parquet")
+        predictions.write_parquet(staging / "predictions.parquet")
+        regions.write(staging)
         best = history[best_epoch - 1]
         result = TrainResult(
             epochs=len(history),

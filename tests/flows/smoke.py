@@ -19,7 +19,18 @@ TABLES = [
     "baselines",
     "reduction",
 ]
-PLOTS = ["forest", "box", "steps", "lambda", "map", "prior", "strata", "epochs", "tracks"]
+PLOTS = [
+    "forest",
+    "box",
+    "steps",
+    "calibration",
+    "lambda",
+    "map",
+    "prior",
+    "strata",
+    "epochs",
+    "tracks",
+]
 PROBE = """<script>
 const rect = (s) => { const e = document.querySelector(s); return e ? e.getBoundingClientRect() : null; };
 document.body.dataset.probe = JSON.stringify({
@@ -28,6 +39,8 @@ document.body.dataset.probe = JSON.stringify({
   map: document.querySelectorAll("#plot-map svg polyline").length,
   prior: document.querySelectorAll("#plot-prior svg circle").length,
   strata: document.querySelectorAll("#plot-strata svg rect").length,
+  calibration: document.querySelectorAll("#plot-calibration svg polyline").length,
+  ellipses: document.querySelectorAll("#plot-tracks svg ellipse.region").length,
 });
 </script>"""
 

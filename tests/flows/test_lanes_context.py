@@ -14,9 +14,9 @@ from tasks.dataset.relative import cv_positions_deg
 from tasks.paths import DataDir
 from tasks.ship_types import SHIP_GROUPS
 from tasks.train.datasets import WindowDataset
+from tasks.train.forecasts import new_model
 from tasks.train.run_data import encoding_for
 from tasks.train.specs import PreparedWindows, RunSpec
-from tasks.train.train import new_model
 from tests.flows.smoke import predict_next_day, query, train_edited_sample
 
 GRID = {"architectures": ["lstm"], "targets": ["residual"], "orders": [0, 1], "lambdas": [0.1]}

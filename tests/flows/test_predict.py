@@ -38,6 +38,11 @@ def test_predict_with_the_best_run_on_a_new_day(trained, tmp_path):
         and predicted["lon"].is_between(-75.0, -73.0).all()
     )
     assert skipped["reason"].null_count() == 0
+    ellipse = predicted.select("ellipse90_major_m", "ellipse90_minor_m", "r50", "r90")
+    assert ellipse.null_count().sum_horizontal().item() == 0 and (ellipse.to_numpy() > 0).all()
+    assert (predicted["ellipse90_major_m"] >= predicted["ellipse90_minor_m"]).all()
+    assert predicted["ellipse90_bearing_deg"].is_between(0.0, 180.0).all()
+    assert skipped["r90"].null_count() == skipped.height
     vessels = parse_positions(read_raw(day, TRACKTABLE), TRACKTABLE, day.name).frame["mmsi"]
     assert set(frame["mmsi"]) == set(vessels)  # every vessel is predicted or listed as skipped
     best = query(data, "select run_id from runs where kind = 'model' order by val_ade_m limit 1")

@@ -64,6 +64,8 @@ def test_report_in_headless_chromium_without_network(report):
     assert layout["verdict"] < layout["table"]  # and above the first table
     assert layout["forest"] >= 3 and layout["map"] >= 10  # intervals drawn, tracks drawn
     assert layout["prior"] >= 10 and layout["strata"] >= 4  # the prior's cells, strata bars
+    assert layout["calibration"] >= 4  # observed 50 / 90 % of a model and a baseline, nominal
+    assert layout["ellipses"] >= 2  # a 90 % region on the track plots
     shot = report.parent / "screenshot.png"
     subprocess.run(
         [*flags, f"--screenshot={shot}", report.as_uri()], capture_output=True, timeout=120

@@ -44,6 +44,14 @@ def test_every_run_is_trained_recorded_and_scored(trained):
         "where \"case\" = 'case1'",
     )
     assert results == [(2 * 2 * 3 + 4, 2 * 2 * 3, 2 * 2 * 3 + 4)]
+    calibration = query(
+        data,
+        "select count(distinct run_id), count(*), min(coverage_50), max(coverage_90),"
+        " bool_and(coverage_90 >= coverage_50), bool_and(area_90_km2 > area_50_km2)"
+        " from fct_calibration",
+    )
+    assert calibration[0][:2] == (len(planned) + 4, 5 * (len(planned) + 4))  # every run, step
+    assert calibration[0][2] > 0.0 and calibration[0][3] <= 1.0 and all(calibration[0][4:])
 
 
 def test_a_rerun_trains_nothing(trained):

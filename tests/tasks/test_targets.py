@@ -17,8 +17,8 @@ from tasks.dataset.relative import cv_positions_deg
 from tasks.dataset.scaling import fit_scaler
 from tasks.dataset.target_stats import fit_target_stats
 from tasks.prepare.windows import SplitArrays, build_windows
+from tasks.train.forecasts import new_model
 from tasks.train.specs import RunSpec
-from tasks.train.train import new_model
 
 W_IN, STEP_S = 15, 120.0
 
@@ -104,7 +104,9 @@ def test_an_untrained_residual_model_is_constant_velocity(name, frame, rich):
     assert moved[:, -1].min() > 1_000  # CV itself goes somewhere: not a trivially zero track
 
 
-def test_an_untrained_residual_model_on_real_windows_is_the_cv_baseline(ny_windows):
+@pytest.mark.parametrize("outputs", [2, 5])
+def test_an_untrained_residual_model_on_real_windows_is_the_cv_baseline(ny_windows, outputs):
+    from models.gaussian import forecast
     from tasks.dataset.baselines import baseline_rules
     from tasks.evaluate.scoring import baseline_predictions
     from tasks.train.datasets import WindowDataset
@@ -115,10 +117,13 @@ def test_an_untrained_residual_model_on_real_windows_is_the_cv_baseline(ny_windo
     data = WindowDataset(Path(ny_windows.folder), "test", 10, W_IN)
     rows = np.arange(min(len(data), 500))
     x, _, state = data.batch(rows, code)
-    model = new_model(spec, code)
+    model = new_model(spec, code, outputs)  # 5: a Gaussian model, whose mean is the same
     with torch.no_grad():
-        pred = code.to_latlon(model(x).numpy() * code.gain, state.numpy())
-    frame, _ = baseline_predictions(data, baseline_rules(Path(ny_windows.folder))["cv"], STEP_S)
+        mean, _ = forecast(model(x), code.gain)
+        pred = code.to_latlon(mean.numpy(), state.numpy())
+    validation = WindowDataset(Path(ny_windows.folder), "validation", 10, W_IN)
+    cv_rule = baseline_rules(Path(ny_windows.folder))["cv"]
+    frame, _, _ = baseline_predictions(validation, data, cv_rule, STEP_S)
     cv = frame.head(len(rows) * 10)[["lat", "lon"]].to_numpy().reshape(len(rows), 10, 2)
     assert haversine_m(pred[..., 0], pred[..., 1], cv[..., 0], cv[..., 1]).max() < 10.0
 

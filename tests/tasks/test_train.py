@@ -48,6 +48,7 @@ def test_run_folder_holds_model_history_and_every_test_prediction(ny_windows, tm
         "model.pt",
         "history.parquet",
         "predictions.parquet",
+        "regions.json",
         "result.json",
     }
     history = pl.read_parquet(out / "history.parquet")
@@ -68,6 +69,26 @@ def test_run_folder_holds_model_history_and_every_test_prediction(ny_windows, tm
     assert predictions.height == windows.height * 10
     assert set(predictions["window_id"]) == set(windows["window_id"])
     assert predictions["lat"].is_between(39.0, 42.0).all()
+    regions = predictions.select("sd_along_m", "sd_across_m", "r50", "r90")
+    assert (regions.to_numpy() > 0).all() and (predictions["r90"] > predictions["r50"]).all()
+
+
+def test_a_gaussian_run_predicts_its_own_regions_calibrated_on_validation(ny_windows, tmp_path):
+    from tasks.dataset.regions import load_regions
+
+    spec = RunSpec("lstm", "basic", 1, 0.01, 10, seed=2, target="residual", frame="course")
+    gaussian = SMALL.model_copy(update={"output": "gaussian"})
+    result = train_one(spec, ny_windows, gaussian, tmp_path / "gaussian")
+    train_one(spec, ny_windows, SMALL, tmp_path / "point")
+    assert weights(tmp_path / "gaussian")["head.bias"].numel() == 10 * 5
+    history = pl.read_parquet(tmp_path / "gaussian" / "history.parquet")
+    assert history["val_loss"].is_finite().all() and result.val_ade_m > 0
+    predictions = pl.read_parquet(tmp_path / "gaussian" / "predictions.parquet")
+    per_step = predictions.group_by("step").agg(pl.col("sd_along_m").n_unique()).sort("step")
+    assert (per_step["sd_along_m"] > 100).all()  # the model's own, window by window
+    regions, point = load_regions(tmp_path / "gaussian"), load_regions(tmp_path / "point")
+    assert regions.shape is None and point.shape is not None  # a point run: its errors' shape
+    assert all(0 < a < b < float("inf") for a, b in zip(regions.r50, regions.r90, strict=True))
 
 
 @pytest.mark.parametrize("name", architectures())
