@@ -11,6 +11,14 @@ from tasks.evaluate.comparisons import compare, holm, pair_runs, verdict
 from tasks.evaluate.labels import ORDER_LABELS
 
 PHYSICS_PAIRS = ((1, 0), (2, 0), (2, 1))  # (treatment order, control order)
+# metric → its column per window; each family is Holm-adjusted on its own, so adding the
+# region metrics leaves the error verdicts as they were
+METRICS = {"ade": "ade_m", "fde": "fde_m", "area_90": "area_90_km2", "nll": "nll"}
+FAMILIES = (("ade", "fde"), ("area_90", "nll"))
+WINDOW_REGIONS_SQL = """
+select run_id, window_id, avg(area_90_km2) as area_90_km2, avg(nll) as nll
+from ({scores}) group by run_id, window_id
+"""
 KEY = ("kind", "architecture", "size", "target", "context", "physics_order", "horizon")
 GROUP = ("architecture", "size", "target", "context", "horizon")
 SCHEMA = {
@@ -75,7 +83,8 @@ def _errors_of(errors: dict[tuple, pl.DataFrame], run: dict, case: str, metric: 
         return frame
     if case == "case2":
         frame = frame.filter(pl.col("in_case2"))
-    return frame.select("seed", "mmsi", "window_id", pl.col(f"{metric}_m").alias("error_m"))
+    picked = frame.select("seed", "mmsi", "window_id", pl.col(METRICS[metric]).alias("error_m"))
+    return picked.drop_nulls("error_m")  # a run from before regions has none
 
 
 def _paired(treatment: pl.DataFrame, control: pl.DataFrame, kind: str) -> pl.DataFrame:
@@ -90,11 +99,12 @@ def comparison_rows(errors_frame: pl.DataFrame, plan: list[dict]) -> pl.DataFram
     errors = {
         tuple(key): part for key, part in errors_frame.partition_by(list(KEY), as_dict=True).items()
     }
+    metrics = [m for m in METRICS if METRICS[m] in errors_frame.columns]
     rows: list[dict[str, Any]] = []
     for item in plan:
         treatment, control = item["treatment"], item["control"]
         for case in ("case1", "case2"):
-            for metric in ("ade", "fde"):
+            for metric in metrics:
                 t = _errors_of(errors, treatment, case, metric)
                 c = _errors_of(errors, control, case, metric)
                 paired = _paired(t, c, control["kind"]) if t.height and c.height else None
@@ -111,10 +121,11 @@ def comparison_rows(errors_frame: pl.DataFrame, plan: list[dict]) -> pl.DataFram
                     | result
                     | {"windows": paired.select("window_id").n_unique()}
                 )
-    adjusted = holm([r["p_value"] for r in rows])
-    for row, p in zip(rows, adjusted, strict=True):
-        row["p_holm"] = p
-        row["verdict"] = verdict(row["mean_diff_m"], p)
+    for family in FAMILIES:
+        members = [r for r in rows if r["metric"] in family]
+        for row, p in zip(members, holm([r["p_value"] for r in members]), strict=True):
+            row["p_holm"] = p
+            row["verdict"] = verdict(row["mean_diff_m"], p)
     return pl.DataFrame(rows, schema=SCHEMA) if rows else pl.DataFrame(schema=SCHEMA)
 
 
@@ -175,6 +186,10 @@ def build_comparisons(con: duckdb.DuckDBPyConnection) -> int:
     selected = con.sql("select * from fct_selected_runs").to_arrow_table().to_pylist()
     best = dict(con.execute("select horizon, baseline from fct_best_baselines").fetchall())
     errors = pl.from_arrow(warehouse.run_query(con, "int_comparison_errors", {}))
+    if warehouse.has_relation(con, "fct_calibration"):  # the runs have regions: score them too
+        scores = WINDOW_REGIONS_SQL.format(scores=warehouse.compiled_sql("int_region_scores"))
+        regions = pl.from_arrow(con.sql(scores).to_arrow_table())
+        errors = errors.join(regions, on=["run_id", "window_id"], how="left")
     plan = comparison_plan(selected, best)
     _store(con, "fct_comparisons", comparison_rows(errors, plan))
     _store(con, "fct_strata_comparisons", strata_rows(errors, plan))

@@ -137,13 +137,66 @@ def _against_baseline(con: duckdb.DuckDBPyConnection, r: dict[str, Any]) -> dict
     return rows[0] if rows else None
 
 
+REGION_SQL = """
+with
+chosen as (
+    select r.run_id, r.kind from runs as r
+    join fct_selected_runs
+        using (kind, architecture, size, target, context, physics_order, horizon, lam)
+    semi join evaluated_runs using (run_id)
+    where r.horizon = $h and (
+        (r.kind = 'model' and r.architecture = $a and r.size = $s and r.target = $t
+            and r.context = $c and r.physics_order = $o)
+        or (r.kind = 'baseline' and r.architecture = $b))
+)
+select
+    kind,
+    avg(coverage_90) filter (where step = $h) as coverage_90,
+    avg(coverage_50) filter (where step = $h) as coverage_50,
+    avg(area_90_km2) filter (where step = $h) as area_90_km2,
+    min(coverage_90) as low_90,
+    max(coverage_90) as high_90,
+from fct_calibration join chosen using (run_id)
+group by kind
+"""
+
+
+def regions_sentence(con: duckdb.DuckDBPyConnection, r: dict[str, Any], step_s: float) -> str:
+    """How the verdict's model and the best baseline's calibrated regions did on test, at the
+    horizon's last step; "" without regions."""
+    if not warehouse.has_relation(con, "fct_calibration"):
+        return ""
+    params = {"a": r["architecture"], "s": r["size"], "t": r["target"], "h": r["horizon"]}
+    params |= {"c": r.get("context") or "none", "o": r["physics_order"], "b": r["best_baseline"]}
+    found = {
+        row["kind"]: row for row in con.sql(REGION_SQL, params=params).to_arrow_table().to_pylist()
+    }
+    model, baseline = found.get("model"), found.get("baseline")
+    if model is None or model["coverage_90"] is None:
+        return ""
+    text = (
+        f"Its calibrated 90 % regions {minutes_text(r['horizon'], step_s)} minutes ahead held "
+        f"{100 * model['coverage_90']:.1f} % of the test positions "
+        f"({100 * model['coverage_50']:.1f} % in the 50 % regions; 90 % coverage "
+        f"{100 * model['low_90']:.1f}–"
+        f"{100 * model['high_90']:.1f} % over steps and seeds), mean area "
+        f"{model['area_90_km2']:,.2f} km²"
+    )
+    if baseline is None:
+        return text + "."
+    return text + (
+        f"; the best baseline's held {100 * baseline['coverage_90']:.1f} % with a mean area of "
+        f"{baseline['area_90_km2']:,.2f} km²."
+    )
+
+
 def verdicts(con: duckdb.DuckDBPyConnection, step_s: float) -> list[dict[str, Any]]:
     """Per horizon (of `step_s`-second steps): the verdict sentence, a warning (or None), the
     best model's row and its paired comparison with the best baseline."""
     rows = con.sql(VERDICT_SQL).to_arrow_table().to_pylist()
     return [
         {"sentence": _sentence(r, step_s), "warning": _warning(r, step_s), "row": r}
-        | {"baseline": _against_baseline(con, r)}
+        | {"baseline": _against_baseline(con, r), "regions": regions_sentence(con, r, step_s)}
         for r in rows
         if r["skill_pct"] is not None
     ]

@@ -1,5 +1,6 @@
 """The smoke grid end to end under Prefect's harness: runs on 2 workers, metrics, report."""
 
+import re
 import shutil
 from pathlib import Path
 
@@ -123,6 +124,9 @@ def test_the_report_leads_with_the_verdict_and_writes_its_tables_as_csv(trained,
     html = report.read_text()
     assert html.index('id="verdict"') < html.index("<table")
     assert html.index('id="physics-verdicts"') < html.index("<table")
+    regions = re.search(r"Its calibrated 90 % regions 10 minutes ahead held ([\d.]+) %", html)
+    assert regions and 50.0 <= float(regions[1]) <= 100.0
+    assert html.index("calibrated 90 % regions") < html.index("<table")
     assert (
         "One seed only" in html and "fewer than 10" in html
     )  # the smoke grid: 1 seed, few vessels

@@ -122,3 +122,21 @@ def test_each_model_meets_the_best_baseline_within_every_stratum():
     manoeuvres = rows.filter(pl.col("dimension") == "manoeuvre")
     assert groups["low_power"].all() and set(groups["vessels"]) == {6}  # below 10: no interval
     assert not manoeuvres["low_power"].any() and set(manoeuvres["vessels"]) == {12}
+
+
+def test_region_metrics_are_compared_in_their_own_holm_family(comparisons):
+    errors = window_errors().with_columns(
+        (pl.col("ade_m") / 1000).alias("area_90_km2"),  # regions that shrink with the error
+        pl.when(pl.col("physics_order") == 2)
+        .then(pl.lit(5.0))
+        .otherwise(pl.lit(6.0))
+        .alias("nll"),  # second order: 1 nat better, exactly
+    )
+    both = comparison_rows(errors, comparison_plan(SELECTED, {10: "cv"}))
+    errors_only = both.filter(pl.col("metric").is_in(["ade", "fde"]))
+    assert errors_only.sort(errors_only.columns).equals(comparisons.sort(comparisons.columns))
+    assert set(both["metric"]) == {"ade", "fde", "area_90", "nll"}
+    area = one(both, "first order", "no physics", metric="area_90")
+    assert area["mean_diff_m"] == pytest.approx(-0.010) and area["verdict"] == "better"
+    nll = one(both, "second order", "no physics", metric="nll")
+    assert nll["mean_diff_m"] == pytest.approx(-1.0) and nll["verdict"] == "better"

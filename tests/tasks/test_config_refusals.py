@@ -45,6 +45,11 @@ REFUSED = {
     "nan_cell": ("[prior]\ncell_m = nan\n", "prior.cell_m"),
     "unknown_context": ('[grid]\ncontexts = ["roads"]\n', "grid.contexts.0"),
     "a_context_twice": ('[grid]\ncontexts = ["lanes", "lanes"]\n', "grid.contexts: .*repeated"),
+    "unknown_output": ('[train]\noutput = "quantiles"\n', "train.output"),
+    "gaussian_absolute": (
+        '[train]\noutput = "gaussian"\n[grid]\ntargets = ["absolute", "residual"]\n',
+        'train.output = "gaussian" needs metric targets',
+    ),
 }
 
 
