@@ -5,8 +5,10 @@
 
 The region's config with the product's best-known model (LSTM, residual targets, the lanes
 context, no physics, 30 minutes, 3 seeds, every training window, up to 40 epochs), trained
-twice on one data dir: `[train] output = "point"` (regions from its validation errors) and
-`"gaussian"` (its own covariance). Prints, and writes to `reports/results/<stem>-regions.md`:
+three times on one data dir: `[train] output = "point"` (regions from its validation errors),
+`"gaussian"` (its own covariance; the mean learns by the distance loss, the covariance by the
+likelihood: the product's) and `gaussian-likelihood` (`gaussian_mean = "likelihood"`: mean and
+covariance by the likelihood alone). Prints, and writes to `reports/results/<stem>-regions.md`:
 coverage of the calibrated 50 % and 90 % regions per step on the test split against the targets
 (88–92 %, 45–55 %), their areas, and vessel-paired comparisons (paired seeds; a baseline's one
 run stands against every seed): Gaussian − point ADE, Gaussian − best baseline 90 % area.
@@ -53,19 +55,25 @@ from fct_calibration as c join runs as r using (run_id)
 
 
 QUICK = {"epochs": 1, "max_train_windows": 2000, "max_validation_windows": 1000}
+VARIANTS = {
+    "point": {"output": "point"},
+    "gaussian": {"output": "gaussian", "gaussian_mean": "data_loss"},
+    "gaussian-likelihood": {"output": "gaussian", "gaussian_mean": "likelihood"},
+}
+GAUSSIANS = ("gaussian", "gaussian-likelihood")
 
 
-def bench_config(region: str, output: str, quick: bool = False) -> str:
+def bench_config(region: str, variant: str, quick: bool = False) -> str:
     """The region's shipped config with this bench's grid and training (`quick`: a check of
     the bench itself, one epoch on a few windows)."""
     tree = tomllib.loads((REPO / "flows" / "configs" / f"{region}.toml").read_text())
     tree["windows"] = tree.get("windows", {}) | {"horizons": [15]}
-    tree["grid"], tree["train"] = GRID, TRAIN | {"output": output} | (QUICK if quick else {})
+    tree["grid"], tree["train"] = GRID, TRAIN | VARIANTS[variant] | (QUICK if quick else {})
     tree.pop("encoding", None)
     return to_toml(tree)
 
 
-def run_output(region: str, output: str, data: Path, tmp: Path, quick: bool = False) -> dict:
+def run_output(region: str, variant: str, data: Path, tmp: Path, quick: bool = False) -> dict:
     """One training of the grid with this output, and what the bench reads of its warehouse."""
     import polars as pl
 
@@ -73,8 +81,8 @@ def run_output(region: str, output: str, data: Path, tmp: Path, quick: bool = Fa
     from tasks import warehouse
     from tasks.config import load_config
 
-    config = tmp / f"{region}-{output}.toml"
-    config.write_text(bench_config(region, output, quick))
+    config = tmp / f"{region}-{variant}.toml"
+    config.write_text(bench_config(region, variant, quick))
     started = time.perf_counter()
     files = [str(p) for p in REGIONS[region][1]]
     pipeline_flow(files, load_config(config), data, REPO / "reports" / "build")
@@ -114,12 +122,11 @@ def coverage_lines(outcomes: dict) -> list[str]:
 
     best = outcomes["gaussian"]["best"]
     series = {
-        "gaussian": outcomes["gaussian"]["calibration"].filter(pl.col("kind") == "model"),
-        "point": outcomes["point"]["calibration"].filter(pl.col("kind") == "model"),
-        f"baseline {best}": outcomes["gaussian"]["calibration"].filter(
-            pl.col("architecture") == best
-        ),
+        name: outcomes[name]["calibration"].filter(pl.col("kind") == "model") for name in VARIANTS
     }
+    series[f"baseline {best}"] = outcomes["gaussian"]["calibration"].filter(
+        pl.col("architecture") == best
+    )
     lines = [
         "| step | min | "
         + " | ".join(f"{n} 90 % | {n} 50 % | {n} km² (90 %)" for n in series)
@@ -141,29 +148,29 @@ def coverage_lines(outcomes: dict) -> list[str]:
     return lines
 
 
-def target_lines(outcomes: dict) -> list[str]:
-    """The issue's targets, each met or missed."""
+def target_lines(outcomes: dict, name: str) -> list[str]:
+    """The issue's coverage targets for one Gaussian variant, each met or missed."""
     import polars as pl
 
-    gaussian = outcomes["gaussian"]["calibration"].filter(pl.col("kind") == "model")
+    gaussian = outcomes[name]["calibration"].filter(pl.col("kind") == "model")
     per_step = gaussian.group_by("step").agg(pl.col("coverage_90", "coverage_50").mean())
     low90, high90 = per_step["coverage_90"].min(), per_step["coverage_90"].max()
     low50, high50 = per_step["coverage_50"].min(), per_step["coverage_50"].max()
     ok90 = low90 >= 0.88 and high90 <= 0.92
     ok50 = low50 >= 0.45 and high50 <= 0.55
     return [
-        f"* 90 % regions, every step within 88–92 % (mean over seeds): {100 * low90:.1f}–"
-        f"{100 * high90:.1f} % — {'met' if ok90 else 'missed'}",
-        f"* 50 % regions, every step within 45–55 %: {100 * low50:.1f}–{100 * high50:.1f} % — "
-        f"{'met' if ok50 else 'missed'}",
+        f"* {name}, 90 % regions, every step within 88–92 % (mean over seeds): "
+        f"{100 * low90:.1f}–{100 * high90:.1f} % — {'met' if ok90 else 'missed'}",
+        f"* {name}, 50 % regions, every step within 45–55 %: "
+        f"{100 * low50:.1f}–{100 * high50:.1f} % — {'met' if ok50 else 'missed'}",
     ]
 
 
-def comparison_lines(outcomes: dict) -> list[str]:
+def comparison_lines(outcomes: dict, name: str) -> list[str]:
     """Vessel-paired: Gaussian − point ADE; Gaussian − best baseline and point 90 % areas, NLL."""
     import polars as pl
 
-    g, p = outcomes["gaussian"], outcomes["point"]
+    g, p = outcomes[name], outcomes["point"]
     model = pl.col("kind") == "model"
     seeds = sorted(g["ade"].filter(model)["seed"].unique())
     area = {
@@ -182,13 +189,14 @@ def comparison_lines(outcomes: dict) -> list[str]:
         for name, frame in (("gaussian", ade_g), ("point", ade_p))
     }
     return [
-        f"* ADE (m), Gaussian − point: {_compare(ade_g, ade_p)}; per-seed means: Gaussian "
+        f"* {name}: ADE (m), Gaussian − point: {_compare(ade_g, ade_p)}; per-seed means: Gaussian "
         f"{ranges['gaussian'].min():,.0f}–{ranges['gaussian'].max():,.0f}, point "
         f"{ranges['point'].min():,.0f}–{ranges['point'].max():,.0f}",
-        f"* 90 % area (km²), Gaussian − best baseline ({g['best']}): "
+        f"* {name}: 90 % area (km²), Gaussian − best baseline ({g['best']}): "
         f"{_compare(area['gaussian'], _every_seed(area['baseline'], seeds))}",
-        f"* 90 % area (km²), Gaussian − point model: {_compare(area['gaussian'], area['point'])}",
-        f"* NLL (nats), Gaussian − point model's error-shaped Gaussian: "
+        f"* {name}: 90 % area (km²), Gaussian − point model: "
+        f"{_compare(area['gaussian'], area['point'])}",
+        f"* {name}: NLL (nats), Gaussian − point model's error-shaped Gaussian: "
         f"{_compare(area['gaussian nll'], area['point nll'])}",
     ]
 
@@ -205,7 +213,7 @@ def main() -> None:
         data = args.data_dir or Path(tmp) / "data"
         with shared_api():
             outcomes = {
-                o: run_output(args.region, o, data, Path(tmp)) for o in ("point", "gaussian")
+                v: run_output(args.region, v, data, Path(tmp), args.quick) for v in VARIANTS
             }
     commit = subprocess.run(
         ["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True, text=True
@@ -215,17 +223,18 @@ def main() -> None:
         [
             f"# {stem}: prediction regions (commit {commit})",
             "",
-            f"Wall: point {outcomes['point']['wall']:,.0f} s, Gaussian "
-            f"{outcomes['gaussian']['wall']:,.0f} s (each with its evaluation and report).",
+            "Wall (each with its evaluation and report): "
+            + ", ".join(f"{v} {outcomes[v]['wall']:,.0f} s" for v in VARIANTS)
+            + ".",
             "",
             "## Targets",
-            *target_lines(outcomes),
+            *(line for name in GAUSSIANS for line in target_lines(outcomes, name)),
             "",
             "## Coverage per step (test split; mean over seeds, range in brackets)",
             *coverage_lines(outcomes),
             "",
             "## Paired comparisons (vessels; 95 % bootstrap interval)",
-            *comparison_lines(outcomes),
+            *(line for name in GAUSSIANS for line in comparison_lines(outcomes, name)),
             "",
             "## Config (Gaussian)",
             "```toml",

@@ -33,11 +33,13 @@ class TrainConfig(Section):
     threads: int = Field(1, ge=1)
     # "gaussian": a mean and a course-frame covariance per step, trained by its likelihood
     output: Literal["point", "gaussian"] = "point"
+    # a Gaussian's mean learns by `loss` (its covariance by the likelihood), or all by likelihood
+    gaussian_mean: Literal["data_loss", "likelihood"] = "data_loss"
 
     def result_settings(self) -> dict[str, Any]:
         """The settings that change a trained model (device and threads change only its speed)."""
         unset = {"epoch_windows"} if self.epoch_windows is None else set()  # ids stay as before
-        unset |= {"output"} if self.output == "point" else set()
+        unset |= {"output", "gaussian_mean"} if self.output == "point" else set()
         return self.model_dump(mode="json", exclude={"device", "threads"} | unset)
 
     def validation_limit(self) -> int | None:

@@ -62,17 +62,10 @@ def step_weights(loss_horizons: tuple[int, ...] | None, steps: int) -> torch.Ten
 
 
 def data_loss(
-    pred: torch.Tensor,
-    y: torch.Tensor,
-    kind: str,
-    weights: torch.Tensor | None = None,
-    chol: torch.Tensor | None = None,
+    pred: torch.Tensor, y: torch.Tensor, kind: str, weights: torch.Tensor | None = None
 ) -> torch.Tensor:
     """`mse` (the paper) or `distance`: the mean length of the error vector, which ADE averages;
     with `weights` (H,), the steps' means weighted instead of averaged."""
-    if chol is not None:  # a Gaussian model: its negative log-likelihood instead
-        per_step = nll_per_step(pred, chol, y)  # (B, H)
-        return per_step.mean() if weights is None else (per_step * weights).sum(dim=-1).mean()
     if weights is not None:
         squared = (pred - y).pow(2)  # (B, H, 2)
         per_step = squared.mean(dim=-1) if kind == "mse" else torch.sqrt(squared.sum(-1) + 1e-12)
@@ -82,13 +75,30 @@ def data_loss(
     return torch.sqrt((pred - y).pow(2).sum(dim=-1) + 1e-12).mean()  # ε: a finite gradient at 0
 
 
+def gaussian_loss(
+    pred: torch.Tensor,
+    chol: torch.Tensor,
+    y: torch.Tensor,
+    config: TrainConfig,
+    weights: torch.Tensor | None = None,
+) -> torch.Tensor:
+    """A Gaussian model's loss: its negative log-likelihood; with `gaussian_mean = "data_loss"`
+    the mean learns by the point loss and the likelihood shapes only the covariance."""
+    mean = pred.detach() if config.gaussian_mean == "data_loss" else pred
+    per_step = nll_per_step(mean, chol, y)  # (B, H)
+    nll = per_step.mean() if weights is None else (per_step * weights).sum(dim=-1).mean()
+    if config.gaussian_mean == "likelihood":
+        return nll
+    return nll + data_loss(pred, y, config.loss, weights)
+
+
 def _losses(
     model: torch.nn.Module,
     x: torch.Tensor,
     y: torch.Tensor,
     targets: PhysicsTargets | None,
     gain: float,
-    loss: str = "mse",
+    config: TrainConfig,
     weights: torch.Tensor | None = None,
 ) -> tuple[torch.Tensor, torch.Tensor | None, torch.Tensor]:
     """Data loss, physics loss (on the mean; None without physics) and the mean predictions, in
@@ -97,7 +107,9 @@ def _losses(
     pred = mean[:, : y.shape[1]]  # a longer model scored at y's horizon
     chol = None if chol is None else chol[:, : y.shape[1]]
     physics = None if targets is None else physics_loss(pred, targets)
-    return data_loss(pred, y, loss, weights, chol), physics, pred
+    if chol is None:
+        return data_loss(pred, y, config.loss, weights), physics, pred
+    return gaussian_loss(pred, chol, y, config, weights), physics, pred
 
 
 def _train_epoch(
@@ -112,7 +124,7 @@ def _train_epoch(
     order = epoch_order(len(split.rows), config.epoch_windows, generator)
     data_sum = physics_sum = torch.zeros((), device=config.device)
     for x, y, _, targets in batches(split, order, config.batch_size, fit.encoding, config.device):
-        fitted, physics, _ = _losses(model, x, y, targets, gain, config.loss, fit.weights)
+        fitted, physics, _ = _losses(model, x, y, targets, gain, config, fit.weights)
         optimizer.zero_grad(set_to_none=True)
         _objective(fitted, physics, fit.spec.lam).backward()
         if config.grad_clip_norm > 0:
@@ -137,7 +149,7 @@ def validate(model: torch.nn.Module, split: RunSplit, fit: Fit) -> tuple[float, 
     for x, y, state, targets in batches(
         split, torch.arange(len(split.rows)), 1024, fit.encoding, fit.config.device
     ):
-        losses = _losses(model, x, y, targets, fit.encoding.gain, fit.config.loss, fit.weights)
+        losses = _losses(model, x, y, targets, fit.encoding.gain, fit.config, fit.weights)
         fitted, physics, pred = losses
         loss_sum += _objective(fitted, physics, fit.spec.lam).item() * len(x)
         ade_sum += _ade_m(pred.cpu().numpy(), y.cpu().numpy(), state.numpy(), fit.encoding).sum()
