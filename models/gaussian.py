@@ -11,6 +11,7 @@ import math
 
 import torch
 import torch.nn.functional as F
+from torch import nn
 
 POINT_OUTPUTS, GAUSSIAN_OUTPUTS = 2, 5
 MIN_SD = 1e-4  # ε of the standard deviations, in the model's standardised output units
@@ -54,3 +55,19 @@ def covariance(chol: torch.Tensor) -> torch.Tensor:
     zero = torch.zeros_like(l11)
     lower = torch.stack([torch.stack([l11, zero], -1), torch.stack([l21, l22], -1)], -2)
     return lower @ lower.transpose(-1, -2)
+
+
+class CovarianceFromDetached(nn.Module):
+    """A model's linear head whose covariance outputs read its features detached: the likelihood
+    shapes the covariance without moving the body the mean learns through. Same parameters
+    (`weight`, `bias`) and outputs as the head it wraps."""
+
+    def __init__(self, head: nn.Linear, horizon: int) -> None:
+        super().__init__()
+        self.weight, self.bias, self.horizon = head.weight, head.bias, horizon
+
+    def forward(self, features: torch.Tensor) -> torch.Tensor:
+        out = F.linear(features, self.weight, self.bias).view(-1, self.horizon, GAUSSIAN_OUTPUTS)
+        cov = F.linear(features.detach(), self.weight, self.bias)
+        cov = cov.view(-1, self.horizon, GAUSSIAN_OUTPUTS)[..., 2:]  # (B, H, 3)
+        return torch.cat([out[..., :2], cov], dim=-1).flatten(1)  # (B, H × 5)

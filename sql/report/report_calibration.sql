@@ -1,9 +1,15 @@
 -- grain: one row per chart series × horizon step (the best model without and with physics, and
--- the baselines): observed coverage of the calibrated 50 % and 90 % regions on the test windows
+-- the best baseline): observed coverage of the calibrated 50 % and 90 % regions on the test windows
 -- and their mean areas (km²), averaged over the series' runs (seeds). params: none
 -- materialized: query
 with
-chosen as (select * from report_chosen_runs),
+best_baseline as (
+    select baseline from fct_best_baselines where horizon in (select horizon from report_best)
+),
+chosen as (
+    select * from report_chosen_runs
+    where kind = 'model' or architecture in (select baseline from best_baseline)
+),
 steps as (
     select
         chosen.kind,

@@ -65,7 +65,7 @@ def steps(con: duckdb.DuckDBPyConnection, name: str, step_s: float) -> str:
 
 def calibration(con: duckdb.DuckDBPyConnection, name: str, step_s: float) -> str:
     """Observed coverage of the calibrated 90 % and 50 % regions by minutes ahead, against
-    nominal, for the best model's physics orders and the baselines."""
+    nominal, for the best model's physics orders and the best baseline."""
     if not warehouse.has_relation(con, "fct_calibration"):
         return ""  # evaluated before regions existed
     series: dict[str, tuple[list, list]] = {}
@@ -79,7 +79,7 @@ def calibration(con: duckdb.DuckDBPyConnection, name: str, step_s: float) -> str
     minutes = sorted({x for xs, _ in series.values() for x in xs})
     for level in (90, 50):
         series[f"nominal {level} %"] = (minutes, [float(level)] * len(minutes))
-    title = f"Calibration (test windows): observed coverage of the {name} and baseline regions"
+    title = f"Calibration (test windows): observed coverage of the {name} and best baseline regions"
     return plots.line_chart(title, series, "minutes ahead", "positions inside (%)")
 
 

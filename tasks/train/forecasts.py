@@ -9,7 +9,7 @@ import polars as pl
 import torch
 
 from models import build_model
-from models.gaussian import covariance, forecast
+from models.gaussian import GAUSSIAN_OUTPUTS, CovarianceFromDetached, covariance, forecast
 from models.registry import ModelShape, zero_head
 from tasks.dataset.encoding import Encoding
 from tasks.dataset.regions import (
@@ -29,12 +29,18 @@ from tasks.train.run_data import RunSplit
 from tasks.train.specs import RunSpec
 
 
-def new_model(spec: RunSpec, encoding: Encoding, outputs: int = 2) -> torch.nn.Module:
-    """The untrained model of a spec (`outputs` per step: 2 a point, 5 a Gaussian); a `residual`
-    model starts at zero: its mean is constant velocity."""
+def new_model(
+    spec: RunSpec, encoding: Encoding, outputs: int = 2, detached_covariance: bool = False
+) -> torch.nn.Module:
+    """The untrained model of a spec (`outputs` per step: 2 a point, 5 a Gaussian, whose
+    covariance reads the body's features detached if asked); a `residual` model starts at zero:
+    its mean is constant velocity."""
     shape = ModelShape(encoding.input_steps, spec.model_horizon, encoding.features, outputs)
     model = build_model(spec.architecture, spec.size, shape)
-    return zero_head(model) if spec.target == "residual" else model
+    model = zero_head(model) if spec.target == "residual" else model
+    if detached_covariance and outputs == GAUSSIAN_OUTPUTS:
+        model.head = CovarianceFromDetached(model.head, spec.model_horizon)
+    return model
 
 
 def load_model(spec: RunSpec, encoding: Encoding, folder: Path) -> torch.nn.Module:

@@ -220,7 +220,8 @@ def train_one(
     validation = load_split(windows, "validation", spec, config.validation_limit(), fit.encoding)
     test = load_split(windows, "test", spec, None, fit.encoding)
     outputs = outputs_per_step(config.output)
-    model = new_model(spec, fit.encoding, outputs).to(config.device)
+    detached = config.gaussian_mean == "data_loss"  # the likelihood moves only the covariance
+    model = new_model(spec, fit.encoding, outputs, detached).to(config.device)
     history, best_epoch = _fit(model, train, validation, fit)
     regions, predictions = forecast_run(
         model, validation, test, fit.encoding, config.device, spec.horizon

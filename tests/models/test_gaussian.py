@@ -72,3 +72,21 @@ def test_a_trained_gaussian_head_recovers_the_noise_scale():
         fitted = covariance(chol)[0, 0].numpy()
     assert np.sqrt(np.diag(fitted)) == pytest.approx(sd, rel=0.10)
     assert fitted[0, 1] / math.sqrt(fitted[0, 0] * fitted[1, 1]) == pytest.approx(0.5, abs=0.05)
+
+
+@pytest.mark.parametrize("name", architectures())
+def test_a_detached_covariance_moves_only_the_head(name):
+    from models.gaussian import CovarianceFromDetached
+
+    model = build_model(name, "basic", ModelShape(15, 4, 7, outputs=5))
+    plain = model(torch.ones(2, 15, 7)).detach()
+    model.head = CovarianceFromDetached(model.head, 4)
+    model.eval()
+    out = model(torch.ones(2, 15, 7))
+    if name != "transformer":  # dropout in training mode aside, the same outputs
+        assert torch.allclose(out, plain, atol=1e-6)
+    out[..., 2:].sum().backward()  # a loss of the covariance outputs alone
+    body = [p for n, p in model.named_parameters() if not n.startswith("head.")]
+    assert all(p.grad is None or not p.grad.any() for p in body)
+    assert model.head.weight.grad.abs().sum() > 0
+    assert set(model.state_dict()) >= {"head.weight", "head.bias"}

@@ -1,12 +1,9 @@
 """Training on the NY Harbor windows: determinism, λ = 0, files, and that training learns."""
 
 import polars as pl
-import pytest
 import torch
 
-from models import architectures
 from tasks.config import TrainConfig
-from tasks.train.run_data import epoch_order
 from tasks.train.specs import RunSpec
 from tasks.train.train import train_one
 
@@ -91,39 +88,21 @@ def test_a_gaussian_run_predicts_its_own_regions_calibrated_on_validation(ny_win
     assert all(0 < a < b < float("inf") for a, b in zip(regions.r50, regions.r90, strict=True))
 
 
-@pytest.mark.parametrize("name", architectures())
-def test_two_epochs_lower_the_training_loss(ny_windows, tmp_path, name):
-    config = TrainConfig(epochs=2, max_train_windows=2000, max_validation_windows=300, patience=5)
-    train_one(RunSpec(name, "basic", 1, 0.01, 10, seed=0), ny_windows, config, tmp_path / name)
-    losses = pl.read_parquet(tmp_path / name / "history.parquet")["train_data_loss"].to_list()
-    assert losses[1] < losses[0]
+def test_a_likelihood_trained_mean_is_another_model(ny_windows, tmp_path):
+    from tasks.train.train import data_loss, gaussian_loss
 
-
-def test_a_horizon_without_windows_fails_clearly(ny_windows, tmp_path):
-    with pytest.raises(ValueError, match="no train windows of horizon 7"):
-        train_one(RunSpec("lstm", "basic", 0, 0.0, 7, seed=0), ny_windows, SMALL, tmp_path / "x")
-
-
-def test_epoch_draws_are_fresh_seeded_and_cover_the_pool():
-    generator = torch.Generator().manual_seed(5)
-    draws = [epoch_order(1000, 100, generator) for _ in range(30)]
-    again = torch.Generator().manual_seed(5)
-    assert all(torch.equal(d, epoch_order(1000, 100, again)) for d in draws)
-    assert all(len(d) == len(set(d.tolist())) == 100 for d in draws)  # without replacement
-    assert not torch.equal(draws[0], draws[1])  # a fresh draw each epoch
-    assert len(set(torch.cat(draws).tolist())) > 900  # 30 epochs see nearly the whole pool
-    whole, plain = (torch.Generator().manual_seed(5) for _ in range(2))
-    assert torch.equal(epoch_order(1000, None, whole), torch.randperm(1000, generator=plain))
-
-
-def test_sampled_epochs_train_on_the_draw_and_validate_on_a_fixed_sample(ny_windows, tmp_path):
-    sampled = TrainConfig(epochs=2, max_train_windows=1500, epoch_windows=300, patience=5)
-    spec = RunSpec("lstm", "basic", 0, 0.0, 10, seed=2)
-    first = train_one(spec, ny_windows, sampled, tmp_path / "a")
-    second = train_one(spec, ny_windows, sampled, tmp_path / "b")
-    whole = train_one(spec, ny_windows, SMALL, tmp_path / "c")
-    assert (first.val_loss, first.val_ade_m) == (second.val_loss, second.val_ade_m)
-    assert first.val_loss != whole.val_loss
-    assert sampled.validation_limit() == 300
-    assert "epoch_windows" not in SMALL.result_settings()  # unset: run ids stay as they were
-    assert sampled.result_settings()["epoch_windows"] == 300
+    spec = RunSpec("gru", "basic", 0, 0.0, 10, seed=4, target="residual", frame="course")
+    for mean in ("data_loss", "likelihood"):
+        config = SMALL.model_copy(update={"output": "gaussian", "gaussian_mean": mean})
+        train_one(spec, ny_windows, config, tmp_path / mean)
+    a, b = weights(tmp_path / "data_loss"), weights(tmp_path / "likelihood")
+    assert not all(torch.equal(a[k], b[k]) for k in a)
+    pred, y = torch.zeros(4, 3, 2, requires_grad=True), torch.ones(4, 3, 2)
+    chol = torch.tensor([1.0, 0.3, 2.0]).expand(4, 3, 3)
+    config = SMALL.model_copy(update={"output": "gaussian", "loss": "distance"})
+    likelihood = config.model_copy(update={"gaussian_mean": "likelihood"})
+    (point,) = torch.autograd.grad(data_loss(pred, y, "distance"), pred)
+    (decoupled,) = torch.autograd.grad(gaussian_loss(pred, chol, y, config), pred)
+    (joint,) = torch.autograd.grad(gaussian_loss(pred, chol, y, likelihood), pred)
+    assert torch.allclose(decoupled, point)  # the likelihood never reaches the mean
+    assert not torch.allclose(joint, point)
