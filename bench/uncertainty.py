@@ -8,7 +8,8 @@ context, no physics, 30 minutes, 3 seeds, every training window, up to 40 epochs
 three times on one data dir: `[train] output = "point"` (regions from its validation errors),
 `"gaussian"` (its own covariance; the mean learns by the distance loss, the covariance by the
 likelihood: the product's) and `gaussian-likelihood` (`gaussian_mean = "likelihood"`: mean and
-covariance by the likelihood alone). Prints, and writes to `reports/results/<stem>-regions.md`:
+covariance by the likelihood alone). Prints, and writes to `reports/results/<stem>-regions.md`
+(text from a "## What it shows" heading on is kept: the reading is written by hand):
 coverage of the calibrated 50 % and 90 % regions per step on the test split against the targets
 (88–92 %, 45–55 %), their areas, and vessel-paired comparisons (paired seeds; a baseline's one
 run stands against every seed): Gaussian − point ADE, Gaussian − best baseline 90 % area.
@@ -25,7 +26,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(REPO / "bench"))
-from accuracy import REGIONS, to_toml  # noqa: E402
+from accuracy import MARKER, REGIONS, to_toml  # noqa: E402
 
 GRID = {
     "architectures": ["lstm"],
@@ -242,8 +243,11 @@ def main() -> None:
             "```",
         ]
     )
+    target = REPO / "reports" / "results" / f"{stem}-regions.md"
+    kept = target.read_text().split(MARKER, 1) if target.exists() else []
+    reading = MARKER + kept[1] if len(kept) == 2 else ""  # the hand-written reading stays
     if not args.quick:
-        (REPO / "reports" / "results" / f"{stem}-regions.md").write_text(text + "\n")
+        target.write_text(text + "\n" + reading)
     print(text)
 
 

@@ -100,14 +100,16 @@ def _losses(
     gain: float,
     config: TrainConfig,
     weights: torch.Tensor | None = None,
+    selecting: bool = False,
 ) -> tuple[torch.Tensor, torch.Tensor | None, torch.Tensor]:
     """Data loss, physics loss (on the mean; None without physics) and the mean predictions, in
-    loss units."""
+    loss units; `selecting` (validation): a `data_loss` Gaussian's point loss alone, so its epoch
+    and learning rate are chosen as a point model's are."""
     mean, chol = forecast(model(x), gain)
     pred = mean[:, : y.shape[1]]  # a longer model scored at y's horizon
     chol = None if chol is None else chol[:, : y.shape[1]]
     physics = None if targets is None else physics_loss(pred, targets)
-    if chol is None:
+    if chol is None or (selecting and config.gaussian_mean == "data_loss"):
         return data_loss(pred, y, config.loss, weights), physics, pred
     return gaussian_loss(pred, chol, y, config, weights), physics, pred
 
@@ -143,13 +145,13 @@ def _objective(fitted: torch.Tensor, physics: torch.Tensor | None, lam: float) -
 
 @torch.no_grad()
 def validate(model: torch.nn.Module, split: RunSplit, fit: Fit) -> tuple[float, float]:
-    """Validation loss (the training objective) and ADE in metres."""
+    """Validation loss (the training objective; see `_losses` for a Gaussian) and ADE in metres."""
     model.eval()
     loss_sum, ade_sum = 0.0, 0.0
     for x, y, state, targets in batches(
         split, torch.arange(len(split.rows)), 1024, fit.encoding, fit.config.device
     ):
-        losses = _losses(model, x, y, targets, fit.encoding.gain, fit.config, fit.weights)
+        losses = _losses(model, x, y, targets, fit.encoding.gain, fit.config, fit.weights, True)
         fitted, physics, pred = losses
         loss_sum += _objective(fitted, physics, fit.spec.lam).item() * len(x)
         ade_sum += _ade_m(pred.cpu().numpy(), y.cpu().numpy(), state.numpy(), fit.encoding).sum()
