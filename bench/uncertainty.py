@@ -202,24 +202,11 @@ def comparison_lines(outcomes: dict, name: str) -> list[str]:
     ]
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("region", choices=["gulf", "salish"])
-    parser.add_argument("--data-dir", type=Path, help="keep the data here (default: a temp dir)")
-    parser.add_argument("--quick", action="store_true", help="one epoch: check the bench runs")
-    args = parser.parse_args()
-    from flows.api import shared_api
-
-    with tempfile.TemporaryDirectory(prefix="vessel-pinn-regions-") as tmp:
-        data = args.data_dir or Path(tmp) / "data"
-        with shared_api():
-            outcomes = {
-                v: run_output(args.region, v, data, Path(tmp), args.quick) for v in VARIANTS
-            }
+def results_text(stem: str, region: str, outcomes: dict) -> str:
+    """The results file's measured part, in markdown."""
     commit = subprocess.run(
         ["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True, text=True
     ).stdout.strip()
-    stem = REGIONS[args.region][0]
     text = "\n".join(
         [
             f"# {stem}: prediction regions (commit {commit})",
@@ -239,10 +226,29 @@ def main() -> None:
             "",
             "## Config (Gaussian)",
             "```toml",
-            bench_config(args.region, "gaussian"),
+            bench_config(region, "gaussian"),
             "```",
         ]
     )
+    return text
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("region", choices=["gulf", "salish"])
+    parser.add_argument("--data-dir", type=Path, help="keep the data here (default: a temp dir)")
+    parser.add_argument("--quick", action="store_true", help="one epoch: check the bench runs")
+    args = parser.parse_args()
+    from flows.api import shared_api
+
+    with tempfile.TemporaryDirectory(prefix="vessel-pinn-regions-") as tmp:
+        data = args.data_dir or Path(tmp) / "data"
+        with shared_api():
+            outcomes = {
+                v: run_output(args.region, v, data, Path(tmp), args.quick) for v in VARIANTS
+            }
+    stem = REGIONS[args.region][0]
+    text = results_text(stem, args.region, outcomes)
     target = REPO / "reports" / "results" / f"{stem}-regions.md"
     kept = target.read_text().split(MARKER, 1) if target.exists() else []
     reading = MARKER + kept[1] if len(kept) == 2 else ""  # the hand-written reading stays

@@ -146,6 +146,6 @@ def test_every_selected_model_is_compared_with_no_physics_and_the_best_baseline(
         data,
         "select count(*), bool_and(low_power), bool_and(p_holm >= p_value) from fct_comparisons",
     )[0]
-    assert count == per_case_metric * 2 * 2 and low_power and holm_ok
+    assert count == per_case_metric * 2 * 4 and low_power and holm_ok  # ade, fde, area_90, nll
     seeds = query(data, "select distinct seeds from fct_comparisons")
     assert seeds == [(1,)]

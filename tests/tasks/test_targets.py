@@ -87,15 +87,21 @@ def test_the_numpy_constant_velocity_of_the_targets_is_the_torch_baseline(dtype)
 
 @pytest.mark.parametrize("name", architectures())
 @pytest.mark.parametrize(("frame", "rich"), [("north_east", False), ("course", True)])
-def test_an_untrained_residual_model_is_constant_velocity(name, frame, rich):
+@pytest.mark.parametrize("outputs", [2, 5])
+def test_an_untrained_residual_model_is_constant_velocity(name, frame, rich, outputs):
+    from models.gaussian import forecast
+
     raw = windows_near(29.5, -94.0, 64, 15, seed=3)
     code = encoding("residual", raw, 15, frame, rich)
     assert code.features == (13 if rich else 7)
     torch.manual_seed(0)
-    model = new_model(RunSpec(name, "basic", 0, 0.0, 15, 0, target="residual"), code)
+    spec = RunSpec(name, "basic", 0, 0.0, 15, 0, target="residual")
+    model = new_model(spec, code, outputs, detached_covariance=outputs == 5)
     origin = np.ascontiguousarray(raw[:, W_IN - 1])
     with torch.no_grad():
-        out = model(torch.from_numpy(code.inputs(raw[:, :W_IN]))).numpy() * code.gain
+        mean, _ = forecast(model(torch.from_numpy(code.inputs(raw[:, :W_IN]))), code.gain)
+        assert not mean.any()  # a zero head: the mean offset over CV is exactly 0
+        out = mean.numpy()
     pred = code.to_latlon(out, origin)  # (B, 15, 2)
     cv = constant_velocity(torch.from_numpy(origin), 15, STEP_S).numpy()
     gap = haversine_m(pred[..., 0], pred[..., 1], cv[..., 0], cv[..., 1])  # (B, 15)
