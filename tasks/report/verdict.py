@@ -241,8 +241,8 @@ def unreachable_verdicts(con: duckdb.DuckDBPyConnection) -> list[str]:
     if not warehouse.has_relation(con, "fct_comparisons"):
         return []
     vessels, comparisons = con.execute(
-        "select max(vessels), count(*) from fct_comparisons"
-    ).fetchall()[0]
+        "select max(vessels), count(*) from fct_comparisons where metric in ('ade', 'fde')"
+    ).fetchall()[0]  # the error verdicts' Holm family (the region rows are their own)
     if not vessels or comparisons * 2.0 / 2**vessels < ALPHA:
         return []
     return [

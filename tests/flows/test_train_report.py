@@ -127,6 +127,9 @@ def test_the_report_leads_with_the_verdict_and_writes_its_tables_as_csv(trained,
     regions = re.search(r"Its calibrated 90 % regions 10 minutes ahead held ([\d.]+) %", html)
     assert regions and 50.0 <= float(regions[1]) <= 100.0
     assert html.index("calibrated 90 % regions") < html.index("<table")
+    holm = re.search(r"Holm correction over (\d+) comparisons", html)
+    errors = "select count(*) from fct_comparisons where metric in ('ade', 'fde')"
+    assert holm and int(holm[1]) == query(data, errors)[0][0]  # the error verdicts' family
     assert (
         "One seed only" in html and "fewer than 10" in html
     )  # the smoke grid: 1 seed, few vessels
