@@ -13,7 +13,6 @@ from flows.edge import GuardedApp, absolute, fail, guarded, setup_output, wareho
 if TYPE_CHECKING:
     from tasks.config import Config
 
-
 app = GuardedApp(
     add_completion=False,
     no_args_is_help=True,
@@ -236,6 +235,20 @@ def predict(
         lambda: write_predictions(data_dir, run, input, out, settings, source, max_age_min)
     )
     typer.echo(f"{out}: {predicted} vessels predicted, {skipped} skipped (see the reason column)")
+
+
+@app.command()
+def export(
+    out: Annotated[Path, typer.Option("--out", help="A folder for the GeoParquet and GeoJSON")],
+    config: ConfigOpt = None,
+    data_dir: DataDirOpt = Path("data"),
+) -> None:
+    """Test tracks, predicted tracks and regions as GeoParquet and GeoJSON (QGIS, GeoPandas)."""
+    if config is not None:  # accepted like every command; the export needs no settings
+        _config(config)
+    from tasks.export.export import export_text
+
+    typer.echo(guarded(lambda: export_text(data_dir, out)))
 
 
 @app.command()

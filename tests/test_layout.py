@@ -20,6 +20,7 @@ STAGES = (
     "evaluate",
     "predict",
     "report",
+    "export",
     "inspect",
 )
 CHECKED = ("flows", "tasks", "models", "tests", "bench")
@@ -103,6 +104,7 @@ DOCUMENTED = {
     ("tasks.predict", "tasks.trajectory"),
     ("tasks.report", "tasks.dataset"),
     ("tasks.report", "tasks.evaluate"),
+    ("tasks.export", "tasks.dataset"),
     ("tasks.inspect", "tasks.dataset"),
     ("tasks.inspect", "tasks.prepare"),
     ("tasks.inspect", "tasks.train"),

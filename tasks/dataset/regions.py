@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import polars as pl
+from numpy.typing import ArrayLike
 
 from tasks.dataset.relative import COG, SOG, local_m, to_frame
 
@@ -135,6 +136,28 @@ def region_columns(parts: tuple, state: np.ndarray, regions: Regions) -> dict[st
         "r50": np.tile(np.asarray(regions.r50[:steps]), len(state)),
         "r90": np.tile(np.asarray(regions.r90[:steps]), len(state)),
     }
+
+
+def ellipse_outline(
+    east_m: ArrayLike,
+    north_m: ArrayLike,
+    major_m: ArrayLike,
+    minor_m: ArrayLike,
+    bearing_deg: ArrayLike,
+    n: int = 48,
+) -> np.ndarray:
+    """Ellipses' closed outlines [..., n + 1, 2] of (east, north) metres from centres, semi-axes
+    and the major axis's bearing (degrees clockwise from north), each argument broadcast."""
+    t = np.linspace(0.0, 2 * np.pi, n + 1)
+    e, no, a, m, b = (
+        np.asarray(v, dtype=np.float64)[..., None]
+        for v in (east_m, north_m, major_m, minor_m, bearing_deg)
+    )
+    b = np.radians(b)
+    along, across = a * np.cos(t), m * np.sin(t)  # [..., n + 1]
+    east = e + along * np.sin(b) + across * np.cos(b)
+    north = no + along * np.cos(b) - across * np.sin(b)
+    return np.stack([east, north], axis=-1)
 
 
 def ellipse_axes(frame: pl.DataFrame, level: str = "r90") -> pl.DataFrame:

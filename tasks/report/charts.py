@@ -1,24 +1,24 @@
-"""The report's SVG charts, from the report marts and the prepared test arrays."""
+"""The report's charts (Plotly), from the report marts: skill, errors, λ, calibration, strata."""
 
+import math
 from pathlib import Path
 from typing import Any
 
 import duckdb
-import numpy as np
-import polars as pl
+import plotly.graph_objects as go
 
-from models.geodesy import to_local_m
 from tasks import warehouse
 from tasks.config import ReportConfig
-from tasks.dataset.regions import REGION_COLUMNS, ellipse_axes
-from tasks.dataset.target_stats import load_target_stats
 from tasks.evaluate.labels import ORDER_LABELS
-from tasks.layout import TARGET_STATS_FILE, raw_file
-from tasks.report import maps, plots
+from tasks.report import maps
+from tasks.report.figures import colour, figure, to_div
+from tasks.report.headline import run_label
+from tasks.report.strata import strata
 from tasks.report.tables import rows
-from tasks.report.verdict import physics_verdicts
+from tasks.report.verdict import BASELINE_SHORT, physics_verdicts
 
-SPLIT_ORDER = ("train", "validation", "test")
+VERDICT_COLOURS = {"better": "#2ca02c", "worse": "#d62728", "no clear difference": "#5b6478"}
+QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
 
 
 def _best_name(con: duckdb.DuckDBPyConnection) -> str:
@@ -26,8 +26,54 @@ def _best_name(con: duckdb.DuckDBPyConnection) -> str:
     return f"{best[0]['architecture']} {best[0]['size']}, {best[0]['target']}" if best else ""
 
 
-def box(con: duckdb.DuckDBPyConnection) -> str:
-    """Per-window ADE per architecture and physics order, the baselines as their own boxes."""
+def skill(results: list[dict[str, Any]], horizon_text: str) -> go.Figure | None:
+    """Skill against the best baseline of every model at one horizon, sorted, best on top; the
+    baselines as reference lines."""
+    models = sorted((r for r in results if r["kind"] == "model"), key=lambda r: r["skill_pct"])
+    if not models:
+        return None
+    fig = figure(
+        f"Skill against the best baseline, {horizon_text} minutes ahead (Case 1, test)",
+        "skill (%): 100 · (1 − ADE / best baseline's ADE)",
+        "",
+        height=120 + 22 * len(models),
+    )
+    for order in sorted({r["physics_order"] for r in models}):
+        shown = [r for r in models if r["physics_order"] == order]
+        fig.add_trace(
+            go.Bar(
+                x=[r["skill_pct"] for r in shown],
+                y=[run_label(r) for r in shown],
+                orientation="h",
+                name=ORDER_LABELS[order],
+                marker={"color": colour(order)},
+                customdata=[[r["ade_m"], r["fde_m"], r["seeds"]] for r in shown],
+                hovertemplate="%{y}<br>skill %{x:+.1f} %<br>ADE %{customdata[0]:,.0f} m, "
+                "FDE %{customdata[1]:,.0f} m<br>%{customdata[2]} seed(s)<extra></extra>",
+            )
+        )
+    _baseline_lines(fig, [r for r in results if r["kind"] == "baseline"])
+    order = [run_label(r) for r in models]
+    fig.update_yaxes(categoryorder="array", categoryarray=order)
+    fig.update_layout(barmode="overlay", margin={"l": 250, "t": 40})
+    return fig
+
+
+def _baseline_lines(fig: go.Figure, baselines: list[dict[str, Any]]) -> None:
+    """Each baseline's skill as a dotted vertical line, labelled with its ADE."""
+    baselines = sorted(baselines, key=lambda r: r["skill_pct"])
+    for i, r in enumerate(baselines):  # labels alternate ends, so neighbours do not overlap
+        name = BASELINE_SHORT.get(r["architecture"], r["architecture"])
+        fig.add_vline(
+            x=r["skill_pct"],
+            line={"dash": "dot", "color": "#1d2330", "width": 1},
+            annotation={"text": f"{name} ({r['ade_m']:,.0f} m)", "textangle": -90},
+            annotation_position="top left" if i % 2 else "bottom left",
+        )
+
+
+def box(con: duckdb.DuckDBPyConnection) -> go.Figure | None:
+    """Per-window ADE per architecture and physics order (5/25/50/75/95 %), and the baselines."""
     groups: dict[str, dict[str, list[float]]] = {}
     for r in rows(
         con, "select * from report_window_errors order by kind desc, architecture, physics_order"
@@ -35,11 +81,60 @@ def box(con: duckdb.DuckDBPyConnection) -> str:
         group = r["architecture"] if r["kind"] == "model" else "baselines"
         name = r["order_label"] if r["kind"] == "model" else r["architecture"]
         groups.setdefault(group, {}).setdefault(name, []).append(r["ade_m"])
-    title = "Per-window ADE (Case 1) by architecture and physics order, and the baselines"
-    return plots.box_chart(title, groups, "ADE (m)")
+    if not groups:
+        return None
+    fig = figure(
+        "Per-window ADE (Case 1) by architecture and physics order, and the baselines; "
+        "whiskers 5–95 %",
+        "",
+        "ADE (m)",
+    )
+    series = list(dict.fromkeys(name for inner in groups.values() for name in inner))
+    for i, name in enumerate(series):
+        present = [(g, sorted(inner[name])) for g, inner in groups.items() if inner.get(name)]
+        stats = [[_quantile(v, q) for q in QUANTILES] for _, v in present]
+        fig.add_trace(
+            go.Box(
+                x=[g for g, _ in present],
+                lowerfence=[s[0] for s in stats],
+                q1=[s[1] for s in stats],
+                median=[s[2] for s in stats],
+                q3=[s[3] for s in stats],
+                upperfence=[s[4] for s in stats],
+                mean=[sum(v) / len(v) for _, v in present],
+                name=name,
+                marker={"color": colour(i)},
+                offsetgroup=name,
+            )
+        )
+    fig.update_layout(boxmode="group")
+    return fig
 
 
-def lambda_sweep(con: duckdb.DuckDBPyConnection) -> str:
+def _quantile(ordered: list[float], q: float) -> float:
+    pos = (len(ordered) - 1) * q
+    lo, hi = math.floor(pos), math.ceil(pos)
+    return ordered[lo] + (ordered[hi] - ordered[lo]) * (pos - lo)
+
+
+def _lines(
+    fig: go.Figure, series: dict[str, tuple[list, list]], unit: str, dashed: tuple = ()
+) -> go.Figure:
+    for i, (name, (xs, ys)) in enumerate(series.items()):
+        fig.add_trace(
+            go.Scatter(
+                x=xs,
+                y=ys,
+                mode="lines+markers",
+                name=name,
+                line={"color": colour(i), "dash": "dash" if name in dashed else "solid"},
+                hovertemplate=f"{name}<br>%{{x:g}}: %{{y:,.1f}} {unit}<extra></extra>",
+            )
+        )
+    return fig
+
+
+def lambda_sweep(con: duckdb.DuckDBPyConnection) -> go.Figure | None:
     """Validation ADE against λ, one line per architecture and physics order."""
     series: dict[str, tuple[list, list]] = {}
     for r in rows(con, "select * from report_lambda_sweep"):
@@ -48,26 +143,35 @@ def lambda_sweep(con: duckdb.DuckDBPyConnection) -> str:
         )
         xs.append(r["lam"])
         ys.append(r["val_ade_m"])
-    title = "Validation ADE against λ (each architecture's chosen size and target)"
-    return plots.line_chart(title, series, "λ (log scale)", "validation ADE (m)", True, False)
+    if not series:
+        return None
+    fig = figure(
+        "Validation ADE against λ (each architecture's chosen size and target)",
+        "λ",
+        "validation ADE (m)",
+    )
+    fig.update_xaxes(type="log")
+    return _lines(fig, series, "m")
 
 
-def steps(con: duckdb.DuckDBPyConnection, name: str, step_s: float) -> str:
+def steps(con: duckdb.DuckDBPyConnection, name: str, step_s: float) -> go.Figure | None:
     """Mean error by minutes ahead for the best model's physics orders and the baselines."""
     series: dict[str, tuple[list, list]] = {}
     for r in rows(con, "select * from report_step_errors"):
         xs, ys = series.setdefault(r["label"], ([], []))
         xs.append(r["step"] * step_s / 60.0)
         ys.append(r["error_m"])
+    if not series:
+        return None
     title = f"Error by horizon step (Case 1): {name} by physics order, and the baselines"
-    return plots.line_chart(title, series, "minutes ahead", "mean error (m)")
+    return _lines(figure(title, "minutes ahead", "mean error (m)"), series, "m")
 
 
-def calibration(con: duckdb.DuckDBPyConnection, name: str, step_s: float) -> str:
+def calibration(con: duckdb.DuckDBPyConnection, name: str, step_s: float) -> go.Figure | None:
     """Observed coverage of the calibrated 90 % and 50 % regions by minutes ahead, against
     nominal, for the best model's physics orders and the best baseline."""
     if not warehouse.has_relation(con, "fct_calibration"):
-        return ""  # evaluated before regions existed
+        return None  # evaluated before regions existed
     series: dict[str, tuple[list, list]] = {}
     for r in warehouse.run_query(con, "report_calibration", {}).to_pylist():
         for level in (90, 50):
@@ -75,146 +179,98 @@ def calibration(con: duckdb.DuckDBPyConnection, name: str, step_s: float) -> str
             xs.append(r["step"] * step_s / 60.0)
             ys.append(100 * r[f"coverage_{level}"])
     if not series:
-        return ""
+        return None
     minutes = sorted({x for xs, _ in series.values() for x in xs})
-    for level in (90, 50):
-        series[f"nominal {level} %"] = (minutes, [float(level)] * len(minutes))
+    nominal = {f"nominal {level} %": (minutes, [float(level)] * len(minutes)) for level in (90, 50)}
     title = f"Calibration (test windows): observed coverage of the {name} and best baseline regions"
-    return plots.line_chart(title, series, "minutes ahead", "positions inside (%)")
+    fig = figure(title, "minutes ahead", "positions inside (%)")
+    return _lines(fig, series | nominal, "%", dashed=tuple(nominal))
 
 
-def forest(con: duckdb.DuckDBPyConnection) -> str:
+def forest(con: duckdb.DuckDBPyConnection) -> go.Figure | None:
     """Each architecture's physics comparisons: mean difference in ADE and its interval."""
     entries = [
-        {
-            "label": f"{e['architecture']}: {c['treatment']} − {c['control']}"
-            + (" †" if c["low_power"] else ""),
-            "mean": c["mean_diff_m"],
-            "low": c["ci_low_m"],
-            "high": c["ci_high_m"],
-            "verdict": c["verdict"],
-        }
+        (f"{e['architecture']}: {c['treatment']} − {c['control']}", c)
         for e in physics_verdicts(con)
         for c in e["comparisons"]
     ]
-    title = "Physics loss: treatment − control ADE per window (95 % interval over vessels)"
-    return plots.forest_chart(
-        title, entries, "ADE difference (m); left of 0: the treatment errs less"
+    if not entries:
+        return None
+    fig = figure(
+        "Physics loss: treatment − control ADE per window (95 % interval over vessels)",
+        "ADE difference (m); left of 0: the treatment errs less",
+        "",
+        height=140 + 24 * len(entries),
     )
-
-
-def track_map(con: duckdb.DuckDBPyConnection, max_points: int) -> str:
-    """Every segment's interpolated track, coloured by split."""
-    lines: dict[str, dict[int, list[tuple[float, float]]]] = {s: {} for s in SPLIT_ORDER}
-    points = warehouse.run_query(con, "report_segment_tracks", {"max_points": max_points})
-    for r in points.to_pylist():
-        lines.setdefault(r["split"], {}).setdefault(r["segment_id"], []).append(
-            (r["lat"], r["lon"])
+    for verdict, hue in VERDICT_COLOURS.items():
+        shown = [(label, c) for label, c in entries if c["verdict"] == verdict]
+        if not shown:
+            continue
+        fig.add_trace(
+            go.Scatter(
+                x=[c["mean_diff_m"] for _, c in shown],
+                y=[label + (" †" if c["low_power"] else "") for label, c in shown],
+                error_x={
+                    "type": "data",
+                    "symmetric": False,
+                    "array": [c["ci_high_m"] - c["mean_diff_m"] for _, c in shown],
+                    "arrayminus": [c["mean_diff_m"] - c["ci_low_m"] for _, c in shown],
+                },
+                mode="markers",
+                marker={"symbol": "square", "size": 9, "color": hue},
+                name=verdict,
+                hovertemplate="%{y}<br>Δ %{x:+,.0f} m<extra>" + verdict + "</extra>",
+            )
         )
-    tracks = {split: list(by_segment.values()) for split, by_segment in lines.items() if by_segment}
-    return maps.map_chart("Every segment's track, coloured by split", tracks)
+    fig.add_vline(x=0, line={"dash": "dash", "color": "#1d2330", "width": 1})
+    fig.update_layout(margin={"l": 250})
+    return fig
 
 
-def tracks(con: duckdb.DuckDBPyConnection, prepared: Path | None, name: str) -> list[str]:
-    """Observed history, true future and predictions, in metres from the last observed point."""
-    if prepared is None or not (prepared / TARGET_STATS_FILE).exists():
-        return []
-    input_steps = load_target_stats(prepared).input_steps
-    raw = np.load(prepared / raw_file("test"), mmap_mode="r")
-    by_window: dict[int, dict[str, list]] = {}
-    starts: dict[int, int] = {}
-    last_regions: dict[int, dict[str, dict]] = {}
-    for r in rows(con, "select * from report_tracks"):
-        starts[r["window_id"]] = r["start_idx"]
-        by_window.setdefault(r["window_id"], {}).setdefault(r["series"], []).append(
-            (r["lat"], r["lon"])
+def epochs(con: duckdb.DuckDBPyConnection) -> go.Figure | None:
+    """Training seconds per epoch by physics order."""
+    found = rows(con, "select * from report_epoch_seconds")
+    if not found:
+        return None
+    fig = figure("Training seconds per epoch by physics order", "", "s / epoch")
+    labels = [ORDER_LABELS[r["physics_order"]] for r in found]
+    fig.add_trace(
+        go.Bar(
+            x=labels,
+            y=[r["seconds"] for r in found],
+            marker={"color": [colour(r["physics_order"]) for r in found]},
+            hovertemplate="%{x}: %{y:.2f} s / epoch<extra></extra>",
+            showlegend=False,
         )
-        if r.get("r90") is not None:  # the last step's region is the one drawn
-            last_regions.setdefault(r["window_id"], {})[r["series"]] = r
-    charts = []
-    for window_id, series in by_window.items():
-        history = np.asarray(raw[starts[window_id] : starts[window_id] + input_steps, :2])
-        origin = history[-1]
-        shown = {"observed history": history} | {
-            label: np.vstack([origin, points]) for label, points in series.items()
-        }
-        metres = {}
-        for label, points in shown.items():
-            north, east = to_local_m(points[:, 0], points[:, 1], origin[0], origin[1])
-            metres[label] = list(zip(east.tolist(), north.tolist(), strict=True))
-        ellipses = _ellipses(last_regions.get(window_id, {}), origin, list(shown))
-        charts.append(maps.track_chart(f"Test window {window_id}: {name}", metres, ellipses))
-    return charts
-
-
-def _ellipses(last: dict[str, dict], origin: np.ndarray, labels: list[str]) -> list[tuple]:
-    """The calibrated 90 % ellipse at each series' last step: (series index, east m, north m,
-    semi-major m, semi-minor m, bearing°)."""
-    out = []
-    for label, r in last.items():
-        axes = ellipse_axes(pl.DataFrame([{k: r[k] for k in REGION_COLUMNS}])).row(0)
-        north, east = to_local_m(np.array(r["lat"]), np.array(r["lon"]), origin[0], origin[1])
-        out.append((labels.index(label), float(east), float(north), *axes))
-    return out
-
-
-def prior_map(con: duckdb.DuckDBPyConnection, max_cells: int) -> str:
-    """The traffic prior: where the training vessels sailed, and which way."""
-    if not warehouse.has_relation(con, "fct_traffic_cells"):
-        return ""
-    cells = warehouse.run_query(con, "report_traffic_cells", {"max_cells": max_cells}).to_pylist()
-    title = "The traffic prior (training vessels only): points per cell and their mean heading"
-    return maps.density_map(title, cells)
-
-
-def strata(con: duckdb.DuckDBPyConnection, name: str) -> dict[str, str]:
-    """Skill against the best baseline by manoeuvre and by ship-type group, one chart each."""
-    if not all(warehouse.has_relation(con, t) for t in ("fct_strata", "fct_strata_comparisons")):
-        return {}  # evaluated before strata existed: `vessel-pinn train` scores them
-    groups: dict[str, dict[str, dict[str, float]]] = {}
-    whiskers: dict[str, dict[tuple[str, str], tuple[float, float]]] = {}
-    for r in warehouse.run_query(con, "report_strata", {}).to_pylist():
-        if r["kind"] == "baseline":
-            continue  # the best baseline is the zero line; the oracle is the ceiling
-        stratum = f"{r['stratum']} ({r['vessels']} v)"
-        groups.setdefault(r["dimension"], {}).setdefault(stratum, {})[r["label"]] = r["skill_pct"]
-        if r["skill_low_pct"] is not None:
-            interval = (r["skill_low_pct"], r["skill_high_pct"])
-            whiskers.setdefault(r["dimension"], {})[stratum, r["label"]] = interval
-    titles = {"manoeuvre": "by observed manoeuvre", "ship_group": "by ship-type group"}
-    return {
-        dimension: plots.grouped_bar_chart(
-            f"Skill against the best baseline {titles[dimension]} (Case 1; 95 % interval over "
-            f"vessels where a stratum has ≥ 10): {name}",
-            by_stratum,
-            "skill (%)",
-            whiskers.get(dimension),
-        )
-        for dimension, by_stratum in groups.items()
-    }
+    )
+    return fig
 
 
 def gather_charts(
-    con: duckdb.DuckDBPyConnection, prepared: Path | None, step_s: float, settings: ReportConfig
+    con: duckdb.DuckDBPyConnection,
+    prepared: Path | None,
+    step_s: float,
+    settings: ReportConfig,
+    skill_chart: go.Figure | None,
 ) -> dict[str, Any]:
-    """Every chart of the report."""
+    """Every chart of the report, each a `<div>` (empty string where there is nothing to draw)."""
     name = _best_name(con)
-    epochs = {
-        ORDER_LABELS[r["physics_order"]]: r["seconds"]
-        for r in rows(con, "select * from report_epoch_seconds")
-    }
-    return {
-        "best_model": name,
+    figures = {
+        "skill": skill_chart,
         "box": box(con),
-        "epochs": plots.bar_chart(
-            "Training seconds per epoch by physics order", epochs, "s / epoch"
-        ),
+        "epochs": epochs(con),
         "lambda": lambda_sweep(con),
         "steps": steps(con, name, step_s),
         "calibration": calibration(con, name, step_s),
         "forest": forest(con),
-        "map": track_map(con, settings.map_points),
-        "prior": prior_map(con, settings.prior_cells),
-        "strata": strata(con, name),
-        "tracks": tracks(con, prepared, name),
+        "map": maps.track_map(con, settings.map_points),
+        "prior": maps.prior_map(con, settings.prior_cells),
     }
+    charts: dict[str, Any] = {
+        key: "" if fig is None else to_div(fig, f"chart-{key}") for key, fig in figures.items()
+    }
+    charts["strata"] = [to_div(f, f"chart-strata-{i}") for i, f in enumerate(strata(con, name))]
+    tracks = maps.tracks(con, prepared, name)
+    charts["tracks"] = [to_div(f, f"chart-track-{i}") for i, f in enumerate(tracks)]
+    charts["best_model"] = name
+    return charts

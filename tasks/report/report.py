@@ -21,7 +21,9 @@ from tasks.layout import REPO_ROOT
 from tasks.lazy_task import task
 from tasks.paths import DataDir
 from tasks.report.builds import check_build_dir, record_build, write_report
-from tasks.report.charts import gather_charts
+from tasks.report.charts import gather_charts, skill
+from tasks.report.figures import plotly_js
+from tasks.report.headline import headline_card, physics_matrix, short_warning
 from tasks.report.tables import gather_data, gather_tables, rows
 from tasks.report.verdict import (
     interval,
@@ -72,8 +74,8 @@ def render_report(
     settings: ReportConfig,
     started: float,
 ) -> str:
-    """The report's HTML, self-contained (inline CSS and SVG); minutes ahead from the data
-    version's own grid step."""
+    """The report's HTML, self-contained (inline CSS, Plotly's JavaScript and the charts);
+    minutes ahead from the data version's own grid step."""
     version = current_version(con)
     facts = current_facts(data.root, version)
     step_s = step_of(facts)
@@ -81,10 +83,9 @@ def render_report(
         build_comparisons(con)
     for stem in REPORT_TABLES:
         warehouse.build(con, stem, {"track_windows": settings.track_windows})
-    env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(TEMPLATES), autoescape=True, undefined=jinja2.StrictUndefined
-    )
-    context = {
+    first_screen, skill_chart = _first_screen(con, step_s)
+    prepared = data.prepared(version) if version else None
+    context = first_screen | {
         "verdicts": verdicts(con, step_s),
         "period_tested": period_tested(con, facts),
         "minutes": lambda steps: minutes_text(steps, step_s),
@@ -93,7 +94,7 @@ def render_report(
         "interval": interval,
         "tables": gather_tables(con),
         "data": gather_data(con),
-        "charts": gather_charts(con, data.prepared(version) if version else None, step_s, settings),
+        "charts": gather_charts(con, prepared, step_s, settings, skill_chart),
         "runs": rows(con, RUN_COUNTS_SQL, {"v": version}),
         "config_text": config_text,
         "data_version": version,
@@ -102,7 +103,23 @@ def render_report(
         "css": (TEMPLATES / "report.css").read_text(),
     }
     context["duration_s"] = time.perf_counter() - started
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(TEMPLATES), autoescape=True, undefined=jinja2.StrictUndefined
+    )
     return env.get_template("report.html.j2").render(**context)
+
+
+def _first_screen(con: duckdb.DuckDBPyConnection, step_s: float) -> tuple[dict, str | None]:
+    """The headline card, the physics matrix and the skill chart (its div, or None)."""
+    card = headline_card(con, step_s)
+    skill_chart = skill(card["results"], card["minutes"]) if card else None
+    context = {
+        "card": card,
+        "physics_matrix": physics_matrix(con),
+        "short_warning": short_warning,
+        "plotly_js": plotly_js(),
+    }
+    return context, skill_chart
 
 
 def csv_files(con: duckdb.DuckDBPyConnection) -> dict[str, bytes]:
@@ -117,7 +134,7 @@ def csv_files(con: duckdb.DuckDBPyConnection) -> dict[str, bytes]:
 
 @task(task_run_name="report")
 def report_task(data_dir: Path, settings: ReportConfig, config_text: str, build_dir: Path) -> str:
-    """Render, write and record the report; publish a markdown artifact with the verdict."""
+    """Render, write and record the report; publish the verdict as Prefect artifacts."""
     started = time.perf_counter()
     check_build_dir(Path(build_dir), Path(data_dir))
     with warehouse.connect(Path(data_dir)) as con:
@@ -134,19 +151,39 @@ def report_task(data_dir: Path, settings: ReportConfig, config_text: str, build_
         sentences += [v["sentence"] for v in verdicts(con, step_s)]
         sentences += [physics_sentence(e) for e in physics_verdicts(con)]
         sentences += [f"⚠ {w}" for w in warnings(con, LOW_POWER_VESSELS)]
+        card = headline_card(con, step_s)
         path = write_report(html, Path(build_dir), csv_files(con))
         record_build(con, path)
-    _artifact(headline, sentences, path)
+    _artifact(headline, card, sentences, path)
     return str(path)
 
 
-def _artifact(headline: list[dict], sentences: list[str], path: Path) -> None:
-    from prefect.artifacts import create_markdown_artifact
+def _card_markdown(card: dict | None) -> str:
+    if card is None:
+        return "**No model results yet**: train the grid first."
+    r, low_high = card["row"], card["skill_interval"]
+    text = (
+        f"**{card['model']}**, {card['minutes']} min ahead: skill **{r['skill_pct']:+.1f} %** "
+        f"against {card['baseline']} (ADE {r['ade_m']:,.0f} m vs {r['best_baseline_ade_m']:,.0f} m)"
+    )
+    if low_high:
+        text += (
+            f"; 95 % interval over {card['comparison']['vessels']} vessels "
+            f"{low_high[0]:+.1f} to {low_high[1]:+.1f} %, {card['comparison']['verdict']}"
+        )
+    return text + "."
+
+
+def _artifact(headline: list[dict], card: dict | None, sentences: list[str], path: Path) -> None:
+    """Publish the verdict to the Prefect UI: a markdown artifact (the headline card, every
+    sentence, the headline table) and a table artifact of the headline rows."""
+    from prefect.artifacts import create_markdown_artifact, create_table_artifact
 
     lines = [
         "| model | target | order | λ | ADE (m) | FDE (m) | skill | ADE change |",
         "|---|---|---|---|---:|---:|---:|---:|",
     ]
+    table = []
     for r in headline:
         change = "" if r["ade_reduction_pct"] is None else f"{r['ade_reduction_pct']:+.1f} %"
         skill = "" if r["skill_pct"] is None else f"{r['skill_pct']:+.1f} %"
@@ -155,8 +192,17 @@ def _artifact(headline: list[dict], sentences: list[str], path: Path) -> None:
             f"| {r['architecture']} {r['size']} | {r['target']} | {order} | {r['lam']:g} "
             f"| {r['ade_m']:,.0f} | {r['fde_m']:,.0f} | {skill} | {change} |"
         )
+        table.append({k: v for k, v in r.items()} | {"order": order})
     create_markdown_artifact(
         key="vessel-pinn-report",
-        markdown=f"Report: `{path}`\n\n" + "\n\n".join(sentences) + "\n\n" + "\n".join(lines),
+        markdown=f"{_card_markdown(card)}\n\nReport: `{path}`\n\n"
+        + "\n\n".join(sentences)
+        + "\n\n"
+        + "\n".join(lines),
         description="Headline results",
+    )
+    create_table_artifact(
+        key="vessel-pinn-results",
+        table=table,
+        description="Case 1 test results, lowest ADE first (models and baselines)",
     )

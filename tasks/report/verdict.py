@@ -15,6 +15,12 @@ BASELINE_NAMES = {
     "ctra": "CTRA dead reckoning (constant turn rate and acceleration)",
     "lanes": "lanes (CV plus the training vessels' mean departure from it where the vessel is)",
 }
+BASELINE_SHORT = {
+    "stationary": "stationary",
+    "cv": "constant velocity",
+    "ctra": "CTRA",
+    "lanes": "lanes",
+}
 VERDICT_SQL = """
 with
 results as (select * from fct_results where "case" = 'case1'),

@@ -20,6 +20,7 @@ TABLES = [
     "reduction",
 ]
 PLOTS = [
+    "skill",
     "forest",
     "box",
     "steps",
@@ -32,15 +33,26 @@ PLOTS = [
     "tracks",
 ]
 PROBE = """<script>
-const rect = (s) => { const e = document.querySelector(s); return e ? e.getBoundingClientRect() : null; };
-document.body.dataset.probe = JSON.stringify({
-  verdict: rect("#verdict .verdict").bottom, table: rect("table").top, height: window.innerHeight,
-  forest: document.querySelectorAll("#plot-forest svg rect").length,
-  map: document.querySelectorAll("#plot-map svg polyline").length,
-  prior: document.querySelectorAll("#plot-prior svg circle").length,
-  strata: document.querySelectorAll("#plot-strata svg rect").length,
-  calibration: document.querySelectorAll("#plot-calibration svg polyline").length,
-  ellipses: document.querySelectorAll("#plot-tracks svg ellipse.region").length,
+window.addEventListener("load", () => {
+  const bottom = (s) => { const e = document.querySelector(s); return e ? e.getBoundingClientRect().bottom + window.scrollY : null; };
+  const plots = (s) => [...document.querySelectorAll(s + " .plotly-graph-div")];
+  const traces = (s) => plots(s).flatMap((d) => d.data || []);
+  const named = (s, name) => traces(s).filter((t) => (t.name || "").endsWith(name)).length;
+  const shown = (d) => (d.data || []).filter((t) => t.visible !== "legendonly").length;
+  const drawn = plots("body").filter((d) => shown(d) > 0 && d.getBoundingClientRect().height > 100
+    && d.querySelectorAll(".main-svg .trace").length === shown(d));  // every visible trace drawn
+  document.body.dataset.probe = JSON.stringify({
+    width: window.innerWidth, headline: bottom("#headline"), skill: bottom("#plot-skill .plotly-graph-div"),
+    charts: plots("body").length, drawn: drawn.length,
+    skill_bars: traces("#plot-skill").reduce((n, t) => n + t.x.length, 0),
+    forest: traces("#plot-forest").reduce((n, t) => n + t.x.length, 0),
+    map_land: named("#plot-map", "land"), map_splits: traces("#plot-map").length - 1,
+    prior_land: named("#plot-prior", "land"), prior_cells: document.querySelectorAll("#plot-prior .scatterlayer .trace:last-child .point").length,
+    strata: plots("#plot-strata").length,
+    calibration: traces("#plot-calibration").length,
+    ellipses: named("#plot-tracks", "90 % region"), track_land: named("#plot-tracks", "land"),
+    svg_text: document.querySelectorAll("#plot-map .main-svg text").length,
+  });
 });
 </script>"""
 

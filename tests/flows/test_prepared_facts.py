@@ -36,15 +36,17 @@ def one_minute(tmp_path_factory):
     return folder / "data", config, open(report).read()
 
 
-def ticks(html: str, figure: str) -> list[str]:
+def minutes_drawn(html: str, figure: str) -> set[float]:
+    """The x values (minutes ahead) of every trace of one Plotly chart of the report."""
     section = html.split(f'<figure id="{figure}">', 1)[1].split("</figure>", 1)[0]
-    return re.findall(r'class="tick" text-anchor="middle">([^<]+)</text>', section)
+    lists = re.findall(r'"x":\[([^\]]*)\]', section)
+    return {float(v) for values in lists for v in values.split(",") if v}
 
 
 def test_a_one_minute_grid_says_five_steps_are_five_minutes(one_minute):
     data, _, html = one_minute
     assert "5 minutes ahead, the best model" in html and "10 minutes ahead" not in html
-    assert ticks(html, "plot-steps") == ["1", "2", "3", "4", "5"]
+    assert minutes_drawn(html, "plot-steps") == {1.0, 2.0, 3.0, 4.0, 5.0}
     cells = re.findall(r"<td>(\d+)</td><td>[\d,]+ ± ", html)  # horizon (min), then ADE ± std
     assert cells and set(cells) == {"5"}
     with warehouse.connect(data, read_only=True) as con:

@@ -46,10 +46,15 @@ def _headless(report: Path) -> list[str]:
 
 def test_report_in_headless_chromium_without_network(report):
     flags = _headless(report)
+    html = report.read_text()
+    assert "<script src" not in html and "cdn" not in html.split("<body>")[1][:2000].lower()
     probe = report.parent / "probe.html"  # the report plus a script that measures its layout
-    probe.write_text(report.read_text().replace("</body>", PROBE + "</body>"))
+    probe.write_text(html.replace("</body>", PROBE + "</body>"))
     dom = subprocess.run(
-        [*flags, "--dump-dom", probe.as_uri()], capture_output=True, text=True, timeout=120
+        [*flags, "--virtual-time-budget=20000", "--dump-dom", probe.as_uri()],
+        capture_output=True,
+        text=True,
+        timeout=180,
     )
     assert dom.returncode == 0
     for table in TABLES:
@@ -60,15 +65,20 @@ def test_report_in_headless_chromium_without_network(report):
     found = re.search(r'data-probe="([^"]*)"', dom.stdout)
     assert found, "the layout probe did not run"
     layout = json.loads(html_lib.unescape(found.group(1)))
-    assert layout["verdict"] <= layout["height"] <= 900  # the verdict is on the first screen
-    assert layout["verdict"] < layout["table"]  # and above the first table
-    assert layout["forest"] >= 3 and layout["map"] >= 10  # intervals drawn, tracks drawn
-    assert layout["prior"] >= 10 and layout["strata"] >= 4  # the prior's cells, strata bars
-    assert layout["calibration"] >= 4  # observed 50 / 90 % of a model and a baseline, nominal
-    assert layout["ellipses"] >= 2  # a 90 % region on the track plots
+    assert layout["width"] == 1400  # the layout of a 1400-px-wide window
+    assert layout["headline"] <= 900 and layout["skill"] <= 900  # within the page's first 900 px
+    assert layout["charts"] >= 12 and layout["drawn"] == layout["charts"]  # none left empty
+    assert layout["skill_bars"] >= 2 and layout["forest"] >= 3  # models' skill, physics intervals
+    assert layout["map_land"] == 1 and layout["map_splits"] >= 2  # tracks on a coastline
+    assert layout["prior_land"] == 1 and layout["prior_cells"] >= 10
+    assert layout["strata"] >= 2 and layout["calibration"] >= 4
+    assert layout["ellipses"] >= 2 and layout["track_land"] >= 1  # regions, land under windows
+    assert layout["svg_text"] >= 5  # axes drew their ticks
     shot = report.parent / "screenshot.png"
     subprocess.run(
-        [*flags, f"--screenshot={shot}", report.as_uri()], capture_output=True, timeout=120
+        [*flags, "--virtual-time-budget=20000", f"--screenshot={shot}", report.as_uri()],
+        capture_output=True,
+        timeout=180,
     )
     assert shot.exists() and shot.stat().st_size > 10_000
     shutil.rmtree(report.parent / ".chromium", ignore_errors=True)

@@ -112,21 +112,21 @@ def test_report_is_self_contained_and_complete(report):
         assert f'id="table-{table}"' in html
     for plot in PLOTS:
         assert f'id="plot-{plot}"' in html
-    assert html.count("<svg") >= 7
-    assert len(html.encode()) < 2_000_000
-    assert (
-        "http://" not in html.replace("http://www.w3.org/2000/svg", "") and "https://" not in html
-    )
+    assert html.count('class="plotly-graph-div"') >= 8
+    assert html.count("<script") == 1 + html.count('class="plotly-graph-div"')  # + plotly.js
+    assert not re.search(r"""<(script|link|img)[^>]+(src|href)=["']?https?:""", html)
+    assert len(html.encode()) < 8_000_000
 
 
 def test_the_report_leads_with_the_verdict_and_writes_its_tables_as_csv(trained, report):
     data, _ = trained
     html = report.read_text()
-    assert html.index('id="verdict"') < html.index("<table")
-    assert html.index('id="physics-verdicts"') < html.index("<table")
+    assert html.index('id="headline"') < html.index('id="plot-skill"') < html.index("<table")
+    assert html.index('id="table-physics"') < html.index('id="verdict"')  # full text folded
+    assert html.index('id="physics-verdicts"') < html.index('id="results"')
     regions = re.search(r"Its calibrated 90 % regions 10 minutes ahead held ([\d.]+) %", html)
     assert regions and 50.0 <= float(regions[1]) <= 100.0
-    assert html.index("calibrated 90 % regions") < html.index("<table")
+    assert html.index("calibrated 90 % regions") < html.index('id="results"')
     holm = re.search(r"Holm correction over (\d+) comparisons", html)
     errors = "select count(*) from fct_comparisons where metric in ('ade', 'fde')"
     assert holm and int(holm[1]) == query(data, errors)[0][0]  # the error verdicts' family

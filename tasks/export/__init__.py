@@ -1,0 +1,1 @@
+"""Results as files other tools open: GeoParquet and GeoJSON."""

@@ -1,0 +1,102 @@
+"""The report's first screen: the headline card, the rows of its skill chart, the physics matrix."""
+
+from typing import Any
+
+import duckdb
+
+from tasks.dataset.facts import minutes_text
+from tasks.evaluate.labels import ORDER_LABELS
+from tasks.report.tables import rows
+from tasks.report.verdict import BASELINE_SHORT, interval, physics_verdicts, verdicts
+
+SKILL_ROWS = 12  # the skill chart's models; every one is in Table 6
+RESULTS_AT_SQL = """
+select * from fct_results where "case" = 'case1' and horizon = $h
+order by kind desc, skill_pct desc
+"""
+
+
+def run_label(r: dict[str, Any]) -> str:
+    """`lstm basic offset, second order λ 0.1`: a result row's model, as the first screen names
+    it."""
+    context = "" if (r.get("context") or "none") == "none" else f" + {r['context']}"
+    order = ORDER_LABELS[r["physics_order"]]
+    lam = f" λ {r['lam']:g}" if r["physics_order"] else ""
+    return f"{r['architecture']} {r['size']} {r['target']}{context}, {order}{lam}"
+
+
+def _skill_interval(v: dict[str, Any]) -> tuple[float, float] | None:
+    """The vessel interval of the model − baseline ADE difference, as skill (%)."""
+    c, base = v["baseline"], v["row"]["best_baseline_ade_m"]
+    if c is None or not base:
+        return None
+    return -100 * c["ci_high_m"] / base, -100 * c["ci_low_m"] / base
+
+
+def headline_card(con: duckdb.DuckDBPyConnection, step_s: float) -> dict[str, Any] | None:
+    """At the longest horizon: the best model (chosen on validation), its skill against the best
+    baseline with the vessel interval, every baseline's ADE, and the other horizons' skill."""
+    found = verdicts(con, step_s)
+    if not found:
+        return None
+    v = found[-1]
+    r = v["row"]
+    results = rows(con, RESULTS_AT_SQL, {"h": r["horizon"]})
+    return {
+        "minutes": minutes_text(r["horizon"], step_s),
+        "model": run_label(r),
+        "row": r,
+        "skill_interval": _skill_interval(v),
+        "comparison": v["baseline"],
+        "baseline": BASELINE_SHORT.get(r["best_baseline"], r["best_baseline"]),
+        "baselines": [
+            {"name": BASELINE_SHORT.get(b["architecture"], b["architecture"]), "ade_m": b["ade_m"]}
+            for b in sorted(
+                (b for b in results if b["kind"] == "baseline"), key=lambda b: b["ade_m"]
+            )
+        ],
+        "other_horizons": [
+            {
+                "minutes": minutes_text(o["row"]["horizon"], step_s),
+                "skill_pct": o["row"]["skill_pct"],
+            }
+            for o in found[:-1]
+        ],
+        "warning": v["warning"],
+        "results": [b for b in results if b["kind"] == "baseline"]
+        + [m for m in results if m["kind"] == "model"][:SKILL_ROWS],
+        "models": sum(m["kind"] == "model" for m in results),
+    }
+
+
+def physics_matrix(con: duckdb.DuckDBPyConnection) -> dict[str, Any]:
+    """The physics verdicts as architecture × comparison cells (Δ m [interval], verdict)."""
+    entries = physics_verdicts(con)
+    columns = list(
+        dict.fromkeys(
+            f"{c['treatment']} − {c['control']}" for e in entries for c in e["comparisons"]
+        )
+    )
+    table = []
+    for e in entries:
+        cells = {f"{c['treatment']} − {c['control']}": c for c in e["comparisons"]}
+        context = "" if (e.get("context") or "none") == "none" else f" + {e['context']}"
+        table.append(
+            {
+                "name": f"{e['architecture']} {e['size']} {e['target']}{context}",
+                "cells": [
+                    None if col not in cells else cells[col] | {"text": interval(cells[col])}
+                    for col in columns
+                ],
+            }
+        )
+    return {"columns": columns, "rows": table}
+
+
+def short_warning(text: str) -> tuple[str, str]:
+    """A warning as (its first clause, the rest), to show the first and fold the rest."""
+    cuts = [i for i in (text.find(": "), text.find("; ")) if i > 0]
+    if not cuts:
+        return text, ""
+    cut = min(cuts)
+    return text[:cut], text[cut + 2 :]
