@@ -183,13 +183,16 @@ def test_a_data_dir_that_is_a_file_is_one_line(tmp_path):
 
 
 def ingest_in_child(path: Path, data_dir: Path) -> tuple[str, int, str]:
-    """Exit code, peak RSS (KiB) and stderr of `vessel-pinn ingest PATH` in a fresh process."""
+    """Exit code, peak RSS (KiB) and stderr of `vessel-pinn ingest PATH` in a fresh process.
+    The peak is the child's own (`VmHWM`): `ru_maxrss` would carry over the pytest process's,
+    which Linux keeps across the fork and exec that start the child."""
     code = (
-        "import resource, sys; from flows.cli import app; "
+        "import sys; from flows.cli import app; "
         f"sys.argv = ['vessel-pinn', 'ingest', {str(path)!r}, '--data-dir', "
         f"{str(data_dir)!r}, '--quiet']\n"
         "try:\n    app()\nexcept SystemExit as exit:\n    code = exit.code\n"
-        "print(code, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
+        "hwm = [l for l in open('/proc/self/status') if l.startswith('VmHWM:')][0]\n"
+        "print(code, hwm.split()[1])"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     exit_code, max_rss_kb = done.stdout.split()
@@ -200,7 +203,7 @@ def test_the_newline_bomb_is_refused_under_two_gigabytes(data):
     data_dir, inputs = data
     exit_code, max_rss_kb, stderr = ingest_in_child(inputs / "bomb.zip", data_dir)
     assert exit_code == "1" and "expands" in stderr
-    assert max_rss_kb < 2 * 1024 * 1024  # ru_maxrss is in KiB on Linux
+    assert max_rss_kb < 2 * 1024 * 1024  # VmHWM is in KiB
 
 
 def test_a_plain_csv_flood_of_empty_lines_is_streamed_and_refused(data, tmp_path):
