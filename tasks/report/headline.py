@@ -16,13 +16,17 @@ order by kind desc, skill_pct desc
 """
 
 
+def _context(r: dict[str, Any]) -> str:
+    """` + lanes` for a model given context inputs, else nothing."""
+    return "" if (r.get("context") or "none") == "none" else f" + {r['context']}"
+
+
 def run_label(r: dict[str, Any]) -> str:
     """`lstm basic offset, second order λ 0.1`: a result row's model, as the first screen names
     it."""
-    context = "" if (r.get("context") or "none") == "none" else f" + {r['context']}"
     order = ORDER_LABELS[r["physics_order"]]
     lam = f" λ {r['lam']:g}" if r["physics_order"] else ""
-    return f"{r['architecture']} {r['size']} {r['target']}{context}, {order}{lam}"
+    return f"{r['architecture']} {r['size']} {r['target']}{_context(r)}, {order}{lam}"
 
 
 def _skill_interval(v: dict[str, Any]) -> tuple[float, float] | None:
@@ -62,10 +66,8 @@ def headline_card(con: duckdb.DuckDBPyConnection, step_s: float) -> dict[str, An
             }
             for o in found[:-1]
         ],
-        "warning": v["warning"],
         "results": [b for b in results if b["kind"] == "baseline"]
         + [m for m in results if m["kind"] == "model"][:SKILL_ROWS],
-        "models": sum(m["kind"] == "model" for m in results),
     }
 
 
@@ -80,10 +82,9 @@ def physics_matrix(con: duckdb.DuckDBPyConnection) -> dict[str, Any]:
     table = []
     for e in entries:
         cells = {f"{c['treatment']} − {c['control']}": c for c in e["comparisons"]}
-        context = "" if (e.get("context") or "none") == "none" else f" + {e['context']}"
         table.append(
             {
-                "name": f"{e['architecture']} {e['size']} {e['target']}{context}",
+                "name": f"{e['architecture']} {e['size']} {e['target']}{_context(e)}",
                 "cells": [
                     None if col not in cells else cells[col] | {"text": interval(cells[col])}
                     for col in columns

@@ -4,6 +4,7 @@ import subprocess
 import time
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import Any
 
 import duckdb
 import jinja2
@@ -73,9 +74,9 @@ def render_report(
     config_text: str,
     settings: ReportConfig,
     started: float,
+    card: dict[str, Any] | None,
 ) -> str:
-    """The report's HTML, self-contained (inline CSS, Plotly's JavaScript and the charts);
-    minutes ahead from the data version's own grid step."""
+    """The report's HTML, self-contained (CSS, Plotly's JavaScript, charts), opening with `card`."""
     version = current_version(con)
     facts = current_facts(data.root, version)
     step_s = step_of(facts)
@@ -83,7 +84,7 @@ def render_report(
         build_comparisons(con)
     for stem in REPORT_TABLES:
         warehouse.build(con, stem, {"track_windows": settings.track_windows})
-    first_screen, skill_chart = _first_screen(con, step_s)
+    first_screen, skill_chart = _first_screen(con, card)
     prepared = data.prepared(version) if version else None
     context = first_screen | {
         "verdicts": verdicts(con, step_s),
@@ -109,9 +110,10 @@ def render_report(
     return env.get_template("report.html.j2").render(**context)
 
 
-def _first_screen(con: duckdb.DuckDBPyConnection, step_s: float) -> tuple[dict, str | None]:
+def _first_screen(
+    con: duckdb.DuckDBPyConnection, card: dict[str, Any] | None
+) -> tuple[dict, str | None]:
     """The headline card, the physics matrix and the skill chart (its div, or None)."""
-    card = headline_card(con, step_s)
     skill_chart = skill(card["results"], card["minutes"]) if card else None
     context = {
         "card": card,
@@ -142,16 +144,16 @@ def report_task(data_dir: Path, settings: ReportConfig, config_text: str, build_
             raise warehouse.StageError(
                 f"{data_dir}: nothing to report yet (no evaluated runs): run `vessel-pinn train`"
             )
-        html = render_report(con, DataDir(data_dir), config_text, settings, started)
-        headline = warehouse.run_query(con, "report_headline", {"rows": settings.headline_rows})
-        headline = headline.to_pylist()
         facts = current_facts(Path(data_dir), current_version(con))
         step_s = step_of(facts)
+        card = headline_card(con, step_s)
+        html = render_report(con, DataDir(data_dir), config_text, settings, started, card)
+        headline = warehouse.run_query(con, "report_headline", {"rows": settings.headline_rows})
+        headline = headline.to_pylist()
         sentences = [period_tested(con, facts) or ""]
         sentences += [v["sentence"] for v in verdicts(con, step_s)]
         sentences += [physics_sentence(e) for e in physics_verdicts(con)]
         sentences += [f"⚠ {w}" for w in warnings(con, LOW_POWER_VESSELS)]
-        card = headline_card(con, step_s)
         path = write_report(html, Path(build_dir), csv_files(con))
         record_build(con, path)
     _artifact(headline, card, sentences, path)
