@@ -3,9 +3,10 @@
 import csv
 import io
 import zipfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import BinaryIO
 
@@ -203,19 +204,25 @@ def parse_chunk(chunk: bytes, offset: int, layout: CsvLayout) -> RawBatch:
     return RawBatch(frame, dropped, first, _lossy_rows(chunk, lines, code == KEPT))
 
 
-def csv_batches(path: Path, member: str | None, layout: CsvLayout) -> Iterator[RawBatch]:
-    """Every data line of a CSV (plain or a zip member) as raw rows, a chunk at a time."""
+def csv_jobs(path: Path, member: str | None, layout: CsvLayout) -> Iterator[Callable[[], RawBatch]]:
+    """Every data line of a CSV (plain or a zip member), a chunk at a time: the chunk is read
+    as the iterator advances, and parsed when its job is called (in any thread)."""
     offset = 0
     try:
         with open_bytes(path, member) as fh:
             chunks = line_chunks(fh, path)
             _, _, first = next(chunks, b"").partition(b"\n")
             for chunk in _nonempty(first, chunks):
-                yield parse_chunk(chunk, offset, layout)
+                yield partial(_parsed_chunk, path, chunk, offset, layout)
                 offset += line_count(chunk)
     except (zipfile.BadZipFile, EOFError, OSError) as exc:
         what = "zip is truncated or corrupt" if member else "cannot be read"
         raise ChunkError(f"{path}: {what}: {exc}") from exc
+
+
+def _parsed_chunk(path: Path, chunk: bytes, offset: int, layout: CsvLayout) -> RawBatch:
+    try:
+        return parse_chunk(chunk, offset, layout)
     except pl.exceptions.PolarsError as exc:
         raise ChunkError(f"{path}: malformed CSV after line {offset + 1}: {exc}") from exc
 

@@ -4,7 +4,7 @@ import errno
 import shutil
 import tempfile
 import time
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, replace
 from datetime import UTC, datetime
 from pathlib import Path
@@ -19,8 +19,8 @@ from tasks.ingest import archive
 from tasks.ingest.csv_chunks import RawBatch
 from tasks.ingest.fixes import derive_kinematics
 from tasks.ingest.parsing import ParsedPositions, ParseSummary, parse_positions, unmapped_warning
-from tasks.ingest.prefetch import ahead
-from tasks.ingest.readers import ReadError, check_container, raw_batches, read_csv_header
+from tasks.ingest.prefetch import ahead, ordered_map
+from tasks.ingest.readers import ReadError, check_container, raw_batch_jobs, read_csv_header
 from tasks.ingest.sources import SourceError, SourceSpec, header_key, resolve_spec
 from tasks.lazy_task import task
 from tasks.paths import DataDir
@@ -29,6 +29,7 @@ PARSED = "parsed.parquet"  # an input's canonical rows, unsorted, before the mon
 DERIVED = "derived.parquet"
 SCRATCH = {"compression": "none", "use_dictionary": ["source", "source_file"]}
 SCRATCH["write_statistics"] = False  # written once, read once, deleted: fast beats small
+PARSE_THREADS = 2  # the machine's 2 cores: numpy and polars release the GIL while they parse
 NO_SPACE = (errno.ENOSPC, errno.EFBIG, errno.EDQUOT)
 NO_SPACE_TEXT = ("No space left on device", "File too large", "Disk quota exceeded")
 
@@ -120,15 +121,21 @@ def check_parsed(path: Path, spec: SourceSpec, parsed: ParseSummary, limit: floa
 
 
 def _parsed_batches(path: Path, spec: SourceSpec) -> Iterator[tuple[RawBatch, ParsedPositions]]:
-    for batch in raw_batches(path, spec):
-        yield batch, parse_positions(batch.frame, spec, path.name)
+    """Raw and typed rows of each batch, in order: chunks read ahead in one thread, parsed and
+    typed in PARSE_THREADS."""
+
+    def parsed(job: Callable[[], RawBatch]) -> tuple[RawBatch, ParsedPositions]:
+        batch = job()
+        return batch, parse_positions(batch.frame, spec, path.name)
+
+    return ordered_map(parsed, ahead(raw_batch_jobs(path, spec)), PARSE_THREADS)
 
 
 def _parse(path: Path, spec: SourceSpec, config: IngestConfig, workdir: Path) -> ParseSummary:
     """Parse batch by batch into `workdir/parsed.parquet`; refuse what is mostly unparseable."""
     summary, writer = ParseSummary(), None
     try:
-        for batch, parsed in ahead(_parsed_batches(path, spec)):
+        for batch, parsed in _parsed_batches(path, spec):
             summary = summary.add(parsed, batch)
             if parsed.frame.height:
                 table = parsed.frame.to_arrow()

@@ -1,11 +1,15 @@
-"""Run an iterator ahead in a thread, so its work overlaps the work of whoever consumes it."""
+"""Run an iterator ahead in a thread, or a function over it in a few, so their work overlaps
+the work of whoever consumes it."""
 
 import queue
 import threading
-from collections.abc import Iterator
+from collections import deque
+from collections.abc import Callable, Iterator
+from concurrent.futures import Future, ThreadPoolExecutor
 from typing import TypeVar
 
 T = TypeVar("T")
+R = TypeVar("R")
 _END = object()
 POLL_S = 0.1
 
@@ -56,3 +60,36 @@ def ahead(items: Iterator[T], depth: int = 2) -> Iterator[T]:
     finally:
         stop.set()
         thread.join()
+
+
+def ordered_map(
+    function: Callable[[T], R], items: Iterator[T], workers: int = 2, depth: int = 4
+) -> Iterator[R]:
+    """`function` of each item, in the items' order, computed by `workers` threads up to
+    `depth` items ahead (worth it where `function` releases the GIL: numpy, polars, pyarrow).
+
+    An exception of `function` or of the iterator is raised in the consumer after the results
+    before it; a consumer that stops early cancels what has not started and waits for the rest.
+    """
+    pending: deque[Future] = deque()
+    pool = ThreadPoolExecutor(workers, thread_name_prefix="ordered-map")
+    failed: list[BaseException] = []
+    try:
+        for item in _until_error(items, failed):
+            pending.append(pool.submit(function, item))
+            if len(pending) >= depth:
+                yield pending.popleft().result()
+        while pending:
+            yield pending.popleft().result()
+        if failed:
+            raise failed[0]
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _until_error(items: Iterator[T], failed: list[BaseException]) -> Iterator[T]:
+    """The items up to the first exception of the iterator, which goes into `failed`."""
+    try:
+        yield from items
+    except Exception as exc:
+        failed.append(exc)

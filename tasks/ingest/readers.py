@@ -2,7 +2,8 @@
 
 import csv
 import zipfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -10,7 +11,7 @@ import polars as pl
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from tasks.ingest.csv_chunks import ChunkError, CsvLayout, RawBatch, csv_batches
+from tasks.ingest.csv_chunks import ChunkError, CsvLayout, RawBatch, csv_jobs
 from tasks.ingest.sources import SourceSpec, header_key
 
 REQUIRED = ("mmsi", "ts", "lat", "lon")
@@ -117,12 +118,14 @@ def _header_map(path: Path, header: list[str], spec: SourceSpec) -> dict[str, in
     return found
 
 
-def raw_batches(path: Path, spec: SourceSpec) -> Iterator[RawBatch]:
-    """Raw columns of one input renamed to canonical input names, with a 0-based `row`."""
+def raw_batch_jobs(path: Path, spec: SourceSpec) -> Iterator[Callable[[], RawBatch]]:
+    """One input's raw rows as jobs, each one batch when called (in any thread): canonical
+    input names and a 0-based `row`; a CSV chunk is read as the iterator advances, parsed by
+    its job."""
     if spec.format == "traj":
-        yield RawBatch(_read_traj(path))
+        yield partial(_ready, RawBatch(_read_traj(path)))
     elif spec.format == "parquet":
-        yield from _parquet_batches(path, spec)
+        yield from (partial(_ready, batch) for batch in _parquet_batches(path, spec))
     else:
         header = read_csv_header(path, spec.delimiter)
         layout = CsvLayout(len(header), _header_map(path, header, spec), spec.delimiter)
@@ -131,9 +134,26 @@ def raw_batches(path: Path, spec: SourceSpec) -> Iterator[RawBatch]:
             with zipfile.ZipFile(path) as archive:
                 member = _csv_member(path, archive)
         try:
-            yield from csv_batches(path, member, layout)
+            yield from (partial(_read_error_of, job) for job in csv_jobs(path, member, layout))
         except ChunkError as exc:
             raise ReadError(str(exc)) from exc
+
+
+def _ready(batch: RawBatch) -> RawBatch:
+    return batch
+
+
+def _read_error_of(job: Callable[[], RawBatch]) -> RawBatch:
+    try:
+        return job()
+    except ChunkError as exc:
+        raise ReadError(str(exc)) from exc
+
+
+def raw_batches(path: Path, spec: SourceSpec) -> Iterator[RawBatch]:
+    """Raw columns of one input renamed to canonical input names, with a 0-based `row`."""
+    for job in raw_batch_jobs(path, spec):
+        yield job()
 
 
 def read_raw(path: Path, spec: SourceSpec) -> pl.DataFrame:
