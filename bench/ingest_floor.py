@@ -6,6 +6,9 @@ zip's floor adds Python's unzip to a temporary CSV). Against it, `ingest_file` i
 work: hashing, line accounting, parsing, types, the archive) and `vessel-pinn ingest` as a user
 runs it (adding start-up and the flow), each into a fresh data dir, interleaved, median of
 `--repeats`. Target: ingest ≤ 1.5× the floor at `warehouse.memory_limit` (2 GB). Prints figures.
+`--tiled 50` measures the same on the Gulf day tiled to 50 M rows over a month (a zip written
+as `bench/scale.py` writes it, MMSIs remapped per copy; one run: the floor, and `ingest_file` of
+the zip and of its CSV, with the peak memory of each).
 """
 
 import argparse
@@ -61,12 +64,70 @@ def command_seconds(path: Path, data: Path) -> float:
     return time.perf_counter() - started
 
 
+def peak_mb() -> float:
+    """This process's peak resident memory so far (Linux `VmHWM`), in MB."""
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def _timed_child(what: str, path: Path, out: Path) -> tuple[float, float]:
+    """Seconds and peak MB of `floor` or `ingest` of `path` in a fresh child process."""
+    code = (
+        "import sys; sys.path.insert(0, sys.argv[1]); sys.path.insert(0, sys.argv[1] + '/bench');"
+        "import ingest_floor as b; from pathlib import Path;"
+        "f = b.floor_seconds if sys.argv[2] == 'floor' else b.ingest_seconds;"
+        "print(f(Path(sys.argv[3]), Path(sys.argv[4])), b.peak_mb())"
+    )
+    command = [sys.executable, "-c", code, str(REPO), what, str(path), str(out)]
+    done = subprocess.run(command, check=True, capture_output=True, text=True)
+    seconds, peak = done.stdout.split()[-2:]
+    return float(seconds), float(peak)
+
+
+def tiled(millions: int) -> None:
+    """The floor and ingest of the Gulf day tiled to `millions` M rows, one run each."""
+    sys.path.insert(0, str(REPO))
+    from tests.tiling import read_noaa, write_month
+
+    with tempfile.TemporaryDirectory(prefix="vessel-pinn-bench-") as tmp:
+        work = Path(tmp)
+        rows = write_month(read_noaa(GULF), work / "tiled.zip", "2020-03", millions * 1_000_000)
+        started = time.perf_counter()
+        csv = unzip(work / "tiled.zip", work / "csv")
+        unzipped = time.perf_counter() - started
+        floor, floor_mb = _timed_child("floor", csv, work / "floor.parquet")
+        runs = {
+            "ingest_file, CSV": (_timed_child("ingest", csv, work / "a"), floor),
+            "ingest_file, zip": (
+                _timed_child("ingest", work / "tiled.zip", work / "b"),
+                floor + unzipped,
+            ),
+        }
+    print(f"the Gulf day tiled to {rows:,} rows, one run (target: ingest ≤ 1.5× floor, ≤ 2 GB)")
+    print(
+        f"  {'floor, CSV':<17} {floor:7.1f} s  peak {floor_mb:6.0f} MB  "
+        f"(unzip first: +{unzipped:.1f} s)"
+    )
+    for name, ((seconds, mb), base) in runs.items():
+        verdict = "met" if seconds / base <= 1.5 else "missed"
+        print(
+            f"  {name:<17} {seconds:7.1f} s  peak {mb:6.0f} MB  "
+            f"{seconds / base:5.2f}x floor  {verdict}"
+        )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--tiled", type=int, metavar="MILLIONS", help="the tiled case instead")
     args = parser.parse_args()
     if not GULF.exists():
         raise SystemExit(f"{GULF} is not here: this benchmark needs the shared data")
+    if args.tiled:
+        tiled(args.tiled)
+        return
     timed: dict[str, list[float]] = {}
     with tempfile.TemporaryDirectory(prefix="vessel-pinn-bench-") as tmp:
         work = Path(tmp)
