@@ -4,7 +4,7 @@ import errno
 import shutil
 import tempfile
 import time
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Generator, Mapping
 from dataclasses import dataclass, replace
 from datetime import UTC, datetime
 from pathlib import Path
@@ -120,7 +120,9 @@ def check_parsed(path: Path, spec: SourceSpec, parsed: ParseSummary, limit: floa
     )
 
 
-def _parsed_batches(path: Path, spec: SourceSpec) -> Iterator[tuple[RawBatch, ParsedPositions]]:
+def _parsed_batches(
+    path: Path, spec: SourceSpec
+) -> Generator[tuple[RawBatch, ParsedPositions], None, None]:
     """Raw and typed rows of each batch, in order: chunks read ahead in one thread, parsed and
     typed in PARSE_THREADS."""
 
@@ -133,9 +135,9 @@ def _parsed_batches(path: Path, spec: SourceSpec) -> Iterator[tuple[RawBatch, Pa
 
 def _parse(path: Path, spec: SourceSpec, config: IngestConfig, workdir: Path) -> ParseSummary:
     """Parse batch by batch into `workdir/parsed.parquet`; refuse what is mostly unparseable."""
-    summary, writer = ParseSummary(), None
+    summary, writer, batches = ParseSummary(), None, _parsed_batches(path, spec)
     try:
-        for batch, parsed in _parsed_batches(path, spec):
+        for batch, parsed in batches:
             summary = summary.add(parsed, batch)
             if parsed.frame.height:
                 table = parsed.frame.to_arrow()
@@ -144,6 +146,7 @@ def _parse(path: Path, spec: SourceSpec, config: IngestConfig, workdir: Path) ->
     except (ReadError, SourceError) as exc:
         raise IngestError(str(exc)) from exc
     finally:
+        batches.close()  # a failure here stops the parsing threads and the read-ahead now
         if writer is not None:
             writer.close()
     check_parsed(path, spec, summary, config.max_unparseable_fraction)

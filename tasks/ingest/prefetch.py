@@ -4,7 +4,7 @@ the work of whoever consumes it."""
 import queue
 import threading
 from collections import deque
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Generator, Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
 from typing import TypeVar
 
@@ -64,7 +64,7 @@ def ahead(items: Iterator[T], depth: int = 2) -> Iterator[T]:
 
 def ordered_map(
     function: Callable[[T], R], items: Iterator[T], workers: int = 2, depth: int = 4
-) -> Iterator[R]:
+) -> Generator[R, None, None]:
     """`function` of each item, in the items' order, computed by `workers` threads up to
     `depth` items ahead (worth it where `function` releases the GIL: numpy, polars, pyarrow).
 
@@ -74,8 +74,9 @@ def ordered_map(
     pending: deque[Future] = deque()
     pool = ThreadPoolExecutor(workers, thread_name_prefix="ordered-map")
     failed: list[BaseException] = []
+    source = _until_error(items, failed)
     try:
-        for item in _until_error(items, failed):
+        for item in source:
             pending.append(pool.submit(function, item))
             if len(pending) >= depth:
                 yield pending.popleft().result()
@@ -84,6 +85,7 @@ def ordered_map(
         if failed:
             raise failed[0]
     finally:
+        source.close()  # closes `items` too (a read-ahead thread stops)
         pool.shutdown(wait=True, cancel_futures=True)
 
 

@@ -1,6 +1,7 @@
 """The read-ahead thread and the ordered thread map: same items in order, errors raised in the
 consumer after what came before them, early stops clean."""
 
+import itertools
 import threading
 import time
 
@@ -105,3 +106,20 @@ def test_a_consumer_that_stops_the_map_early_leaves_no_thread_and_no_work_queued
     mapped.close()
     assert threading.active_count() == before
     assert len(started) <= 5  # what was submitted before the stop, not the other 995
+
+
+def test_stopping_the_map_closes_a_read_ahead_it_reads_from():
+    closed = threading.Event()
+
+    def endless():
+        try:
+            yield from itertools.count()
+        finally:
+            closed.set()
+
+    before = threading.active_count()
+    mapped = ordered_map(lambda i: i + 1, ahead(endless()), workers=2, depth=4)
+    assert next(mapped) == 1
+    mapped.close()
+    assert closed.is_set()
+    assert threading.active_count() == before
