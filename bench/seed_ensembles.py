@@ -19,7 +19,6 @@ import numpy as np
 import polars as pl
 
 REPO = Path(__file__).resolve().parents[1]
-EARTH_M = 6_371_000.0
 SELECTED_SQL = """
 select r.run_id, r.kind, r.architecture, r.size, r.target, r.context, r.physics_order, r.lam,
     r.seed
@@ -38,18 +37,10 @@ order by p.window_id, p.step
 """
 
 
-def haversine_m(lat: np.ndarray, lon: np.ndarray, lat2: np.ndarray, lon2: np.ndarray) -> np.ndarray:
-    """Great-circle metres between two arrays of positions in degrees."""
-    p1, p2 = np.radians(lat), np.radians(lat2)
-    a = (
-        np.sin((p2 - p1) / 2) ** 2
-        + np.cos(p1) * np.cos(p2) * np.sin(np.radians(lon2 - lon) / 2) ** 2
-    )
-    return 2 * EARTH_M * np.arcsin(np.sqrt(np.minimum(a, 1.0)))
-
-
 def window_errors(frame: pl.DataFrame, lat: np.ndarray, lon: np.ndarray, seed: int) -> pl.DataFrame:
     """`seed, mmsi, window_id, error_m` (the window's mean error over its steps)."""
+    from models.geodesy import haversine_m
+
     error = haversine_m(lat, lon, frame["lat_true"].to_numpy(), frame["lon_true"].to_numpy())
     per_step = frame.select("window_id", "mmsi").with_columns(error_m=error)
     per_window = per_step.group_by("window_id", "mmsi", maintain_order=True).agg(
