@@ -21,7 +21,7 @@ def _strata_row(r: dict) -> str:
 
 def _row(r: dict) -> str:
     names = {0: "none", 1: "first", 2: "second"}
-    model = r["kind"] == "model"
+    model = r["kind"] != "baseline"  # a model or a seed ensemble (its seeds: 1, their mean)
     spread = f"{r['ade_lo']:,.0f}–{r['ade_hi']:,.0f}" if model and r["seeds"] > 1 else ""
     skill = "" if r["skill_pct"] is None else f"{r['skill_pct']:+.1f} %"
     lam = f"{r['lam']:g}" if model else ""
@@ -35,8 +35,9 @@ def _row(r: dict) -> str:
 
 def _comparison(c: dict) -> str:
     lam = {
-        "first order": f" (λ {c['treatment_lam']:g})",
-        "second order": f" (λ {c['treatment_lam']:g})",
+        name + mean: f" (λ {c['treatment_lam']:g})"
+        for name in ("first order", "second order")
+        for mean in ("", ", seed mean")
     }
     power = " †" if c["low_power"] else ""
     return (

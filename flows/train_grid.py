@@ -12,6 +12,7 @@ from tasks import progress
 from tasks.config import Config, TrainConfig
 from tasks.evaluate.scoring import evaluate_task
 from tasks.train.derive import derive_run_task
+from tasks.train.ensemble import ensemble_run_task
 from tasks.train.grid import PlannedRun, expand_grid
 from tasks.train.runs import (
     GridFailed,
@@ -72,20 +73,36 @@ def grid_flow(
     version: str,
 ) -> list[str]:
     """Train `runs` on the flow's task runner, then score the shorter horizons' runs with
-    their models (`[grid] shared_horizons`), recording each as it finishes; failed run ids."""
+    their models (`[grid] shared_horizons`), then average each point's seeds (`[grid]
+    seed_ensembles`), recording each as it finishes; failed run ids."""
     folder, tracker = str(runs_dir(data_dir)), _Tracker(len(runs))
     shared = unmapped(windows), unmapped(config), unmapped(folder)
-    trained = [r for r in runs if r.trained_from is None]
+    trained = [r for r in runs if r.trained_from is None and r.kind == "model"]
     failed = _map_and_record(train_run_task, trained, shared, data_dir, version, tracker)
-    for run in (r for r in runs if r.trained_from in failed):
-        record_task(data_dir, run, version, None, f"its model's run {run.trained_from} failed")
-        failed.append(run.run_id)
-        tracker.finished(run, True)
+    failed += _fail_dependents(runs, failed, data_dir, version, tracker)
     scored = [r for r in runs if r.trained_from is not None and r.run_id not in failed]
     sources = ([r.trained_from for r in scored],)
+    failed += _map_and_record(derive_run_task, scored, shared + sources, data_dir, version, tracker)
+    failed += _fail_dependents(runs, failed, data_dir, version, tracker)
+    averaged = [r for r in runs if r.kind == "ensemble" and r.run_id not in failed]
+    members = ([r.members for r in averaged],)
     return failed + _map_and_record(
-        derive_run_task, scored, shared + sources, data_dir, version, tracker
+        ensemble_run_task, averaged, shared + members, data_dir, version, tracker
     )
+
+
+def _fail_dependents(
+    runs: list[PlannedRun], failed: list[str], data_dir: Path, version: str, tracker: _Tracker
+) -> list[str]:
+    """Record as failed the runs not yet recorded that need a failed run's model; their ids."""
+    lost = []
+    for run in runs:
+        needs = [n for n in (run.trained_from, *run.members) if n in failed]
+        if needs and run.run_id not in failed:
+            record_task(data_dir, run, version, None, f"its model's run {needs[0]} failed")
+            lost.append(run.run_id)
+            tracker.finished(run, True)
+    return lost
 
 
 @flow(name="train", log_prints=False)

@@ -1,6 +1,7 @@
 -- grain: one row per (kind, architecture, size, target, context, physics_order, horizon, case): the test metrics
 -- of the λ selected on validation, averaged over seeds, with the ADE change against no physics
--- and the skill against the best baseline (chosen on validation). params: none
+-- and the skill against the best baseline (chosen on validation); `members`: the seeds a seed
+-- ensemble (kind 'ensemble') averages. params: none
 with
 selected as (select * from int_selected_runs),
 metrics as (select * from fct_metrics),
@@ -8,7 +9,7 @@ best_baselines as (select * from fct_best_baselines),
 chosen as (
     select
         run_id, kind, architecture, size, target, context, physics_order, horizon, lam,
-        selected_val_ade_m as val_ade_m,
+        selected_val_ade_m as val_ade_m, len(seeds) as members,
     from selected
 ),
 averaged as (
@@ -21,14 +22,14 @@ averaged as (
         avg(metrics.mae_lat) as mae_lat, avg(metrics.mae_lon) as mae_lon,
         avg(metrics.mse_lat) as mse_lat, avg(metrics.mse_lon) as mse_lon,
         any_value(metrics.windows) as windows, count(*) as seeds,
-        any_value(chosen.val_ade_m) as val_ade_m,
+        any_value(chosen.val_ade_m) as val_ade_m, max(chosen.members) as members,
     from chosen join metrics using (run_id)
     group by all
 ),
 compared as (
     select
         a.*,
-        case when a.kind = 'model' then 100 * (none.ade_m - a.ade_m) / none.ade_m end
+        case when a.kind != 'baseline' then 100 * (none.ade_m - a.ade_m) / none.ade_m end
             as ade_reduction_pct,
     from averaged as a
     left join averaged as none

@@ -2,8 +2,8 @@
 -- `vessel-pinn run` and `report` print): lowest unrounded ADE first, ties in a fixed order.
 -- params: $step_s (the data version's grid step, for the minutes ahead)
 -- materialized: query
-select kind, architecture as model, case when kind = 'model' then size end as size,
-    case when kind = 'model' then target end as target, context, physics_order as "order",
+select kind, architecture as model, case when kind != 'baseline' then size end as size,
+    case when kind != 'baseline' then target end as target, context, physics_order as "order",
     horizon * $step_s / 60 as minutes, lam as lambda, round(ade_m) as ade_m, round(fde_m) as fde_m,
     round(skill_pct, 1) as skill_pct, round(ade_reduction_pct, 1) as ade_change_pct
 from fct_results where "case" = 'case1'

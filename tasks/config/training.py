@@ -71,6 +71,8 @@ class GridConfig(Section):
     contexts: list[Literal["none", "lanes"]] = Field(["none"], min_length=1)
     # true: one model per grid point at the longest horizon, scored at every horizon above
     shared_horizons: bool = False
+    # true: with two or more seeds, each grid point's seeds' models averaged too (kind "ensemble")
+    seed_ensembles: bool = True
 
     @field_validator(
         "architectures", "sizes", "orders", "targets", "lambdas", "horizons", "seeds", "contexts"

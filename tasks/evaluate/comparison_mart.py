@@ -8,7 +8,7 @@ import polars as pl
 
 from tasks import warehouse
 from tasks.evaluate.comparisons import compare, holm, pair_runs, verdict
-from tasks.evaluate.labels import ORDER_LABELS
+from tasks.evaluate.labels import order_label
 
 PHYSICS_PAIRS = ((1, 0), (2, 0), (2, 1))  # (treatment order, control order)
 # metric → its column per window; each family is Holm-adjusted on its own, so adding the
@@ -50,18 +50,21 @@ SCHEMA = {
 
 def comparison_plan(selected: list[dict], best_baselines: dict[int, str]) -> list[dict]:
     """Pairs of selected runs to compare: physics orders against each other, the lanes context
-    against none, models to the best baseline."""
-    models = {tuple(r[k] for k in KEY): r for r in selected if r["kind"] == "model"}
+    against none, a seed ensemble against its single-seed models, models to the best baseline."""
+    models = {tuple(r[k] for k in KEY): r for r in selected if r["kind"] != "baseline"}
     plan = []
     for key, row in sorted(models.items()):
-        _, architecture, size, target, context, order, horizon = key
+        kind, architecture, size, target, context, order, horizon = key
         group = {k: row[k] for k in GROUP}
-        for treated, control in PHYSICS_PAIRS:
+        single = models.get(("model", *key[1:]))
+        if kind == "ensemble" and single is not None:
+            plan.append(group | {"comparison": "ensemble", "treatment": row, "control": single})
+        for treated, control in PHYSICS_PAIRS if kind == "model" else ():
             other = models.get(("model", architecture, size, target, context, control, horizon))
             if order == treated and other is not None:
                 plan.append(group | {"comparison": "physics", "treatment": row, "control": other})
         plain = models.get(("model", architecture, size, target, "none", order, horizon))
-        if context != "none" and plain is not None:
+        if kind == "model" and context != "none" and plain is not None:
             plan.append(group | {"comparison": "context", "treatment": row, "control": plain})
         baseline = best_baselines.get(horizon)
         match = [r for r in selected if r["kind"] == "baseline" and r["architecture"] == baseline]
@@ -71,9 +74,9 @@ def comparison_plan(selected: list[dict], best_baselines: dict[int, str]) -> lis
 
 
 def _label(run: dict, comparison: str) -> str:
-    if run["kind"] != "model":
+    if run["kind"] == "baseline":
         return run["architecture"]
-    order = ORDER_LABELS[run["physics_order"]]
+    order = order_label(run["physics_order"], run["kind"])
     return f"{order}, context {run['context']}" if comparison == "context" else order
 
 
@@ -88,9 +91,14 @@ def _errors_of(errors: dict[tuple, pl.DataFrame], run: dict, case: str, metric: 
 
 
 def _paired(treatment: pl.DataFrame, control: pl.DataFrame, kind: str) -> pl.DataFrame:
+    """Treatment and control errors paired by seed, vessel and window; a run with no seed of its
+    own (a baseline control, an ensemble treatment) meets each seed of the other."""
     if kind == "baseline":  # a baseline has no seed: each treatment seed meets the same errors
         seeds = treatment.select("seed").unique()
         control = control.drop("seed").join(seeds, how="cross")
+    elif kind == "ensemble":  # an ensemble against its models: it meets each seed's errors
+        seeds = control.select("seed").unique()
+        treatment = treatment.drop("seed").join(seeds, how="cross")
     return pair_runs(treatment, control)
 
 
@@ -107,7 +115,8 @@ def comparison_rows(errors_frame: pl.DataFrame, plan: list[dict]) -> pl.DataFram
             for metric in metrics:
                 t = _errors_of(errors, treatment, case, metric)
                 c = _errors_of(errors, control, case, metric)
-                paired = _paired(t, c, control["kind"]) if t.height and c.height else None
+                kind = "ensemble" if treatment["kind"] == "ensemble" else control["kind"]
+                paired = _paired(t, c, kind) if t.height and c.height else None
                 if paired is None or paired.is_empty():
                     continue
                 result = asdict(compare(paired))
@@ -146,7 +155,8 @@ def strata_rows(errors_frame: pl.DataFrame, plan: list[dict]) -> pl.DataFrame:
         tuple(key): part for key, part in errors_frame.partition_by(list(KEY), as_dict=True).items()
     }
     rows: list[dict[str, Any]] = []
-    for item in (i for i in plan if i["comparison"] == "baseline"):
+    chart = (i for i in plan if i["comparison"] == "baseline" and i["treatment"]["kind"] == "model")
+    for item in chart:
         treatment, control = item["treatment"], item["control"]
         t, c = (errors.get(tuple(run[k] for k in KEY)) for run in (treatment, control))
         if t is None or c is None:

@@ -29,7 +29,7 @@ def _best_name(con: duckdb.DuckDBPyConnection) -> str:
 def skill(results: list[dict[str, Any]], horizon_text: str) -> go.Figure | None:
     """Skill against the best baseline of every model at one horizon, sorted, best on top; the
     baselines as reference lines."""
-    models = sorted((r for r in results if r["kind"] == "model"), key=lambda r: r["skill_pct"])
+    models = sorted((r for r in results if r["kind"] != "baseline"), key=lambda r: r["skill_pct"])
     if not models:
         return None
     fig = figure(

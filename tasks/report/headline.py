@@ -5,7 +5,7 @@ from typing import Any
 import duckdb
 
 from tasks.dataset.facts import minutes_text
-from tasks.evaluate.labels import ORDER_LABELS
+from tasks.evaluate.labels import order_label
 from tasks.report.tables import rows
 from tasks.report.verdict import BASELINE_SHORT, interval, physics_verdicts, verdicts
 
@@ -24,7 +24,7 @@ def _context(r: dict[str, Any]) -> str:
 def run_label(r: dict[str, Any]) -> str:
     """`lstm basic offset, second order λ 0.1`: a result row's model, as the first screen names
     it."""
-    order = ORDER_LABELS[r["physics_order"]]
+    order = order_label(r["physics_order"], r["kind"])
     lam = f" λ {r['lam']:g}" if r["physics_order"] else ""
     return f"{r['architecture']} {r['size']} {r['target']}{_context(r)}, {order}{lam}"
 
@@ -67,7 +67,7 @@ def headline_card(con: duckdb.DuckDBPyConnection, step_s: float) -> dict[str, An
             for o in found[:-1]
         ],
         "results": [b for b in results if b["kind"] == "baseline"]
-        + [m for m in results if m["kind"] == "model"][:SKILL_ROWS],
+        + [m for m in results if m["kind"] != "baseline"][:SKILL_ROWS],
     }
 
 

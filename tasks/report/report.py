@@ -17,7 +17,6 @@ from tasks.dataset.facts import current_facts, minutes_text, step_of
 from tasks.dataset.version import current_version
 from tasks.evaluate.comparison_mart import build_comparisons
 from tasks.evaluate.comparisons import LOW_POWER_VESSELS
-from tasks.evaluate.labels import ORDER_NAMES
 from tasks.layout import REPO_ROOT
 from tasks.lazy_task import task
 from tasks.paths import DataDir
@@ -25,7 +24,7 @@ from tasks.report.builds import check_build_dir, record_build, write_report
 from tasks.report.charts import gather_charts, skill
 from tasks.report.figures import plotly_js
 from tasks.report.headline import headline_card, physics_matrix, short_warning
-from tasks.report.tables import gather_data, gather_tables, rows
+from tasks.report.tables import gather_data, gather_tables, order_name, rows
 from tasks.report.verdict import (
     interval,
     period_tested,
@@ -189,7 +188,7 @@ def _artifact(headline: list[dict], card: dict | None, sentences: list[str], pat
     for r in headline:
         change = "" if r["ade_reduction_pct"] is None else f"{r['ade_reduction_pct']:+.1f} %"
         skill = "" if r["skill_pct"] is None else f"{r['skill_pct']:+.1f} %"
-        order = ORDER_NAMES[r["physics_order"]] if r["kind"] == "model" else "baseline"
+        order = order_name(r)
         lines.append(
             f"| {r['architecture']} {r['size']} | {r['target']} | {order} | {r['lam']:g} "
             f"| {r['ade_m']:,.0f} | {r['fde_m']:,.0f} | {skill} | {change} |"

@@ -4,7 +4,7 @@ from typing import Any
 
 import duckdb
 
-from tasks.evaluate.labels import ORDER_LABELS, ORDER_NAMES
+from tasks.evaluate.labels import ORDER_NAMES, SEED_MEAN, order_label
 
 RESULTS_SQL = (
     "select * from fct_results "
@@ -46,23 +46,30 @@ def _attach(results: list[dict], comparisons: list[dict]) -> None:
         index[(*key, c["control"])] = c
     for r in results:
         r["vs_none"] = r["vs_first"] = r["vs_baseline"] = None
-        if r["kind"] != "model":
+        if r["kind"] == "baseline":
             continue
         key = (r["case"], r["architecture"], r["size"], r["target"], r["context"], r["horizon"])
-        label = ORDER_LABELS[r["physics_order"]]
+        label = order_label(r["physics_order"], r["kind"])
         r["vs_none"] = index.get((*key, label, "no physics"))
         r["vs_first"] = index.get((*key, label, "first order"))
         r["vs_baseline"] = index.get((*key, label, r["best_baseline"]))
+
+
+def order_name(r: dict[str, Any]) -> str:
+    """A result row's order as the paper's tables name it, `baseline` for a baseline."""
+    if r["kind"] == "baseline":
+        return "baseline"
+    return ORDER_NAMES[r["physics_order"]] + (SEED_MEAN if r["kind"] == "ensemble" else "")
 
 
 def gather_tables(con: duckdb.DuckDBPyConnection) -> dict[str, Any]:
     """Every results table of the report, as lists of rows, comparisons attached."""
     results = rows(con, RESULTS_SQL)
     for r in results:
-        r["order_name"] = ORDER_NAMES[r["physics_order"]] if r["kind"] == "model" else "baseline"
+        r["order_name"] = order_name(r)
     _attach(results, rows(con, COMPARISONS_SQL))
     case1 = [r for r in results if r["case"] == "case1"]
-    models = [r for r in case1 if r["kind"] == "model"]
+    models = [r for r in case1 if r["kind"] != "baseline"]
     baselines = [r for r in case1 if r["kind"] == "baseline"]
     by_ade = sorted(case1, key=lambda r: r["ade_m"])
     return {

@@ -7,7 +7,7 @@ import duckdb
 from tasks import warehouse
 from tasks.dataset.facts import PreparedFacts, minutes_text
 from tasks.evaluate.comparisons import ALPHA
-from tasks.evaluate.labels import ORDER_LABELS, ORDER_WORDS
+from tasks.evaluate.labels import ORDER_WORDS, order_label
 
 BASELINE_NAMES = {
     "stationary": "stationary (the last observed position)",
@@ -24,7 +24,7 @@ BASELINE_SHORT = {
 VERDICT_SQL = """
 with
 results as (select * from fct_results where "case" = 'case1'),
-models as (select * from results where kind = 'model'),
+models as (select * from results where kind != 'baseline'),
 best as (
     select * from models
     qualify row_number() over (partition by horizon order by val_ade_m, ade_m) = 1
@@ -84,13 +84,18 @@ def targets_text(r: dict[str, Any]) -> str:
     return f"{r['target']} targets" + ("" if context == "none" else f" and the {context} context")
 
 
+def _averaged(r: dict[str, Any]) -> str:
+    """`, the mean of its 3 seeds' models` for a seed ensemble, else nothing."""
+    return f", the mean of its {r['members']} seeds' models" if r["kind"] == "ensemble" else ""
+
+
 def _sentence(r: dict[str, Any], step_s: float) -> str:
     physics = ORDER_WORDS[r["physics_order"]] + (f" (λ {r['lam']:g})" if r["physics_order"] else "")
     baseline = BASELINE_NAMES.get(r["best_baseline"], r["best_baseline"])
     return (
         f"{minutes_text(r['horizon'], step_s)} minutes ahead, the best model (chosen on "
         "validation) is "
-        f"{r['architecture']} {r['size']} with {targets_text(r)} and {physics}: ADE "
+        f"{r['architecture']} {r['size']} with {targets_text(r)} and {physics}{_averaged(r)}: ADE "
         f"{r['ade_m']:,.0f} m, FDE {r['fde_m']:,.0f} m on {r['windows']:,} test windows; the best "
         f"baseline, {baseline}, scores ADE {r['best_baseline_ade_m']:,.0f} m, FDE "
         f"{r['best_baseline_fde_m']:,.0f} m: a skill of {r['skill_pct']:+.1f} %."
@@ -137,7 +142,7 @@ def _against_baseline(con: duckdb.DuckDBPyConnection, r: dict[str, Any]) -> dict
     params = {"a": r["architecture"], "s": r["size"], "t": r["target"], "h": r["horizon"]}
     params["c"] = r.get("context") or "none"
     found = con.sql(
-        BASELINE_COMPARISON_SQL, params=params | {"o": ORDER_LABELS[r["physics_order"]]}
+        BASELINE_COMPARISON_SQL, params=params | {"o": order_label(r["physics_order"], r["kind"])}
     )
     rows = found.to_arrow_table().to_pylist()
     return rows[0] if rows else None
@@ -151,7 +156,7 @@ chosen as (
         using (kind, architecture, size, target, context, physics_order, horizon, lam)
     semi join evaluated_runs using (run_id)
     where r.horizon = $h and (
-        (r.kind = 'model' and r.architecture = $a and r.size = $s and r.target = $t
+        (r.kind = $k and r.architecture = $a and r.size = $s and r.target = $t
             and r.context = $c and r.physics_order = $o)
         or (r.kind = 'baseline' and r.architecture = $b))
 )
@@ -174,10 +179,11 @@ def regions_sentence(con: duckdb.DuckDBPyConnection, r: dict[str, Any], step_s: 
         return ""
     params = {"a": r["architecture"], "s": r["size"], "t": r["target"], "h": r["horizon"]}
     params |= {"c": r.get("context") or "none", "o": r["physics_order"], "b": r["best_baseline"]}
+    params["k"] = r["kind"]
     found = {
         row["kind"]: row for row in con.sql(REGION_SQL, params=params).to_arrow_table().to_pylist()
     }
-    model, baseline = found.get("model"), found.get("baseline")
+    model, baseline = found.get(r["kind"]), found.get("baseline")
     if model is None or model["coverage_90"] is None:
         return ""
     text = (

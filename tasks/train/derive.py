@@ -1,4 +1,4 @@
-"""A shorter horizon's run scored from a model trained at the grid's longest horizon."""
+"""Runs scored from models already trained: a shorter horizon's, and what both kinds share."""
 
 import json
 import os
@@ -7,8 +7,13 @@ import time
 from dataclasses import asdict, replace
 from pathlib import Path
 
+import polars as pl
+import torch
+
+from models.ensemble import SeedMean
 from tasks import atomic
 from tasks.config import TrainConfig
+from tasks.dataset.regions import Regions
 from tasks.lazy_task import task
 from tasks.train.forecasts import forecast_run, load_model
 from tasks.train.run_data import encoding_for, load_split
@@ -24,23 +29,33 @@ def _link_or_copy(source: Path, target: Path) -> None:
         shutil.copyfile(source, target)
 
 
-def derive_one(
-    spec: RunSpec, windows: PreparedWindows, config: TrainConfig, trained: Path, out_dir: Path
-) -> TrainResult:
-    """Score the model in `trained` at `spec.horizon` ≤ its own: validation ADE (for the λ
-    choice at this horizon) and test predictions, into a run folder written atomically."""
-    started = time.perf_counter()
+def score_models(
+    spec: RunSpec, windows: PreparedWindows, config: TrainConfig, folders: list[Path]
+) -> tuple[torch.nn.Module, float, float, Regions, pl.DataFrame]:
+    """The model of the run folder (of several: their mean) scored at `spec.horizon`: the model,
+    validation loss and ADE, regions calibrated on validation and the test predictions."""
     seed_everything(spec.seed, config.threads)
     config = config.model_copy(update={"device": training_device(config.device)})
     scored = replace(spec, physics_order=0)  # scoring needs no physics targets
     fit = Fit(scored, config, encoding_for(windows, spec))
     validation = load_split(windows, "validation", scored, config.validation_limit(), fit.encoding)
     test = load_split(windows, "test", scored, None, fit.encoding)
-    model = load_model(spec, fit.encoding, Path(trained)).to(config.device)
+    loaded = [load_model(spec, fit.encoding, Path(folder)) for folder in folders]
+    model = (loaded[0] if len(loaded) == 1 else SeedMean(loaded)).to(config.device)
     val_loss, val_ade = validation_scores(model, validation, fit)
     regions, predictions = forecast_run(
         model, validation, test, fit.encoding, config.device, spec.horizon
     )
+    return model, float(val_loss), float(val_ade), regions, predictions
+
+
+def derive_one(
+    spec: RunSpec, windows: PreparedWindows, config: TrainConfig, trained: Path, out_dir: Path
+) -> TrainResult:
+    """Score the model in `trained` at `spec.horizon` ≤ its own: validation ADE (for the λ
+    choice at this horizon) and test predictions, into a run folder written atomically."""
+    started = time.perf_counter()
+    _, val_loss, val_ade, regions, predictions = score_models(spec, windows, config, [trained])
     source = json.loads((Path(trained) / "result.json").read_text())["result"]
     out_dir = Path(out_dir)
     with atomic.replacing(out_dir, folder=True) as staging:
@@ -51,8 +66,8 @@ def derive_one(
             epochs=source["epochs"],
             best_epoch=source["best_epoch"],
             seconds=time.perf_counter() - started,
-            val_loss=float(val_loss),
-            val_ade_m=float(val_ade),
+            val_loss=val_loss,
+            val_ade_m=val_ade,
             parameters=source["parameters"],
             folder=str(out_dir),
         )

@@ -9,6 +9,7 @@ import polars as pl
 import torch
 
 from models import build_model
+from models.ensemble import MEMBERS, SeedMean, member_count
 from models.gaussian import GAUSSIAN_OUTPUTS, CovarianceFromDetached, covariance, forecast
 from models.registry import ModelShape, zero_head
 from tasks.dataset.encoding import Encoding
@@ -44,10 +45,16 @@ def new_model(
 
 
 def load_model(spec: RunSpec, encoding: Encoding, folder: Path) -> torch.nn.Module:
-    """A run folder's trained model, point or Gaussian as its weights say."""
+    """A run folder's trained model, point or Gaussian as its weights say, or an ensemble's
+    mean of its members' models."""
     state = torch.load(Path(folder) / "model.pt", weights_only=True)
-    outputs = state["head.bias"].numel() // spec.model_horizon
-    model = new_model(spec, encoding, outputs)
+    members = member_count(state)
+    head = f"{MEMBERS}0.head.bias" if members else "head.bias"
+    outputs = state[head].numel() // spec.model_horizon
+    if members:
+        model = SeedMean([new_model(spec, encoding, outputs) for _ in range(members)])
+    else:
+        model = new_model(spec, encoding, outputs)
     model.load_state_dict(state)
     return model
 

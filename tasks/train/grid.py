@@ -19,10 +19,11 @@ class PlannedRun:
 
     run_id: str
     spec: RunSpec
-    kind: str = "model"  # model | baseline
+    kind: str = "model"  # model | ensemble | baseline
     train_settings: str = "{}"  # JSON of the [train] settings that change a result
     code_version: str = ""
     trained_from: str | None = None  # a shorter horizon's run: the run whose model scores it
+    members: tuple[str, ...] = ()  # an ensemble: the runs whose models it averages
 
 
 def code_version() -> str:
@@ -40,6 +41,7 @@ def run_id(spec: RunSpec, data_version: str, code: str, settings: str = "{}") ->
     text = f"{spec.digest()}|{data_version}|{code}|{settings}"
     target = spec.target if spec.context == "none" else f"{spec.target}-{spec.context}"
     output = "-gaussian" if json.loads(settings).get("output") == "gaussian" else ""
+    output += f"-mean{len(spec.seeds)}" if spec.seeds else ""
     return (
         f"{spec.architecture}-{spec.size}-{target}-o{spec.physics_order}-h{spec.horizon}{output}-"
         + hashlib.sha256(text.encode()).hexdigest()[:10]
@@ -92,7 +94,24 @@ def expand_grid(config: Config, data_version: str) -> list[PlannedRun]:
                 spec = replace(spec, trained_horizon=longest)
             ident = run_id(spec, data_version, code, settings)
             runs.append(PlannedRun(ident, spec, "model", settings, code, trained_from))
-    return runs
+    return runs + (seed_ensembles(runs, data_version) if grid.seed_ensembles else [])
+
+
+def seed_ensembles(runs: list[PlannedRun], data_version: str) -> list[PlannedRun]:
+    """One ensemble per grid point with two or more seeds: the mean of their models, planned
+    after them (its spec is the first seed's, with `seeds` set)."""
+    groups: dict[RunSpec, list[PlannedRun]] = {}
+    for run in (r for r in runs if r.kind == "model"):
+        groups.setdefault(replace(run.spec, seed=0), []).append(run)
+    ensembles = []
+    for members in (m for m in groups.values() if len(m) > 1):
+        first = members[0]
+        spec = replace(first.spec, seeds=tuple(m.spec.seed for m in members))
+        ident = run_id(spec, data_version, first.code_version, first.train_settings)
+        ids = tuple(m.run_id for m in members)
+        settings, code = first.train_settings, first.code_version
+        ensembles.append(PlannedRun(ident, spec, "ensemble", settings, code, None, ids))
+    return ensembles
 
 
 def why_train(run: PlannedRun, data_version: str, earlier: dict[str, Any] | None) -> str:
@@ -140,7 +159,7 @@ def describe_plan(
             s.physics_order,
             f"{s.lam:g}",
             s.horizon,
-            s.seed,
+            "mean" if s.seeds else s.seed,
         )
         lines.append(ROW.format(run.run_id, *fields, status))
     todo = sum(r.run_id not in done for r in runs)

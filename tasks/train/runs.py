@@ -38,6 +38,7 @@ create table if not exists runs (
     context varchar not null default 'none',
     trained_horizon integer,
     loss_horizons integer[],
+    seeds integer[],
     data_version varchar not null,
     status varchar not null,
     error varchar,
@@ -65,6 +66,7 @@ RUNS_MIGRATIONS = (
     "alter table runs add column if not exists trained_horizon integer",
     "alter table runs add column if not exists loss_horizons integer[]",
     "alter table runs add column if not exists context varchar default 'none'",
+    "alter table runs add column if not exists seeds integer[]",
 )
 EPOCHS_DDL = """
 create table if not exists run_epochs (
@@ -104,6 +106,7 @@ def record_run(
     """Insert or replace one run's row and its epochs, in one transaction."""
     row = asdict(run.spec) | {"run_id": run.run_id, "kind": run.kind, "data_version": data_version}
     row["loss_horizons"] = row["loss_horizons"] and list(row["loss_horizons"])
+    row["seeds"] = row["seeds"] and list(row["seeds"])
     row |= {"train_settings": run.train_settings, "code_version": run.code_version}
     row |= {"status": "completed" if error is None else "failed", "error": error}
     fields = ("seconds", "epochs", "best_epoch", "parameters", "val_loss", "val_ade_m", "folder")
@@ -193,13 +196,16 @@ def plan_text(data_dir: Path, runs: list[PlannedRun], data_version: str, done: s
     if path.exists():
         with warehouse.connect(Path(data_dir), read_only=True) as con:
             earlier = latest_runs(con)
-    reasons = {
-        r.run_id: f"scored with {r.trained_from}'s model"
-        if r.trained_from
-        else why_train(r, data_version, earlier.get(spec_key(r)))
-        for r in runs
-    }
+    reasons = {r.run_id: _reason(r, data_version, earlier) for r in runs}
     return describe_plan(runs, done, reasons)
+
+
+def _reason(run: PlannedRun, data_version: str, earlier: dict[tuple, dict[str, Any]]) -> str:
+    if run.trained_from:
+        return f"scored with {run.trained_from}'s model"
+    if run.kind == "ensemble":
+        return f"the mean of {len(run.members)} seeds' models"
+    return why_train(run, data_version, earlier.get(spec_key(run)))
 
 
 def training_plan(config: Config, data_dir: Path) -> dict[str, str]:

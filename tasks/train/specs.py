@@ -24,6 +24,7 @@ class RunSpec:
     trained_horizon: int | None = None  # set: scored at `horizon` by the model of this horizon
     loss_horizons: tuple[int, ...] | None = None  # set: a shared model's loss is their mean
     context: str = "none"  # relative targets: "lanes" reads the traffic prior and ship type too
+    seeds: tuple[int, ...] | None = None  # set: the mean of these seeds' models (an ensemble)
 
     @property
     def model_horizon(self) -> int:
@@ -32,7 +33,7 @@ class RunSpec:
 
     def digest(self) -> str:
         """A stable hash of the spec's fields (those added unset leave it as before)."""
-        unset = {"trained_horizon": None, "loss_horizons": None, "context": "none"}
+        unset = {"trained_horizon": None, "loss_horizons": None, "context": "none", "seeds": None}
         fields = {k: v for k, v in asdict(self).items() if k not in unset or v != unset[k]}
         return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:12]
 

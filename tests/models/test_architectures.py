@@ -6,6 +6,7 @@ import pytest
 import torch
 
 from models import ARCHITECTURE_NAMES, architectures, build_model, count_parameters
+from models.ensemble import SeedMean, member_count
 from models.registry import SIZES, ModelShape, zero_head
 from tests.conftest import REPO
 
@@ -50,3 +51,21 @@ def test_input_width_comes_from_the_shape_and_a_zeroed_head_outputs_zero(name):
     assert tuple(y.shape) == (3, 10, 2) and torch.equal(y, torch.zeros_like(y))
     with pytest.raises(RuntimeError):
         model(torch.randn(3, 15, 6))
+
+
+def test_a_seed_ensemble_is_its_members_mean_and_its_weights_say_how_many():
+    shape = ModelShape(15, 10, 7)
+    members = []
+    for seed in (0, 1, 2):
+        torch.manual_seed(seed)
+        members.append(build_model("gru", "basic", shape).eval())
+    ensemble = SeedMean(members).eval()
+    x = torch.randn(4, 15, 7)
+    with torch.no_grad():
+        mean = torch.stack([m(x) for m in members]).mean(dim=0)
+        assert torch.allclose(ensemble(x), mean, atol=1e-6)
+        assert not torch.allclose(members[0](x), members[1](x))
+    assert member_count(ensemble.state_dict()) == 3
+    assert member_count(members[0].state_dict()) == 0
+    with pytest.raises(ValueError, match="at least one member"):
+        SeedMean([])

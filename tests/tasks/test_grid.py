@@ -1,9 +1,11 @@
 """Run ids: what changes a trained model changes every id; what does not, changes none."""
 
+from dataclasses import replace
+
 import pytest
 
 from tasks.config import Config, load_config
-from tasks.train.grid import expand_grid, why_train
+from tasks.train.grid import describe_plan, expand_grid, why_train
 from tests.conftest import CONFIGS
 
 
@@ -74,3 +76,30 @@ def test_the_lanes_context_adds_runs_for_relative_targets_and_keeps_every_other_
     assert len(after) == len(before) + len(lanes) > len(before)
     assert {r.spec.target for r in lanes} == {"residual"}  # absolute targets read no context
     assert all("-residual-lanes-" in r.run_id for r in lanes)
+
+
+def test_two_or_more_seeds_add_one_ensemble_per_grid_point_and_keep_every_model_id():
+    smoke = load_config(CONFIGS / "smoke.toml")
+    seeded = with_section(smoke, "grid", seeds=[0, 1, 2])
+    runs = expand_grid(seeded, "v1")
+    models = [r for r in runs if r.kind == "model"]
+    ensembles = [r for r in runs if r.kind == "ensemble"]
+    assert len(models) == 60 and len(ensembles) == 20
+    by_id = {r.run_id: r for r in models}
+    for ensemble in ensembles:
+        members = [by_id[m] for m in ensemble.members]
+        assert [m.spec.seed for m in members] == [0, 1, 2] == list(ensemble.spec.seeds)
+        assert {replace(m.spec, seed=0) for m in members} == {replace(ensemble.spec, seeds=None)}
+        assert "-mean3-" in ensemble.run_id and ensemble.run_id not in by_id
+    alone = with_section(seeded, "grid", seed_ensembles=False)
+    assert [r.run_id for r in expand_grid(alone, "v1")] == [r.run_id for r in models]
+    assert all(r.kind == "model" for r in expand_grid(smoke, "v1"))  # one seed: nothing to average
+
+
+def test_the_plan_names_an_ensemble_by_its_seeds():
+    seeded = with_section(load_config(CONFIGS / "smoke.toml"), "grid", seeds=[0, 1])
+    runs = expand_grid(seeded, "v1")
+    text = describe_plan(runs, set(), {r.run_id: "x" for r in runs})
+    ensemble = next(line for line in text.splitlines() if "-mean2-" in line)
+    assert " mean " in ensemble
+    assert text.endswith(f"{len(runs)} runs, 0 done, {len(runs)} to train")

@@ -1,0 +1,64 @@
+"""A seed ensemble's run: the mean of its members' trained models, scored like any run."""
+
+import json
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+import torch
+
+from tasks import atomic
+from tasks.config import TrainConfig
+from tasks.lazy_task import task
+from tasks.train.derive import score_models
+from tasks.train.specs import PreparedWindows, RunSpec, TrainResult
+
+
+def ensemble_one(
+    spec: RunSpec,
+    windows: PreparedWindows,
+    config: TrainConfig,
+    members: list[Path],
+    out_dir: Path,
+) -> TrainResult:
+    """Average the models of the `members` run folders (the seeds of `spec`): validation ADE
+    (for the λ choice), regions calibrated on validation and test predictions, into a run folder
+    written atomically; its `model.pt` holds every member's weights."""
+    started = time.perf_counter()
+    model, val_loss, val_ade, regions, predictions = score_models(spec, windows, config, members)
+    sources = [json.loads((Path(m) / "result.json").read_text())["result"] for m in members]
+    out_dir = Path(out_dir)
+    with atomic.replacing(out_dir, folder=True) as staging:
+        torch.save(model.cpu().state_dict(), staging / "model.pt")
+        predictions.write_parquet(staging / "predictions.parquet")
+        regions.write(staging)
+        result = TrainResult(
+            epochs=0,  # trained nothing: its members' epochs are in their rows
+            best_epoch=0,
+            seconds=time.perf_counter() - started,
+            val_loss=val_loss,
+            val_ade_m=val_ade,
+            parameters=sum(s["parameters"] for s in sources),
+            folder=str(out_dir),
+        )
+        record = {
+            "spec": asdict(spec),
+            "result": asdict(result),
+            "members": [Path(m).name for m in members],
+        }
+        (staging / "result.json").write_text(json.dumps(record, indent=1))
+    return result
+
+
+@task(task_run_name="average-{run_id}")
+def ensemble_run_task(
+    run_id: str,
+    spec: RunSpec,
+    windows: PreparedWindows,
+    config: TrainConfig,
+    runs_dir: str,
+    members: tuple[str, ...],
+) -> dict:
+    """Prefect task over `ensemble_one`, writing `<runs_dir>/<run_id>/`."""
+    runs = Path(runs_dir)
+    return asdict(ensemble_one(spec, windows, config, [runs / m for m in members], runs / run_id))
