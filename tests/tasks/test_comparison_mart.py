@@ -140,3 +140,24 @@ def test_region_metrics_are_compared_in_their_own_holm_family(comparisons):
     assert area["mean_diff_m"] == pytest.approx(-0.010) and area["verdict"] == "better"
     nll = one(both, "second order", "no physics", metric="nll")
     assert nll["mean_diff_m"] == pytest.approx(-1.0) and nll["verdict"] == "better"
+
+
+def test_a_seed_ensemble_meets_each_seed_of_its_models_and_the_best_baseline():
+    ensemble = SELECTED[0] | {"kind": "ensemble"}
+    errors = window_errors()
+    own = errors.filter(
+        pl.col("kind") == "model", pl.col("physics_order") == 0, pl.col("seed") == 0
+    )
+    ensemble_errors = own.with_columns(
+        pl.lit("ensemble").alias("kind"), pl.col("ade_m") + 220.0, pl.col("fde_m") + 440.0
+    )  # 30 m better than the seeds' mean level of 250 m
+    plan = comparison_plan([*SELECTED, ensemble], {10: "cv"})
+    planned = sorted((p["comparison"], p["control"]["architecture"]) for p in plan
+                     if p["treatment"]["kind"] == "ensemble")  # fmt: skip
+    assert planned == [("baseline", "cv"), ("ensemble", "lstm")]  # no physics or context pairs
+    rows = comparison_rows(pl.concat([errors, ensemble_errors]), plan)
+    mean = one(rows, "no physics, seed mean", "no physics")
+    assert mean["mean_diff_m"] == pytest.approx(-30.0) and mean["seeds"] == 3
+    assert mean["verdict"] == "better" and mean["vessels"] == 12
+    assert one(rows, "no physics, seed mean", "cv")["mean_diff_m"] == pytest.approx(220.0 - 100.0)
+    assert len(strata_rows(pl.concat([errors, ensemble_errors]), plan)) == 3 * (2 + 2)
