@@ -105,11 +105,10 @@ def seed_ensembles(runs: list[PlannedRun], data_version: str) -> list[PlannedRun
         groups.setdefault(replace(run.spec, seed=0), []).append(run)
     ensembles = []
     for members in (m for m in groups.values() if len(m) > 1):
-        first = members[0]
+        first, ids = members[0], tuple(m.run_id for m in members)
         spec = replace(first.spec, seeds=tuple(m.spec.seed for m in members))
-        ident = run_id(spec, data_version, first.code_version, first.train_settings)
-        ids = tuple(m.run_id for m in members)
         settings, code = first.train_settings, first.code_version
+        ident = run_id(spec, data_version, code, settings)
         ensembles.append(PlannedRun(ident, spec, "ensemble", settings, code, None, ids))
     return ensembles
 
