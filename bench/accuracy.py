@@ -119,12 +119,12 @@ chosen as (
     select r.run_id from runs as r
     join fct_selected_runs
         using (kind, architecture, size, target, context, physics_order, horizon, lam)
-    where r.kind = 'model' and r.run_id in (select run_id from evaluated_runs)
+    where r.kind in ('model', 'ensemble') and r.run_id in (select run_id from evaluated_runs)
 ),
 labelled as (
     select r.architecture, r.context, r.physics_order, s.*
     from fct_strata as s left join runs as r using (run_id)
-    where s.kind <> 'model' or s.run_id in (select run_id from chosen)
+    where s.kind not in ('model', 'ensemble') or s.run_id in (select run_id from chosen)
 )
 select dimension, stratum, kind, architecture, context, physics_order,
     any_value(run_id) as run_id, avg(ade_m) as ade_m, avg(fde_m) as fde_m,

@@ -9,8 +9,9 @@ def _target(r: dict) -> str:
 
 def _strata_row(r: dict) -> str:
     names = {0: "none", 1: "first", 2: "second"}
-    if r["kind"] == "model":
-        name = f"lstm {r['context']}, {names[r['physics_order']]}"
+    if r["kind"] in ("model", "ensemble"):
+        mean = ", seed mean" if r["kind"] == "ensemble" else ""
+        name = f"lstm {r['context']}, {names[r['physics_order']]}{mean}"
     else:
         name = r["run_id"] if r["kind"] == "oracle" else r["architecture"]
     return (
