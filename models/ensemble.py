@@ -19,9 +19,8 @@ class SeedMean(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         """x[B, W_in, F] → y[B, W_out, C]: the members' mean."""
-        return torch.stack([member(x) for member in self.members]).mean(
-            dim=0
-        )  # [M, B, W, C] → mean
+        outputs = torch.stack([member(x) for member in self.members])  # [M, B, W_out, C]
+        return outputs.mean(dim=0)
 
 
 def member_count(state: dict[str, torch.Tensor]) -> int:

@@ -1,6 +1,6 @@
 -- grain: one row per run of each architecture's chosen size and target (every physics order,
--- the λ selected on validation, every seed; not their seed ensembles) and of every baseline at that horizon, labelled
--- for the per-architecture charts. params: none
+-- the λ selected on validation, every seed; not their seed ensembles) and of every baseline at
+-- that horizon, labelled for the per-architecture charts. params: none
 -- materialized: ephemeral
 with
 chosen as (select * from report_architectures),
@@ -14,8 +14,8 @@ picked as (
     where runs.horizon in (select horizon from chosen)
         and (
             runs.kind = 'baseline'
-            or runs.kind = 'model' and (runs.architecture, runs.size, runs.target, runs.context)
-            in (select (architecture, size, target, context) from chosen)
+            or (runs.kind = 'model' and (runs.architecture, runs.size, runs.target, runs.context)
+                in (select (architecture, size, target, context) from chosen))
         )
 )
 select * from picked

@@ -4,6 +4,7 @@ import json
 import os
 import shutil
 import time
+from collections.abc import Callable
 from dataclasses import asdict, replace
 from pathlib import Path
 
@@ -31,9 +32,9 @@ def _link_or_copy(source: Path, target: Path) -> None:
 
 def score_models(
     spec: RunSpec, windows: PreparedWindows, config: TrainConfig, folders: list[Path]
-) -> tuple[torch.nn.Module, float, float, Regions, pl.DataFrame]:
+) -> tuple[torch.nn.Module, float, float, tuple[Regions, pl.DataFrame]]:
     """The model of the run folder (of several: their mean) scored at `spec.horizon`: the model,
-    validation loss and ADE, regions calibrated on validation and the test predictions."""
+    validation loss and ADE, and (regions calibrated on validation, the test predictions)."""
     seed_everything(spec.seed, config.threads)
     config = config.model_copy(update={"device": training_device(config.device)})
     scored = replace(spec, physics_order=0)  # scoring needs no physics targets
@@ -46,7 +47,27 @@ def score_models(
     regions, predictions = forecast_run(
         model, validation, test, fit.encoding, config.device, spec.horizon
     )
-    return model, float(val_loss), float(val_ade), regions, predictions
+    return model, float(val_loss), float(val_ade), (regions, predictions)
+
+
+def write_scored_run(
+    out_dir: Path,
+    spec: RunSpec,
+    put_model: Callable[[Path], None],
+    scored: tuple[Regions, pl.DataFrame],
+    result: TrainResult,
+    source: dict,
+) -> TrainResult:
+    """A scored run's folder, written atomically: the model `put_model` writes, the test
+    predictions, the regions, and `result.json` with `source` (what it was scored from)."""
+    regions, predictions = scored
+    with atomic.replacing(Path(out_dir), folder=True) as staging:
+        put_model(staging / "model.pt")
+        predictions.write_parquet(staging / "predictions.parquet")
+        regions.write(staging)
+        record = {"spec": asdict(spec), "result": asdict(result)} | source
+        (staging / "result.json").write_text(json.dumps(record, indent=1))
+    return result
 
 
 def derive_one(
@@ -55,29 +76,26 @@ def derive_one(
     """Score the model in `trained` at `spec.horizon` ≤ its own: validation ADE (for the λ
     choice at this horizon) and test predictions, into a run folder written atomically."""
     started = time.perf_counter()
-    _, val_loss, val_ade, regions, predictions = score_models(spec, windows, config, [trained])
+    _, val_loss, val_ade, scored = score_models(spec, windows, config, [trained])
     source = json.loads((Path(trained) / "result.json").read_text())["result"]
-    out_dir = Path(out_dir)
-    with atomic.replacing(out_dir, folder=True) as staging:
-        _link_or_copy(Path(trained) / "model.pt", staging / "model.pt")
-        predictions.write_parquet(staging / "predictions.parquet")
-        regions.write(staging)
-        result = TrainResult(
-            epochs=source["epochs"],
-            best_epoch=source["best_epoch"],
-            seconds=time.perf_counter() - started,
-            val_loss=val_loss,
-            val_ade_m=val_ade,
-            parameters=source["parameters"],
-            folder=str(out_dir),
-        )
-        record = {
-            "spec": asdict(spec),
-            "result": asdict(result),
-            "trained_from": Path(trained).name,
-        }
-        (staging / "result.json").write_text(json.dumps(record, indent=1))
-    return result
+    result = TrainResult(
+        epochs=source["epochs"],
+        best_epoch=source["best_epoch"],
+        seconds=time.perf_counter() - started,
+        val_loss=val_loss,
+        val_ade_m=val_ade,
+        parameters=source["parameters"],
+        folder=str(out_dir),
+    )
+    weights = Path(trained) / "model.pt"
+    return write_scored_run(
+        out_dir,
+        spec,
+        lambda target: _link_or_copy(weights, target),
+        scored,
+        result,
+        {"trained_from": Path(trained).name},
+    )
 
 
 @task(task_run_name="score-{run_id}")

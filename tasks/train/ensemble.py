@@ -7,10 +7,9 @@ from pathlib import Path
 
 import torch
 
-from tasks import atomic
 from tasks.config import TrainConfig
 from tasks.lazy_task import task
-from tasks.train.derive import score_models
+from tasks.train.derive import score_models, write_scored_run
 from tasks.train.specs import PreparedWindows, RunSpec, TrainResult
 
 
@@ -25,29 +24,26 @@ def ensemble_one(
     (for the λ choice), regions calibrated on validation and test predictions, into a run folder
     written atomically; its `model.pt` holds every member's weights."""
     started = time.perf_counter()
-    model, val_loss, val_ade, regions, predictions = score_models(spec, windows, config, members)
+    model, val_loss, val_ade, scored = score_models(spec, windows, config, members)
     sources = [json.loads((Path(m) / "result.json").read_text())["result"] for m in members]
-    out_dir = Path(out_dir)
-    with atomic.replacing(out_dir, folder=True) as staging:
-        torch.save(model.cpu().state_dict(), staging / "model.pt")
-        predictions.write_parquet(staging / "predictions.parquet")
-        regions.write(staging)
-        result = TrainResult(
-            epochs=0,  # trained nothing: its members' epochs are in their rows
-            best_epoch=0,
-            seconds=time.perf_counter() - started,
-            val_loss=val_loss,
-            val_ade_m=val_ade,
-            parameters=sum(s["parameters"] for s in sources),
-            folder=str(out_dir),
-        )
-        record = {
-            "spec": asdict(spec),
-            "result": asdict(result),
-            "members": [Path(m).name for m in members],
-        }
-        (staging / "result.json").write_text(json.dumps(record, indent=1))
-    return result
+    result = TrainResult(
+        epochs=0,  # trained nothing: its members' epochs are in their rows
+        best_epoch=0,
+        seconds=time.perf_counter() - started,
+        val_loss=val_loss,
+        val_ade_m=val_ade,
+        parameters=sum(s["parameters"] for s in sources),
+        folder=str(out_dir),
+    )
+    state = model.cpu().state_dict()
+    return write_scored_run(
+        out_dir,
+        spec,
+        lambda target: torch.save(state, target),
+        scored,
+        result,
+        {"members": [Path(m).name for m in members]},
+    )
 
 
 @task(task_run_name="average-{run_id}")
