@@ -37,7 +37,7 @@ class TrafficPrior:
 
     @property
     def steps(self) -> int:
-        """The longest horizon the prior has residuals for."""
+        """The longest horizon the prior has residuals for (0 for a prior of no cells)."""
         return self.ratios.shape[1]
 
 
@@ -51,8 +51,9 @@ def load_prior(folder: Path, config: PriorConfig, fold: int | None = None) -> Tr
     ref_lat = float(cells["ref_lat"][0]) if cells.height else 0.0
     keys = cell_keys(cells["cell_x"].to_numpy(), cells["cell_y"].to_numpy(), cells["sector"])
     order = np.argsort(keys, kind="stable")
-    along = np.array(cells["along_ratio"].to_list(), dtype=np.float64).reshape(len(keys), -1)
-    across = np.array(cells["across_ratio"].to_list(), dtype=np.float64).reshape(len(keys), -1)
+    steps = len(cells["along_ratio"][0]) if cells.height else 0  # a fold of no cells: none
+    along = np.array(cells["along_ratio"].to_list(), dtype=np.float64).reshape(len(keys), steps)
+    across = np.array(cells["across_ratio"].to_list(), dtype=np.float64).reshape(len(keys), steps)
     ratios = np.stack([along, across], axis=-1)[order]  # (C, S, 2)
     weight = cells["curve_points"].to_numpy().astype(np.float64)[order]
     traffic = cells["points"].to_numpy().astype(np.float64)[order]
@@ -96,7 +97,11 @@ class LaneContext:
 
 
 def lane_context(prior: TrafficPrior, origin: np.ndarray, horizon: int) -> LaneContext:
-    """The prior's cells of each last state's sector around it, weighted and shrunk."""
+    """The prior's cells of each last state's sector around it, weighted and shrunk; a prior of
+    no cells (a cross-fitted fold without traffic) says "no prior here" everywhere."""
+    if len(prior.keys) == 0:
+        zeros = np.zeros(len(origin))
+        return LaneContext(np.zeros((len(origin), horizon, 2)), zeros, np.zeros((len(origin), 2)))
     if horizon > prior.steps:
         raise ValueError(f"the traffic prior has {prior.steps} steps; {horizon} were asked for")
     x, y, sector = locate(prior, origin)

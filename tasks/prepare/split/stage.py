@@ -12,6 +12,7 @@ from tasks.layout import SEGMENTS_FILE, TRIP_POINTS_FILE, UNSPLIT_SEGMENTS_FILE
 from tasks.lazy_task import task
 from tasks.prepare.split.by_time import partial_months, split_by_time
 from tasks.prepare.split.by_vessel import split_vessels
+from tasks.sufficiency import require_segments, require_splits
 
 
 @dataclass(frozen=True)
@@ -30,6 +31,7 @@ def split_segments(
     """Staged segments with `split`, segments dropped per reason (a time split cuts points),
     and a time split's months; a time split never tests on `partial` months."""
     segments = pl.read_parquet(staging / UNSPLIT_SEGMENTS_FILE, glob=False)
+    require_segments(segments.height, min_duration_h)
     if config.kind == "vessel":
         splits = split_vessels(segments.select("mmsi", "ship_type"), config)
         return segments.join(splits, on="mmsi").sort("segment_id"), {}, None
@@ -55,4 +57,5 @@ def split_task(
     (Path(staging) / UNSPLIT_SEGMENTS_FILE).unlink()
     counts = labelled.group_by("split").agg(pl.col("mmsi").n_unique())
     vessels = {row["split"]: row["mmsi"] for row in counts.iter_rows(named=True)}
+    require_splits(vessels, config.kind)
     return SplitOutcome(vessels, dropped, months, partial)

@@ -13,6 +13,7 @@ from tasks.lazy_task import task
 from tasks.prepare.quality.counts import StageCounts
 from tasks.prepare.trip_points import trip_cache
 from tasks.prepare.trip_points.build import build_trip_points
+from tasks.sufficiency import require_trips
 from tasks.trajectory.interpolate import Tracks
 
 BUCKETS_DIR = "buckets"  # staging only: the trips to build per bucket, then their trip points
@@ -166,12 +167,7 @@ def combine_task(
     """Merge new and cached trips; trips in and dropped per reason; an error when none is kept."""
     with warehouse.connect(Path(data_dir), read_only=True, settings=settings) as con:
         counts = combine_buckets(con, Path(staging), Path(cache))
-    if counts.pop("kept") == 0:
-        raise warehouse.StageError(
-            f"no trip lasts {segments.min_duration_h:g} h after interpolation "
-            f"({counts['trips_in']:,} trips in); ingest more data or lower "
-            "segments.min_duration_h"
-        )
+    require_trips(counts.pop("kept"), counts["trips_in"], segments.min_duration_h)
     trips, new = counts["trips_in"], sum(built)
     progress.report(f"prepare: {trips:,} trips, {new:,} of them interpolated in this prepare")
     return counts | {"interpolated": new}
