@@ -17,6 +17,7 @@ from tasks.train.grid import PlannedRun, expand_grid
 from tasks.train.runs import (
     GridFailed,
     current_windows_task,
+    failed_runs_text,
     finished_on_disk,
     record_task,
     runs_dir,
@@ -45,21 +46,21 @@ class _Tracker:
 
 def _map_and_record(
     task: Any, runs: list[PlannedRun], args: tuple, data_dir: Path, version: str, tracker: _Tracker
-) -> list[str]:
+) -> dict[str, str]:
     """Map `task` over the runs (then `args`) and record each as it finishes, a failure too,
-    with its error; the failed run ids."""
+    with its error; the failed runs' errors by run id."""
     if not runs:
-        return []
+        return {}
     futures = task.map([r.run_id for r in runs], [r.spec for r in runs], *args)
     by_future = {id(f): run for f, run in zip(futures, runs, strict=True)}
-    failed = []
+    failed = {}
     for future in as_completed(futures):
         run = by_future[id(future)]
         try:
             record_task(data_dir, run, version, future.result(), None)
         except Exception as exc:  # a failed run is recorded and does not stop the others
-            record_task(data_dir, run, version, None, f"{type(exc).__name__}: {exc}")
-            failed.append(run.run_id)
+            failed[run.run_id] = f"{type(exc).__name__}: {exc}"
+            record_task(data_dir, run, version, None, failed[run.run_id])
         tracker.finished(run, run.run_id in failed)
     return failed
 
@@ -71,43 +72,46 @@ def grid_flow(
     config: TrainConfig,
     data_dir: Path,
     version: str,
-) -> list[str]:
+) -> dict[str, str]:
     """Train `runs` on the flow's task runner, then score the shorter horizons' runs with
     their models (`[grid] shared_horizons`), then average each point's seeds (`[grid]
-    seed_ensembles`), recording each as it finishes; failed run ids."""
+    seed_ensembles`), recording each as it finishes; the failed runs' errors by run id."""
     folder, tracker = str(runs_dir(data_dir)), _Tracker(len(runs))
     shared = unmapped(windows), unmapped(config), unmapped(folder)
     trained = [r for r in runs if r.trained_from is None and r.kind == "model"]
     failed = _map_and_record(train_run_task, trained, shared, data_dir, version, tracker)
-    failed += _fail_dependents(runs, failed, data_dir, version, tracker)
+    failed |= _fail_dependents(runs, failed, data_dir, version, tracker)
     scored = [r for r in runs if r.trained_from is not None and r.run_id not in failed]
     sources = ([r.trained_from for r in scored],)
-    failed += _map_and_record(derive_run_task, scored, shared + sources, data_dir, version, tracker)
-    failed += _fail_dependents(runs, failed, data_dir, version, tracker)
+    failed |= _map_and_record(derive_run_task, scored, shared + sources, data_dir, version, tracker)
+    failed |= _fail_dependents(runs, failed, data_dir, version, tracker)
     averaged = [r for r in runs if r.kind == "ensemble" and r.run_id not in failed]
     members = ([r.members for r in averaged],)
-    return failed + _map_and_record(
+    return failed | _map_and_record(
         ensemble_run_task, averaged, shared + members, data_dir, version, tracker
     )
 
 
 def _fail_dependents(
-    runs: list[PlannedRun], failed: list[str], data_dir: Path, version: str, tracker: _Tracker
-) -> list[str]:
-    """Record as failed the runs not yet recorded that need a failed run's model; their ids."""
-    lost = []
+    runs: list[PlannedRun], failed: dict[str, str], data_dir: Path, version: str, tracker: _Tracker
+) -> dict[str, str]:
+    """Record as failed the runs not yet recorded that need a failed run's model; their errors."""
+    lost = {}
     for run in runs:
         needs = [n for n in (run.trained_from, *run.members) if n in failed]
         if needs and run.run_id not in failed:
-            record_task(data_dir, run, version, None, f"its model's run {needs[0]} failed")
-            lost.append(run.run_id)
+            lost[run.run_id] = f"its model's run {needs[0]} failed"
+            record_task(data_dir, run, version, None, lost[run.run_id])
             tracker.finished(run, True)
     return lost
 
 
 @flow(name="train", log_prints=False)
-def train_flow(config: Config, data_dir: Path, plan_only: bool = False) -> dict:
-    """Expand the grid, train what is missing, evaluate; fail after all runs if any failed."""
+def train_flow(
+    config: Config, data_dir: Path, plan_only: bool = False, raise_failed: bool = True
+) -> dict:
+    """Expand the grid, train what is missing, evaluate what completed; fail after all that if
+    any run failed (unless not `raise_failed`: the caller reports first, then fails)."""
     if plan_only:
         return {**training_plan(config, data_dir), "trained": 0}
     version, windows = current_windows_task(data_dir, config.grid.horizons)
@@ -123,18 +127,11 @@ def train_flow(config: Config, data_dir: Path, plan_only: bool = False) -> dict:
             todo, windows, config.train, data_dir, version
         )
         if todo
-        else []
+        else {}
     )
-    metrics = evaluate_task(
-        data_dir, version, windows, sorted(config.grid.horizons), [r.run_id for r in runs]
-    )
-    if failed:
-        raise GridFailed(
-            f"{len(failed)} of {len(runs)} runs failed: {', '.join(failed)} (see the runs table)"
-        )
-    return {
-        "data_version": version,
-        "runs": len(runs),
-        "trained": len(todo),
-        "metric_rows": metrics,
-    }
+    completed = [r.run_id for r in runs if r.run_id not in failed]
+    metrics = evaluate_task(data_dir, version, windows, sorted(config.grid.horizons), completed)
+    if failed and raise_failed:
+        raise GridFailed(failed_runs_text(failed, len(runs)) + " (see `vessel-pinn status`)")
+    summary = {"data_version": version, "runs": len(runs), "trained": len(todo)}
+    return summary | {"metric_rows": metrics, "failed": failed}

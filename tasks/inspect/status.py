@@ -15,6 +15,7 @@ from tasks.dataset.version import (
 )
 from tasks.prepare.clean import sql_stages
 from tasks.prepare.split.by_time import partial_months
+from tasks.progress import one_line
 from tasks.train.grid import expand_grid
 from tasks.train.runs import finished_on_disk
 
@@ -65,15 +66,20 @@ def _runs(
     con: duckdb.DuckDBPyConnection, data_dir: Path, config: Config, version: str
 ) -> list[str]:
     planned = expand_grid(config, version)
-    failed: set[str] = set()
+    failed: dict[str, tuple[str, str | None]] = {}
     if warehouse.has_relation(con, "runs"):
-        rows = con.execute("select run_id from runs where status = 'failed'").fetchall()
-        failed = {r for (r,) in rows}
+        rows = warehouse.run_query(con, "report_failed_runs", {"v": version}).to_pylist()
+        failed = {r["run_id"]: (r["error"], r.get("error_log")) for r in rows}
     done = {r.run_id for r in planned if finished_on_disk(data_dir, r)}
-    bad = {r.run_id for r in planned if r.run_id in failed and r.run_id not in done}
+    bad = [r.run_id for r in planned if r.run_id in failed and r.run_id not in done]
     missing = len(planned) - len(done) - len(bad)
     counts = f"{len(done)} finished, {len(bad)} failed, {missing} missing"
-    return [f"  configured grid: {len(planned)} runs — {counts}"]
+    lines = [f"  configured grid: {len(planned)} runs — {counts}"]
+    for run_id in bad:
+        error, log = failed[run_id]
+        where = f" (evidence: {log})" if log else ""
+        lines.append(f"  failed: {run_id}: {one_line(error, 200)}{where}")
+    return lines
 
 
 def describe_status(

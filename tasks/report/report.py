@@ -22,6 +22,7 @@ from tasks.lazy_task import task
 from tasks.paths import DataDir
 from tasks.report.builds import check_build_dir, record_build, write_report
 from tasks.report.charts import gather_charts, skill
+from tasks.report.failures import failed_runs
 from tasks.report.figures import plotly_js
 from tasks.report.headline import headline_card, physics_matrix, short_warning
 from tasks.report.tables import gather_data, gather_tables, order_name, rows
@@ -96,6 +97,7 @@ def render_report(
         "data": gather_data(con),
         "charts": gather_charts(con, prepared, step_s, settings, skill_chart),
         "runs": rows(con, RUN_COUNTS_SQL, {"v": version}),
+        "failed_runs": failed_runs(con, version),
         "config_text": config_text,
         "data_version": version,
         "commit": _git_commit(),

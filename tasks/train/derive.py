@@ -16,6 +16,7 @@ from tasks import atomic
 from tasks.config import TrainConfig
 from tasks.dataset.regions import Regions
 from tasks.lazy_task import task
+from tasks.train.evidence import keeping_evidence
 from tasks.train.forecasts import forecast_run, load_model
 from tasks.train.run_data import encoding_for, load_split
 from tasks.train.specs import PreparedWindows, RunSpec, TrainResult
@@ -107,6 +108,7 @@ def derive_run_task(
     runs_dir: str,
     trained_from: str,
 ) -> dict:
-    """Prefect task over `derive_one`, writing `<runs_dir>/<run_id>/`."""
+    """Prefect task over `derive_one`, writing `<runs_dir>/<run_id>/` (`error.log` if it fails)."""
     runs = Path(runs_dir)
-    return asdict(derive_one(spec, windows, config, runs / trained_from, runs / run_id))
+    with keeping_evidence(runs / run_id):
+        return asdict(derive_one(spec, windows, config, runs / trained_from, runs / run_id))

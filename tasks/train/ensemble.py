@@ -10,6 +10,7 @@ import torch
 from tasks.config import TrainConfig
 from tasks.lazy_task import task
 from tasks.train.derive import score_models, write_scored_run
+from tasks.train.evidence import keeping_evidence
 from tasks.train.specs import PreparedWindows, RunSpec, TrainResult
 
 
@@ -55,6 +56,9 @@ def ensemble_run_task(
     runs_dir: str,
     members: tuple[str, ...],
 ) -> dict:
-    """Prefect task over `ensemble_one`, writing `<runs_dir>/<run_id>/`."""
+    """Prefect task over `ensemble_one`, writing `<runs_dir>/<run_id>/` (`error.log` if it
+    fails)."""
     runs = Path(runs_dir)
-    return asdict(ensemble_one(spec, windows, config, [runs / m for m in members], runs / run_id))
+    with keeping_evidence(runs / run_id):
+        members_dirs = [runs / m for m in members]
+        return asdict(ensemble_one(spec, windows, config, members_dirs, runs / run_id))

@@ -16,6 +16,8 @@ from tasks.dataset.facts import load_prepared
 from tasks.dataset.version import current_version, prepared_dir
 from tasks.lazy_task import task
 from tasks.paths import RUNS, DataDir
+from tasks.progress import one_line
+from tasks.train.evidence import evidence_file
 from tasks.train.grid import PlannedRun, describe_plan, expand_grid, why_train
 from tasks.train.specs import PreparedWindows
 
@@ -42,6 +44,7 @@ create table if not exists runs (
     data_version varchar not null,
     status varchar not null,
     error varchar,
+    error_log varchar,
     seconds double,
     epochs integer,
     best_epoch integer,
@@ -67,6 +70,7 @@ RUNS_MIGRATIONS = (
     "alter table runs add column if not exists loss_horizons integer[]",
     "alter table runs add column if not exists context varchar default 'none'",
     "alter table runs add column if not exists seeds integer[]",
+    "alter table runs add column if not exists error_log varchar",
 )
 EPOCHS_DDL = """
 create table if not exists run_epochs (
@@ -102,13 +106,16 @@ def record_run(
     data_version: str,
     result: dict | None,
     error: str | None,
+    error_log: str | None = None,
 ) -> None:
-    """Insert or replace one run's row and its epochs, in one transaction."""
+    """Insert or replace one run's row and its epochs, in one transaction; a failed run's row
+    names its `error.log` when it left one."""
     row = asdict(run.spec) | {"run_id": run.run_id, "kind": run.kind, "data_version": data_version}
     row["loss_horizons"] = row["loss_horizons"] and list(row["loss_horizons"])
     row["seeds"] = row["seeds"] and list(row["seeds"])
     row |= {"train_settings": run.train_settings, "code_version": run.code_version}
     row |= {"status": "completed" if error is None else "failed", "error": error}
+    row["error_log"] = error_log if error is not None else None
     fields = ("seconds", "epochs", "best_epoch", "parameters", "val_loss", "val_ade_m", "folder")
     row |= {k: (result or {}).get(k) for k in fields}
     row["finished_at"] = datetime.now(UTC).replace(tzinfo=None)
@@ -217,7 +224,13 @@ def training_plan(config: Config, data_dir: Path) -> dict[str, str]:
 
 
 class GridFailed(RuntimeError):
-    """Some runs failed; the others finished and were recorded."""
+    """Some runs failed; the others finished, were recorded, scored and reported."""
+
+
+def failed_runs_text(failed: dict[str, str], total: int) -> str:
+    """`2 of 16 runs failed: RUN (ERROR); RUN (ERROR)`, each error cut to one short line."""
+    each = "; ".join(f"{run_id} ({one_line(error, 160)})" for run_id, error in failed.items())
+    return f"{len(failed)} of {total} runs failed: {each}"
 
 
 def current_windows(data_dir: Path, horizons: list[int]) -> tuple[str, PreparedWindows]:
@@ -251,5 +264,6 @@ def record_task(
     data_dir: Path, run: PlannedRun, version: str, result: dict | None, error: str | None
 ) -> None:
     """Write one run's outcome to the warehouse (the flow process is its only writer)."""
+    evidence = evidence_file(runs_dir(data_dir) / run.run_id) if error else None
     with warehouse.connect(Path(data_dir)) as con:
-        record_run(con, run, version, result, error)
+        record_run(con, run, version, result, error, evidence and str(evidence))

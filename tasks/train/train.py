@@ -19,6 +19,7 @@ from tasks import atomic, progress
 from tasks.config import TrainConfig
 from tasks.dataset.encoding import Encoding
 from tasks.lazy_task import task
+from tasks.train.evidence import keeping_evidence
 from tasks.train.forecasts import forecast_run, new_model
 from tasks.train.run_data import RunSplit, batches, encoding_for, epoch_order, load_split
 from tasks.train.specs import PreparedWindows, RunSpec, TrainResult
@@ -259,5 +260,6 @@ def init_worker(threads: int = 1) -> None:
 def train_run_task(
     run_id: str, spec: RunSpec, windows: PreparedWindows, config: TrainConfig, runs_dir: str
 ) -> dict:
-    """Prefect task over `train_one`, writing `<runs_dir>/<run_id>/`."""
-    return asdict(train_one(spec, windows, config, Path(runs_dir) / run_id))
+    """Prefect task over `train_one`, writing `<runs_dir>/<run_id>/` (`error.log` if it fails)."""
+    with keeping_evidence(Path(runs_dir) / run_id):
+        return asdict(train_one(spec, windows, config, Path(runs_dir) / run_id))
