@@ -3,15 +3,14 @@
 import importlib
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any
+from typing import Annotated, Any
 
 import typer
 
 from flows import console
 from flows.edge import GuardedApp, absolute, fail, guarded, setup_output, warehouse_dir
-
-if TYPE_CHECKING:
-    from tasks.config import Config
+from flows.options import BuildDirOpt, ConfigOpt, DataDirOpt, QuietOpt, VerboseOpt, config_of
+from flows.read_commands import sql, status, verify
 
 app = GuardedApp(
     add_completion=False,
@@ -19,30 +18,15 @@ app = GuardedApp(
     pretty_exceptions_enable=False,
     help="Physics-informed vessel trajectory prediction from AIS archives.",
 )
-ConfigOpt = Annotated[
-    Path | None, typer.Option("--config", help="TOML config (default: flows/configs/default.toml)")
-]
-DataDirOpt = Annotated[
-    Path, typer.Option("--data-dir", help="Where the archive, warehouse and run outputs live")
-]
-BuildDirOpt = Annotated[Path, typer.Option("--build-dir", help="Where reports are written")]
-VerboseOpt = Annotated[bool, typer.Option("--verbose", help="Show Prefect's own logs")]
-QuietOpt = Annotated[bool, typer.Option("--quiet", help="No progress lines")]
-
-
-def _config(path: Path | None) -> "Config":
-    """The run's config, read once here and handed to every flow."""
-    from flows.edge import read_config
-
-    return guarded(lambda: read_config(path))
-
-
+for command in (status, sql, verify):  # the commands that only read
+    app.command()(command)
 GATED_FLOWS = ("flows.prepare", "flows.pipeline")  # their gates import Great Expectations
 
 
-def _run_flow(target: str, *args: object) -> Any:
+def _run_flow(target: str, *args: object, passing: tuple[type[Exception], ...] = ()) -> Any:
     """Run the flow `module:name` on `args` under one Prefect API (started here if none is
-    configured); the flow's module, and GX for the gated flows, are imported while it starts."""
+    configured); the flow's module, and GX for the gated flows, are imported while it starts.
+    The `passing` errors reach the command as they are."""
     from flows.api import shared_api
 
     module, name = target.split(":")
@@ -52,7 +36,7 @@ def _run_flow(target: str, *args: object) -> Any:
         with shared_api(preload):
             return getattr(importlib.import_module(module), name)(*args)
 
-    return guarded(call)
+    return guarded(call, passing)
 
 
 @app.command()
@@ -76,13 +60,26 @@ def ingest(
     """Ingest raw dump files into the canonical Parquet archive (idempotent by content)."""
     setup_output(verbose, quiet)
     paths = [str(f) for f in files]
-    settings, folder = _config(config), warehouse_dir(data_dir, required=False)
-    results = _run_flow("flows.ingest:ingest_flow", paths, settings, folder, source, replace)
-    for r in results:
-        detail = f" ({r.detail})" if r.detail else f" [{r.source}] → {', '.join(r.months)}"
-        typer.echo(f"{r.status:>9}  {r.input_path}: {r.rows_written:,} rows{detail}")
-        if r.warning:
-            typer.secho(f"warning: {r.warning}", fg="yellow", err=True)
+    settings, folder = config_of(config), warehouse_dir(data_dir, required=False)
+    from tasks.ingest.inputs import IngestRefused
+    from tasks.ingest.interrupt import IngestInterrupted, stopping_at_chunks
+
+    args, interrupted = (paths, settings, folder, source, replace), None
+    try:
+        with stopping_at_chunks():
+            several = (IngestRefused,) if len(paths) > 1 else ()  # one file: one error line
+            passing = (*several, IngestInterrupted)
+            results = _run_flow("flows.ingest:ingest_flow", *args, passing=passing)
+    except IngestRefused as exc:  # the others were stored: account for each file, then fail
+        results = exc.results
+    except IngestInterrupted as exc:
+        results, interrupted = exc.results, exc
+    console.print_ingested(results, len(paths))
+    if interrupted is not None:
+        typer.secho(f"interrupted: {interrupted}", fg="red", err=True)
+        raise typer.Exit(code=130)
+    if any(r.status == "refused" for r in results):
+        raise typer.Exit(code=1)
 
 
 @app.command()
@@ -99,7 +96,7 @@ def prepare(
     setup_output(verbose, quiet)
     if until not in ("clean", "trips", "windows"):
         fail(ValueError(f"--until must be clean, trips or windows, not {until!r}"))
-    settings, data = _config(config), warehouse_dir(data_dir)
+    settings, data = config_of(config), warehouse_dir(data_dir)
     from tasks.dataset.version import shaping_settings
     from tasks.prepare.publish import up_to_date
 
@@ -123,28 +120,29 @@ def run(
     setup_output(verbose, quiet)
     import time
 
-    started = time.perf_counter()
-    inputs = [str(f) for f in files or []]
-    summary = _run_flow(
-        "flows.pipeline:pipeline_flow",
-        inputs,
-        _config(config),
-        absolute(data_dir),
-        absolute(build_dir),
-    )
-    if summary["nothing_to_do"]:
-        typer.echo("nothing to do: no new files, data and runs up to date")
-    console.print_counts(data_dir)
-    typer.echo(
-        f"ingested {summary['ingested']} new file(s), skipped {summary['skipped']}; data version "
-        f"{summary['data_version']} {summary['prepared']}; "
-        f"{summary['runs']} runs, {summary['trained']} trained now"
-    )
-    if summary["trips"]:
-        typer.echo(console.trip_points_line(summary["trips"]))
-    console.print_headline(data_dir)
-    typer.echo(f"report: {summary['report']}")
+    from flows.pipeline import ReportedWithFailures
+
+    started, inputs = time.perf_counter(), [str(f) for f in files or []]
+    try:
+        summary, failure = (
+            _run_flow(
+                "flows.pipeline:pipeline_flow",
+                inputs,
+                config_of(config),
+                absolute(data_dir),
+                absolute(build_dir),
+            ),
+            None,
+        )
+    except ReportedWithFailures as exc:  # the rest was reported: print it, then fail
+        summary, failure = exc.summary, exc
+    console.print_run(summary, data_dir)
     typer.echo(f"wall time: {time.perf_counter() - started:,.0f} s")
+    if failure is not None:
+        typer.secho(f"error: {failure.failures}", fg="red", err=True)
+        typer.echo(f"report (of every run that completed): {summary['report']}")
+        raise typer.Exit(code=1)
+    typer.echo(f"report: {summary['report']}")
 
 
 @app.command()
@@ -157,7 +155,7 @@ def report(
 ) -> None:
     """Render the self-contained HTML comparison report and print its path."""
     setup_output(verbose, quiet)
-    settings, data = _config(config), warehouse_dir(data_dir)
+    settings, data = config_of(config), warehouse_dir(data_dir)
     path = _run_flow("flows.report:report_flow", settings, data, absolute(build_dir))
     console.print_headline(data_dir)
     typer.echo(f"report: {path}")
@@ -173,7 +171,7 @@ def train(
 ) -> None:
     """Train the config's grid on the prepared windows (finished runs are not trained again)."""
     setup_output(verbose, quiet)
-    settings, data = _config(config), warehouse_dir(data_dir)
+    settings, data = config_of(config), warehouse_dir(data_dir)
     if plan:  # reads only: no flow, no Prefect
         from tasks.train.runs import training_plan
 
@@ -230,7 +228,7 @@ def predict(
     """Predict the next positions of every vessel in a dump with a trained run."""
     from tasks.predict.predict import write_predictions
 
-    settings = _config(config)
+    settings = config_of(config)
     predicted, skipped = guarded(
         lambda: write_predictions(data_dir, run, input, out, settings, source, max_age_min)
     )
@@ -245,51 +243,10 @@ def export(
 ) -> None:
     """Test tracks, predicted tracks and regions as GeoParquet and GeoJSON (QGIS, GeoPandas)."""
     if config is not None:  # accepted like every command; the export needs no settings
-        _config(config)
+        config_of(config)
     from tasks.export.export import export_text
 
     typer.echo(guarded(lambda: export_text(data_dir, out)))
-
-
-@app.command()
-def status(
-    config: ConfigOpt = None,
-    data_dir: DataDirOpt = Path("data"),
-    build_dir: BuildDirOpt = Path("reports/build"),
-) -> None:
-    """What the data dir holds: months, rows per stage, data version, runs, latest report."""
-    from tasks.inspect.status import status_text
-
-    settings = _config(config)
-    typer.echo(guarded(lambda: status_text(data_dir, settings, build_dir)))
-
-
-@app.command()
-def sql(
-    query: Annotated[str, typer.Argument(help="A read-only SQL query")],
-    format: Annotated[str, typer.Option("--format", help="table, csv or json")] = "table",
-    config: ConfigOpt = None,
-    data_dir: DataDirOpt = Path("data"),
-) -> None:
-    """Run a read-only query on the warehouse and print the result."""
-    if config is not None:  # accepted like every command; the warehouse needs no settings
-        _config(config)
-    import duckdb
-
-    from tasks import warehouse
-
-    if format not in ("table", "csv", "json"):
-        fail(ValueError(f"--format must be table, csv or json, not {format!r}"))
-    if not query.strip():
-        fail(ValueError("an empty query; e.g. vessel-pinn sql 'select count(*) from runs'"))
-    try:
-        warehouse.check_read_only(query)
-        con = warehouse.query_connection(data_dir)
-        relation = con.sql(query)
-        if relation is not None:
-            console.print_relation(relation, format)
-    except (warehouse.StageError, duckdb.Error) as exc:
-        fail(exc)
 
 
 def _str(path: Path | None) -> str | None:

@@ -24,6 +24,42 @@ def print_counts(data_dir: Path) -> None:
         typer.echo(f"  {name:<{width}}  {rows:>12,}")
 
 
+def print_ingested(results: list, total: int) -> None:
+    """A line per input (stored, skipped or refused), then, for several, the account of all
+    `total`."""
+    for r in results:
+        if r.status == "refused":
+            typer.secho(f"  refused  {r.detail}", fg="red", err=True)
+            continue
+        detail = f" ({r.detail})" if r.detail else f" [{r.source}] → {', '.join(r.months)}"
+        typer.echo(f"{r.status:>9}  {r.input_path}: {r.rows_written:,} rows{detail}")
+        if r.warning:
+            typer.secho(f"warning: {r.warning}", fg="yellow", err=True)
+    if total < 2:
+        return
+    stored = [r for r in results if r.status in ("ingested", "replaced")]
+    rows = sum(r.rows_written for r in stored)
+    line = f"stored {len(stored)} of {total} files, {rows:,} rows"
+    counts = {s: sum(r.status == s for r in results) for s in ("skipped", "refused")}
+    line += "".join(f"; {s} {n}" for s, n in counts.items() if n)
+    typer.secho(line, fg="red" if counts["refused"] else None, err=bool(counts["refused"]))
+
+
+def print_run(summary: dict, data_dir: Path) -> None:
+    """What a `run` did: counts, the ingest, prepare and train account, the headline."""
+    if summary["nothing_to_do"]:
+        typer.echo("nothing to do: no new files, data and runs up to date")
+    print_counts(data_dir)
+    typer.echo(
+        f"ingested {summary['ingested']} new file(s), skipped {summary['skipped']}; data version "
+        f"{summary['data_version']} {summary['prepared']}; "
+        f"{summary['runs']} runs, {summary['trained']} trained now"
+    )
+    if summary["trips"]:
+        typer.echo(trip_points_line(summary["trips"]))
+    print_headline(data_dir)
+
+
 def trip_points_line(trips: dict) -> str:
     """What this prepare cleaned, and how many trips it interpolated or took from the cache."""
     months = trips.get("cleaned_months")
@@ -51,15 +87,18 @@ def print_prepared(outcome: dict) -> None:
 
 
 def print_headline(data_dir: Path) -> None:
-    """The verdict and the Case 1 results table, best ADE first."""
+    """Each failed run, the verdict and the Case 1 results table, best ADE first."""
     import duckdb
 
     from tasks import warehouse
     from tasks.dataset.facts import current_facts, step_of
     from tasks.dataset.version import current_version
+    from tasks.report.failures import failed_runs, failure_line
 
     con = warehouse.connect(data_dir, read_only=True)
     try:
+        for run in failed_runs(con, current_version(con)):
+            typer.secho(failure_line(run), fg="red")
         facts = current_facts(data_dir, current_version(con))
         step = {"step_s": step_of(facts)}
         relation = warehouse.relation(con, "report_console_headline", step)

@@ -107,13 +107,15 @@ def fail(exc: Exception) -> NoReturn:
 def expected_errors() -> tuple[type[Exception], ...]:
     """The errors a command reports as one line; anything else is a crash with a log."""
     from tasks.config import ConfigError
-    from tasks.ingest.files import IngestError
+    from tasks.ingest.inputs import IngestError
     from tasks.outputs import OutputError
     from tasks.prepare.quality.suites import GateFailed
+    from tasks.sufficiency import NotEnoughData
     from tasks.train.runs import GridFailed
     from tasks.warehouse import StageError
 
-    return (ConfigError, IngestError, GateFailed, StageError, GridFailed, OutputError)
+    expected = (ConfigError, IngestError, GateFailed, StageError, GridFailed, OutputError)
+    return (*expected, NotEnoughData)
 
 
 # What the machine, not the input or the code, refuses: a read-only or full disk, a missing
@@ -154,15 +156,40 @@ def _quoted_path(text: str) -> str | None:
     return text[start + 1 : end] if 0 <= start < end else None
 
 
-def guarded(call: Callable[[], T]) -> T:
-    """`call()`, with an expected error turned into one `error:` line and exit status 1."""
+DAMAGE_TEXTS = (  # what DuckDB and Arrow say of a file that is truncated, altered or gone
+    "Could not read enough bytes",
+    "No magic bytes found",
+    "magic bytes not found",
+    "No files found that match the pattern",
+    "Corrupt",
+    "checksum",
+    "Couldn't deserialize thrift",
+)
+
+
+def damage_problem(exc: BaseException) -> str | None:
+    """One line for a data dir file that is damaged or missing under a stage, else None."""
+    text = " ".join(str(exc).split())
+    if not any(marker in text for marker in DAMAGE_TEXTS):
+        return None
+    return (
+        f"a file of the data dir is damaged, truncated or missing ({text[:400]}): run "
+        "`vessel-pinn verify` to list what is wrong and what to do; nothing was changed"
+    )
+
+
+def guarded(call: Callable[[], T], passing: tuple[type[Exception], ...] = ()) -> T:
+    """`call()`, with an expected error turned into one `error:` line and exit status 1; the
+    `passing` errors are raised as they are, for the command to print what came before them."""
     try:
         return call()
+    except passing:
+        raise
     except expected_errors() as exc:
         fail(exc)
         raise  # unreachable: fail exits
     except Exception as exc:
-        problem = environment_problem(exc)
+        problem = environment_problem(exc) or damage_problem(exc)
         if type(exc).__name__ == "OutOfMemoryException":  # DuckDB's, within its memory_limit
             problem = f"DuckDB ran out of memory ({exc}); raise [warehouse] memory_limit"
         if problem is None:

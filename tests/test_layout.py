@@ -106,6 +106,7 @@ DOCUMENTED = {
     ("tasks.report", "tasks.evaluate"),
     ("tasks.export", "tasks.dataset"),
     ("tasks.inspect", "tasks.dataset"),
+    ("tasks.inspect", "tasks.ingest"),
     ("tasks.inspect", "tasks.prepare"),
     ("tasks.inspect", "tasks.train"),
 }

@@ -27,12 +27,16 @@ create table if not exists ingest_manifest (
     ingested_at timestamp not null,
     seconds double not null,
     unmapped_ship_types json not null default '{}',
-    lossy_rows bigint not null default 0
+    lossy_rows bigint not null default 0,
+    file_bytes bigint[],
+    file_sha256 varchar[]
 )
 """
 MANIFEST_MIGRATIONS = (
     "alter table ingest_manifest add column if not exists unmapped_ship_types json default '{}'",
     "alter table ingest_manifest add column if not exists lossy_rows bigint default 0",
+    "alter table ingest_manifest add column if not exists file_bytes bigint[]",  # 2026-12
+    "alter table ingest_manifest add column if not exists file_sha256 varchar[]",
 )
 
 
@@ -52,6 +56,8 @@ class ManifestEntry:
     seconds: float
     unmapped_ship_types: dict[str, int] = field(default_factory=dict)  # text → rows, not in the map
     lossy_rows: int = 0  # rows whose free text had bytes that are not UTF-8 (replaced)
+    file_bytes: list[int] | None = None  # each of `files`' size and sha256, as written
+    file_sha256: list[str] | None = None  # (None: ingested before they were recorded)
 
 
 SCRATCH_PREFIX = "ingest-"  # `<data-dir>/tmp/ingest-*`: one ingest's scratch folder

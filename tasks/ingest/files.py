@@ -18,9 +18,11 @@ from tasks.config import IngestConfig, SourceMapping
 from tasks.ingest import archive
 from tasks.ingest.csv_chunks import RawBatch
 from tasks.ingest.fixes import derive_kinematics
+from tasks.ingest.inputs import IngestError, opened, refuse_reissue
+from tasks.ingest.interrupt import check_interrupt
 from tasks.ingest.parsing import ParsedPositions, ParseSummary, parse_positions, unmapped_warning
 from tasks.ingest.prefetch import ahead, ordered_map
-from tasks.ingest.readers import ReadError, check_container, raw_batch_jobs, read_csv_header
+from tasks.ingest.readers import ReadError, raw_batch_jobs, read_csv_header, row_index_warning
 from tasks.ingest.sources import SourceError, SourceSpec, header_key, resolve_spec
 from tasks.lazy_task import task
 from tasks.paths import DataDir
@@ -32,10 +34,6 @@ SCRATCH["write_statistics"] = False  # written once, read once, deleted: fast be
 PARSE_THREADS = 2  # the machine's 2 cores: numpy and polars release the GIL while they parse
 NO_SPACE = (errno.ENOSPC, errno.EFBIG, errno.EDQUOT)
 NO_SPACE_TEXT = ("No space left on device", "File too large", "Disk quota exceeded")
-
-
-class IngestError(RuntimeError):
-    """An input that cannot be ingested; nothing was written."""
 
 
 @dataclass(frozen=True)
@@ -138,6 +136,7 @@ def _parse(path: Path, spec: SourceSpec, config: IngestConfig, workdir: Path) ->
     summary, writer, batches = ParseSummary(), None, _parsed_batches(path, spec)
     try:
         for batch, parsed in batches:
+            check_interrupt(path)
             summary = summary.add(parsed, batch)
             if parsed.frame.height:
                 table = parsed.frame.to_arrow()
@@ -159,29 +158,6 @@ def _parse(path: Path, spec: SourceSpec, config: IngestConfig, workdir: Path) ->
     return summary
 
 
-def _opened(path: Path) -> Path:
-    """The real path of an input that exists and whose container is sound; else an IngestError."""
-    given = Path(path).absolute()
-    try:
-        if not given.is_file():
-            raise IngestError(f"{given}: no such file")
-        real = given.resolve(strict=True)
-        check_container(real)
-    except (OSError, RuntimeError) as exc:  # a symlink loop, a name too long, no permission
-        raise IngestError(f"{str(given)[:300]}: cannot open: {exc}") from exc
-    except ReadError as exc:
-        raise IngestError(str(exc)) from exc
-    return real
-
-
-def _refuse_reissue(path: Path, previous: archive.ManifestEntry | None, replace: bool) -> None:
-    if previous is not None and not replace:
-        raise IngestError(
-            f"{path}: was ingested before with other content (sha256 {previous.sha256[:12]}…, "
-            f"{previous.rows_written:,} rows); pass --replace to swap its rows for the new ones"
-        )
-
-
 def ingest_file(
     path: Path,
     data_dir: Path,
@@ -192,7 +168,7 @@ def ingest_file(
 ) -> IngestResult:
     """Ingest one file idempotently by content; all of it lands, or nothing does."""
     started = time.perf_counter()
-    path, data_dir = _opened(path), Path(data_dir).resolve()
+    path, data_dir = opened(path, data_dir), Path(data_dir).resolve()
     progress.report(f"  {path.name}: hashing {path.stat().st_size / 1e6:,.1f} MB")
     sha = archive.sha256_of(path)
     with warehouse.connect(data_dir) as con:
@@ -202,7 +178,7 @@ def ingest_file(
         if known_as is not None:
             return IngestResult(str(path), "skipped", "", 0, 0, (), f"same content as {known_as}")
         previous = archive.find_by_path(con, str(path))
-        _refuse_reissue(path, previous, replace)
+        refuse_reissue(path, previous, replace)
         try:
             spec = _spec_for(path, source, sources)
         except (ReadError, SourceError) as exc:
@@ -211,7 +187,7 @@ def ingest_file(
         entry = _store(con, path, sha, spec, config, data_dir, started, previous)
         archive.remove_orphans(con, data_dir)
     progress.report(f"  {path.name}: {entry.rows_written:,} rows → {', '.join(entry.months)}")
-    warning = unmapped_warning(path, spec.name, entry.unmapped_ship_types)
+    warning = _warnings(path, spec, entry)
     if warning:
         progress.report(f"  warning: {warning}")
     status = "replaced" if previous is not None else "ingested"
@@ -219,6 +195,15 @@ def ingest_file(
     return IngestResult(
         str(path), status, spec.name, entry.rows_read, entry.rows_written, months, warning=warning
     )
+
+
+def _warnings(path: Path, spec: SourceSpec, entry: archive.ManifestEntry) -> str:
+    """An ignored row-index column and unmapped ship-type texts, in one warning."""
+    found = (
+        row_index_warning(path, spec),
+        unmapped_warning(path, spec.name, entry.unmapped_ship_types),
+    )
+    return "; ".join(w for w in found if w)
 
 
 def _no_space(exc: BaseException) -> bool:
@@ -283,6 +268,8 @@ def _stage(
         seconds=time.perf_counter() - started,
         unmapped_ship_types=parsed.unmapped_ship_types,
         lossy_rows=parsed.lossy_rows,
+        file_bytes=[tmp.stat().st_size for _, tmp, _ in staged],
+        file_sha256=[archive.sha256_of(tmp) for _, tmp, _ in staged],
     )
     return entry, staged
 

@@ -71,12 +71,22 @@ class ParseSummary:
         )
 
 
+MISSING_TEXTS = ("", "na", "nan", "null")  # how pandas, R and DuckDB write a missing value
+
+
+def _missing_as_null(text: pl.Expr) -> pl.Expr:
+    """Stripped text with `NA`, `NaN`, `NULL` and empty (any case) as null."""
+    return pl.when(text.str.to_lowercase().is_in(MISSING_TEXTS)).then(None).otherwise(text)
+
+
 def _number(frame: pl.DataFrame, name: str, dtype: pl.DataType) -> pl.Expr:
     if name not in frame.columns:
         return pl.lit(None, dtype=dtype)
     column, kind = pl.col(name), frame.schema[name]
     if kind == pl.String:
-        column = column.str.strip_chars()
+        column = _missing_as_null(column.str.strip_chars())
+    if kind.is_float():
+        column = column.fill_nan(None)  # a NaN is a missing value, as `NA` is
     if kind.is_decimal():
         column, kind = column.cast(pl.Float64), pl.Float64
     if dtype.is_integer() and kind.is_float():  # 212911000.7 is no MMSI: not truncated
@@ -84,14 +94,19 @@ def _number(frame: pl.DataFrame, name: str, dtype: pl.DataType) -> pl.Expr:
     return column.cast(dtype, strict=False)
 
 
+ISO_NAIVE = ("%Y-%m-%dT%H:%M:%S%.f", "%Y-%m-%dT%H:%M")
+ISO_OFFSET = "%Y-%m-%dT%H:%M:%S%.f%:z"
+
+
 def _timestamp(frame: pl.DataFrame, spec: SourceSpec) -> pl.Expr:
     column, dtype = pl.col("ts"), frame.schema["ts"]
+    offset = None  # times that say their own offset: already UTC, whatever the source's zone
     if dtype == pl.String:
-        stripped = column.str.strip_chars()
+        text = column.str.strip_chars()
         if spec.timestamp_format:
-            parsed = stripped.str.strptime(pl.Datetime("us"), spec.timestamp_format, strict=False)
+            parsed = _formatted(text, spec.timestamp_format)
         else:
-            parsed = stripped.str.to_datetime(time_unit="us", strict=False)
+            parsed, offset = _iso8601(text)
     elif isinstance(dtype, pl.Datetime) and dtype.time_zone:
         return column.dt.convert_time_zone("UTC").dt.replace_time_zone(None).cast(pl.Datetime("us"))
     else:
@@ -101,7 +116,27 @@ def _timestamp(frame: pl.DataFrame, spec: SourceSpec) -> pl.Expr:
             spec.timezone, ambiguous="earliest", non_existent="null"
         ).dt.convert_time_zone("UTC")
         parsed = parsed.dt.replace_time_zone(None)
-    return parsed
+    return parsed if offset is None else pl.coalesce(offset, parsed)
+
+
+def _formatted(text: pl.Expr, fmt: str) -> pl.Expr:
+    """Times in `fmt`; a format with `T` between date and time also reads a space there, as
+    ISO 8601 / RFC 3339 allow and pandas, R and DuckDB write."""
+    parsed = text.str.strptime(pl.Datetime("us"), fmt, strict=False)
+    if "%dT%H" not in fmt:
+        return parsed
+    spaced = text.str.strptime(pl.Datetime("us"), fmt.replace("%dT%H", "%d %H"), strict=False)
+    return pl.coalesce(parsed, spaced)
+
+
+def _iso8601(text: pl.Expr) -> tuple[pl.Expr, pl.Expr]:
+    """ISO 8601 times (`T` or a space, seconds' fraction optional): those without an offset,
+    and those with `Z` or `±hh:mm`, converted to UTC."""
+    iso = text.str.replace(r"^(\d{4}-\d{2}-\d{2}) ", "${1}T").str.replace(r"[Zz]$", "+00:00")
+    naive = [iso.str.strptime(pl.Datetime("us"), f, strict=False) for f in ISO_NAIVE]
+    aware = iso.str.strptime(pl.Datetime("us"), ISO_OFFSET, strict=False)
+    utc = aware.dt.convert_time_zone("UTC").dt.replace_time_zone(None)
+    return pl.coalesce(*naive), utc
 
 
 def _ship_type(frame: pl.DataFrame, spec: SourceSpec) -> pl.Expr:
@@ -109,12 +144,8 @@ def _ship_type(frame: pl.DataFrame, spec: SourceSpec) -> pl.Expr:
         return pl.lit(None, dtype=pl.Int32)
     if spec.ship_type_text is not None:
         mapping = dict(spec.ship_type_text)
-        return (
-            pl.col("ship_type")
-            .cast(pl.String)
-            .str.strip_chars()
-            .replace_strict(mapping, default=None, return_dtype=pl.Int32)
-        )
+        text = _missing_as_null(pl.col("ship_type").cast(pl.String).str.strip_chars())
+        return text.replace_strict(mapping, default=None, return_dtype=pl.Int32)
     return _number(frame, "ship_type", pl.Float64).cast(pl.Int32, strict=False)
 
 
@@ -122,11 +153,10 @@ def unmapped_ship_types(raw: pl.DataFrame, spec: SourceSpec) -> dict[str, int]:
     """Ship-type texts that the source's `ship_type_map` does not know, with their row counts."""
     if spec.ship_type_text is None or "ship_type" not in raw.columns:
         return {}
-    texts = raw.select(pl.col("ship_type").cast(pl.String).str.strip_chars().alias("text"))
+    text = _missing_as_null(pl.col("ship_type").cast(pl.String).str.strip_chars())
+    texts = raw.select(text.alias("text"))
     unknown = texts.filter(
-        pl.col("text").is_not_null()
-        & (pl.col("text") != "")
-        & ~pl.col("text").is_in(list(spec.ship_type_text))
+        pl.col("text").is_not_null() & ~pl.col("text").is_in(list(spec.ship_type_text))
     )
     counts = unknown.group_by("text").len().sort("len", "text", descending=[True, False])
     return dict(counts.iter_rows())
@@ -167,8 +197,13 @@ def _failures(
     for row in bad.group_by("reason").agg(pl.len(), pl.col("row").min()).iter_rows(named=True):
         unparseable[row["reason"]] = row["len"]
         raw_column = row["reason"].removeprefix("bad_")
-        value = raw.filter(pl.col("row") == row["row"]).row(0, named=True).get(raw_column)
-        first_bad[row["reason"]] = (row["row"], None if value is None else str(value))
+        value = None
+        if raw_column in raw.columns:  # as text: a damaged time may be no Python datetime
+            first = raw.filter(pl.col("row") == row["row"]).select(
+                pl.col(raw_column).cast(pl.String)
+            )
+            value = first.item(0, 0)
+        first_bad[row["reason"]] = (row["row"], value)
     return unparseable, first_bad
 
 

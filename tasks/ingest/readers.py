@@ -1,6 +1,7 @@
 """Read one raw AIS file of any supported format, as checked containers and raw row batches."""
 
 import csv
+import re
 import zipfile
 from collections.abc import Callable, Iterator
 from functools import partial
@@ -232,3 +233,23 @@ def _parse_traj(path: Path, chunks: list[list[str]]) -> pl.DataFrame:
         {name: flat[:, i].astype(str) for i, name in enumerate(("mmsi", "ts", "lon", "lat"))},
         schema={name: pl.String for name in ("mmsi", "ts", "lon", "lat")},
     ).with_row_index("row")
+
+
+ROW_INDEX_NAMES = re.compile(r"^(|Unnamed: ?\d+|\.\.\.1|__index_level_\d+__)$")
+
+
+def row_index_warning(path: Path, spec: SourceSpec) -> str:
+    """A warning naming an unnamed leading column (the row index R's `write.csv` and pandas'
+    `to_csv` write), which is ignored; empty when there is none."""
+    if spec.format == "csv":
+        names = read_csv_header(path, spec.delimiter)
+    elif spec.format == "parquet":
+        names = pq.ParquetFile(path).schema_arrow.names
+    else:
+        return ""
+    mapped = {header_key(n) for names_ in spec.columns.values() for n in names_}
+    first = names[0].strip() if names else None
+    if first is None or not ROW_INDEX_NAMES.match(first) or header_key(first) in mapped:
+        return ""
+    what = "has no name (a row index a re-export wrote), ignored"
+    return f"{path}: its first column {names[0]!r} {what}"

@@ -97,7 +97,6 @@ def render_report(
         "data": gather_data(con),
         "charts": gather_charts(con, prepared, step_s, settings, skill_chart),
         "runs": rows(con, RUN_COUNTS_SQL, {"v": version}),
-        "failed_runs": failed_runs(con, version),
         "config_text": config_text,
         "data_version": version,
         "commit": _git_commit(),
@@ -114,10 +113,12 @@ def render_report(
 def _first_screen(
     con: duckdb.DuckDBPyConnection, card: dict[str, Any] | None
 ) -> tuple[dict, str | None]:
-    """The headline card, the physics matrix and the skill chart (its div, or None)."""
+    """The failed runs, the headline card, the physics matrix and the skill chart (its div,
+    or None)."""
     skill_chart = skill(card["results"], card["minutes"]) if card else None
     context = {
         "card": card,
+        "failed_runs": failed_runs(con, current_version(con)),
         "physics_matrix": physics_matrix(con),
         "short_warning": short_warning,
         "plotly_js": plotly_js(),
