@@ -14,7 +14,7 @@ ARCHITECTURES = ("lstm", "gru", "cnn", "tcn")
 
 
 def specs():
-    from tasks.train.specs import RunSpec
+    from tasks.runs.spec import RunSpec
 
     return [
         RunSpec(a, "basic", order, 0.1 if order else 0.0, 10, 0)
@@ -41,7 +41,7 @@ def _flow_seconds(runs: list, windows: object, data_dir: Path) -> float:
     from flows.api import shared_api
     from flows.train_grid import grid_flow, task_runner
     from tasks.config import ExecutorConfig
-    from tasks.train.grid import PlannedRun
+    from tasks.runs.planned import PlannedRun
 
     planned = [PlannedRun(f"bench-{i}", spec) for i, spec in enumerate(runs)]
     with shared_api():

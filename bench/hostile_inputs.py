@@ -2,9 +2,9 @@
 
 Each hostile CSV of `tests/hostile.py` is ingested by `ingest_file` into a fresh data dir: its
 data lines must each be a stored row or a counted unparseable reason (or the whole file is
-refused). Every other hostile file of `tests/flows/test_hostile_inputs.py` must be refused
-with one `IngestError`, every hostile config of `tests/tasks/test_config_refusals.py` with one
-`ConfigError`. Prints a line per CSV case and the totals; exits 1 if any case misbehaves.
+refused). Every other hostile file of `tests/flows/test_hostile_inputs.py` must be refused with
+one `IngestError`, every hostile config of `tests/tasks/config/test_config_refusals.py` with
+one `ConfigError`. Prints a line per CSV case and the totals; exits 1 if any case misbehaves.
 """
 
 import sys
@@ -62,7 +62,7 @@ def refused_files(root: Path) -> tuple[int, list[str]]:
 
 def refused_configs(root: Path) -> tuple[int, list[str]]:
     """Hostile configs: how many, and those not refused with a ConfigError at load."""
-    from tests.tasks.test_config_refusals import REFUSED as CONFIGS
+    from tests.tasks.config.test_config_refusals import REFUSED as CONFIGS
 
     wrong = []
     for name, (text, _) in CONFIGS.items():

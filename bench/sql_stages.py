@@ -59,8 +59,8 @@ def run_floor(files: list[str], out: Path) -> int:
 
 def run_stages(files: list[str], out: Path) -> int:
     from tasks import warehouse
+    from tasks.cleaning import sql_stages
     from tasks.config import CleanConfig
-    from tasks.prepare.clean import sql_stages
 
     config = CleanConfig(ship_types="all")
     con = warehouse.connect(out)
@@ -167,8 +167,8 @@ VARIANTS = {
 
 def child(variant: str, files: list[str], out: Path) -> None:
     if variant in ("stages", "csv_ingest"):
+        import tasks.cleaning.sql_stages  # noqa: F401
         import tasks.ingest.files  # noqa: F401  (Prefect's import, ~1.5 s, is not ingest work)
-        import tasks.prepare.clean.sql_stages  # noqa: F401
     started = time.perf_counter()
     rows = VARIANTS[variant](files, out)
     seconds = time.perf_counter() - started

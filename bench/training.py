@@ -28,8 +28,8 @@ def epoch_seconds(train_one, spec, windows, config, out: Path) -> float:
 def _physics_cost(windows: object, args: argparse.Namespace, work: Path) -> None:
     """Median epoch seconds of each physics order and target, against no physics."""
     from tasks.config import TrainConfig
-    from tasks.train.datasets import WindowDataset
-    from tasks.train.specs import RunSpec
+    from tasks.dataset.window_dataset import WindowDataset
+    from tasks.runs.spec import RunSpec
     from tasks.train.train import train_one
 
     # patience above the epoch count: every run does every epoch
@@ -60,7 +60,7 @@ def _throughput(windows: object, horizon: int, work: Path) -> None:
     """Training samples per second of every architecture and size."""
     from models import architectures
     from tasks.config import TrainConfig
-    from tasks.train.specs import RunSpec
+    from tasks.runs.spec import RunSpec
     from tasks.train.train import train_one
 
     capped = TrainConfig(epochs=2, patience=3, max_train_windows=4000, max_validation_windows=500)
@@ -75,7 +75,7 @@ def _throughput(windows: object, horizon: int, work: Path) -> None:
 def _sampled_epochs(windows: object, horizon: int, repeats: int, work: Path) -> None:
     """Samples/s when each epoch draws N windows of the pool, against a pool of N."""
     from tasks.config import TrainConfig
-    from tasks.train.specs import RunSpec
+    from tasks.runs.spec import RunSpec
     from tasks.train.train import train_one
 
     n, common = 8000, {"epochs": 4, "patience": 5, "max_validation_windows": 1000}

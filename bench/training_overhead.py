@@ -25,7 +25,7 @@ TRAIN_WINDOWS, VALIDATION_WINDOWS, BATCH = 8192, 2048, 256
 
 
 def _spec(name: str, horizon: int):  # noqa: ANN202
-    from tasks.train.specs import RunSpec
+    from tasks.runs.spec import RunSpec
 
     return RunSpec(name, "basic", 1, 0.1, horizon, seed=0, target="residual", frame="course",
                    step_inputs=True, position_inputs=True)  # fmt: skip
@@ -57,7 +57,7 @@ def product_epoch(windows: object, name: str, horizon: int, epochs: int, out: Pa
 
 def _bare_tensors(windows: object, spec: object, config: object) -> tuple:
     """x, y and physics offsets of the training and validation windows, pre-loaded."""
-    from tasks.train.run_data import encoding_for, load_split
+    from tasks.runs.run_data import encoding_for, load_split
 
     encoding = encoding_for(windows, spec)
     train = load_split(windows, "train", spec, config.max_train_windows, encoding)
@@ -71,8 +71,8 @@ def bare_epoch(windows: object, name: str, horizon: int, epochs: int) -> float:
     import torch
 
     from models.physics import PhysicsTargets, physics_loss
-    from tasks.train.forecasts import new_model
-    from tasks.train.train import data_loss
+    from tasks.runs.forecasts import new_model
+    from tasks.runs.objective import data_loss
 
     spec, config = _spec(name, horizon), _config(epochs)
     torch.manual_seed(0)
@@ -106,7 +106,7 @@ def flops_per_window(windows: object, name: str, horizon: int) -> float:
     """FLOPs of one training step (forward and backward) per window."""
     from torch.utils.flop_counter import FlopCounterMode
 
-    from tasks.train.forecasts import new_model
+    from tasks.runs.forecasts import new_model
 
     spec, config = _spec(name, horizon), _config(2)
     (x, y, _), _, encoding = _bare_tensors(windows, spec, config)

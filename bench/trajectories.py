@@ -55,9 +55,9 @@ def _cleaned_tracks(rows: int) -> tuple:
     from sql_stages import tile_archive
 
     from tasks import warehouse
+    from tasks.cleaning import sql_stages
+    from tasks.cleaning.tracks import read_tracks
     from tasks.config import CleanConfig
-    from tasks.prepare.clean import sql_stages
-    from tasks.prepare.trip_points.build import read_tracks
 
     with tempfile.TemporaryDirectory(prefix="vessel-pinn-bench-") as tmp:
         workdir = Path(tmp)
@@ -104,9 +104,9 @@ def _windows(frame: object, vessels: object) -> None:
     import polars as pl
 
     from tasks.config import SplitConfig, WindowsConfig
+    from tasks.dataset.window_dataset import WindowDataset
     from tasks.prepare.split.by_vessel import split_vessels
     from tasks.prepare.windows import build_windows, save_windows, split_arrays
-    from tasks.train.datasets import WindowDataset
 
     segs = (
         frame.group_by("segment_id")

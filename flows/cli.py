@@ -173,7 +173,7 @@ def train(
     setup_output(verbose, quiet)
     settings, data = config_of(config), warehouse_dir(data_dir)
     if plan:  # reads only: no flow, no Prefect
-        from tasks.train.runs import training_plan
+        from tasks.train.plan import training_plan
 
         typer.echo(guarded(lambda: training_plan(settings, data))["plan"])
     else:

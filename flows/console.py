@@ -14,7 +14,7 @@ if TYPE_CHECKING:
 def print_counts(data_dir: Path) -> None:
     """Row counts of every stage relation in the warehouse."""
     from tasks import warehouse
-    from tasks.prepare.clean import sql_stages
+    from tasks.cleaning import sql_stages
 
     with warehouse.connect(data_dir, read_only=True) as con:
         counts = sql_stages.table_counts(con)
@@ -91,7 +91,7 @@ def print_headline(data_dir: Path) -> None:
     import duckdb
 
     from tasks import warehouse
-    from tasks.dataset.facts import current_facts, step_of
+    from tasks.dataset.facts import current_facts, minutes, step_of
     from tasks.dataset.version import current_version
     from tasks.report.failures import failed_runs, failure_line
 
@@ -100,7 +100,7 @@ def print_headline(data_dir: Path) -> None:
         for run in failed_runs(con, current_version(con)):
             typer.secho(failure_line(run), fg="red")
         facts = current_facts(data_dir, current_version(con))
-        step = {"step_s": step_of(facts)}
+        step = {"minutes_per_step": minutes(1, step_of(facts))}
         relation = warehouse.relation(con, "report_console_headline", step)
         typer.echo("headline (Case 1, test split, λ chosen on validation; skill against the best")
         typer.echo("baseline, chosen on validation):")

@@ -6,7 +6,7 @@ from prefect.schedules import Cron
 
 from flows.edge import absolute, read_config
 from flows.pipeline import pipeline_flow
-from tasks.layout import REPO_ROOT
+from tasks.repo import REPO_ROOT
 
 PREFECT_YAML = REPO_ROOT / "prefect.yaml"
 

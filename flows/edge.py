@@ -111,7 +111,7 @@ def expected_errors() -> tuple[type[Exception], ...]:
     from tasks.outputs import OutputError
     from tasks.prepare.quality.suites import GateFailed
     from tasks.sufficiency import NotEnoughData
-    from tasks.train.runs import GridFailed
+    from tasks.train.plan import GridFailed
     from tasks.warehouse import StageError
 
     expected = (ConfigError, IngestError, GateFailed, StageError, GridFailed, OutputError)

@@ -12,7 +12,7 @@ from tasks.config import Config
 from tasks.paths import DataDir
 from tasks.report.builds import up_to_date_report_task
 from tasks.samples import bundled_sample_path
-from tasks.train.runs import failed_runs_text
+from tasks.train.plan import failed_runs_text
 
 INBOX_SUFFIXES = (".csv", ".zip", ".traj", ".parquet")
 

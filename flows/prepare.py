@@ -8,14 +8,14 @@ from prefect import flow, unmapped
 
 from flows.runners import bucket_runner
 from tasks import progress
-from tasks.config import Config, InterpolateConfig, SegmentsConfig
-from tasks.dataset.version import shaping_settings
-from tasks.prepare.clean.sql_stages import (
+from tasks.cleaning.sql_stages import (
     build_clean_task,
     build_trips_task,
     month_positions_task,
     plan_clean_task,
 )
+from tasks.config import Config, InterpolateConfig, SegmentsConfig
+from tasks.dataset.version import shaping_settings
 from tasks.prepare.publish import (
     describe_task,
     plan_version_task,
@@ -23,10 +23,9 @@ from tasks.prepare.publish import (
     staging_task,
     unchanged_outcome,
 )
-from tasks.prepare.quality.counts import StageCounts
 from tasks.prepare.quality.gates import gate_params, gate_task
 from tasks.prepare.split.stage import split_task
-from tasks.prepare.traffic_prior import traffic_prior_task
+from tasks.prepare.traffic_cells import traffic_prior_task
 from tasks.prepare.trip_points.buckets import (
     bucket_task,
     combine_task,
@@ -35,6 +34,7 @@ from tasks.prepare.trip_points.buckets import (
 )
 from tasks.prepare.trip_points.trip_cache import cache_dir
 from tasks.prepare.windows import windows_task
+from tasks.stage_counts import StageCounts
 
 Until = Literal["clean", "trips", "windows"]
 

@@ -17,9 +17,10 @@ def status(
 ) -> None:
     """What the data dir holds: months, rows per stage, data version, runs, latest report."""
     from tasks.inspect.status import status_text
+    from tasks.train.grid import expand_grid
 
     settings = config_of(config)
-    typer.echo(guarded(lambda: status_text(data_dir, settings, build_dir)))
+    typer.echo(guarded(lambda: status_text(data_dir, settings, build_dir, expand_grid)))
 
 
 def sql(

@@ -10,21 +10,21 @@ from prefect.futures import as_completed
 from flows.runners import task_runner
 from tasks import progress
 from tasks.config import Config, TrainConfig
+from tasks.evaluate.rescoring import rescore_run_task
 from tasks.evaluate.scoring import evaluate_task
-from tasks.train.derive import derive_run_task
-from tasks.train.ensemble import ensemble_run_task
-from tasks.train.grid import PlannedRun, expand_grid
-from tasks.train.runs import (
+from tasks.evaluate.seed_ensembles import ensemble_run_task
+from tasks.runs.folder import runs_dir, sweep_partial_runs
+from tasks.runs.planned import PlannedRun
+from tasks.runs.record import finished_on_disk
+from tasks.runs.spec import PreparedWindows
+from tasks.train.grid import expand_grid
+from tasks.train.plan import (
     GridFailed,
     current_windows_task,
     failed_runs_text,
-    finished_on_disk,
     record_task,
-    runs_dir,
-    sweep_partial_runs,
     training_plan,
 )
-from tasks.train.specs import PreparedWindows
 from tasks.train.train import init_worker, train_run_task
 
 
@@ -83,7 +83,9 @@ def grid_flow(
     failed |= _fail_dependents(runs, failed, data_dir, version, tracker)
     scored = [r for r in runs if r.trained_from is not None and r.run_id not in failed]
     sources = ([r.trained_from for r in scored],)
-    failed |= _map_and_record(derive_run_task, scored, shared + sources, data_dir, version, tracker)
+    failed |= _map_and_record(
+        rescore_run_task, scored, shared + sources, data_dir, version, tracker
+    )
     failed |= _fail_dependents(runs, failed, data_dir, version, tracker)
     averaged = [r for r in runs if r.kind == "ensemble" and r.run_id not in failed]
     members = ([r.members for r in averaged],)

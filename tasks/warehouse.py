@@ -12,8 +12,8 @@ import duckdb
 import pyarrow as pa
 
 from tasks.config import WarehouseConfig
-from tasks.layout import REPO_ROOT
 from tasks.paths import WAREHOUSE, DataDir
+from tasks.repo import REPO_ROOT
 
 SQL_DIR = REPO_ROOT / "sql"
 UNREADABLE_PATH_CHARACTERS = "?\\"  # DuckDB 2.0 misreads these in a database file's path
@@ -147,9 +147,13 @@ def query_connection(data_dir: Path) -> duckdb.DuckDBPyConnection:
     return con
 
 
+NOT_STAGES = ("ddl", "migrations")  # the warehouse's own tables and their upgrades: tasks/schema.py
+
+
 def sql_files() -> dict[str, Path]:
     """Every stage file under `sql/`, by stem (the table it creates)."""
-    return {path.stem: path for path in sorted(SQL_DIR.rglob("*.sql"))}
+    paths = sorted(SQL_DIR.rglob("*.sql"))
+    return {p.stem: p for p in paths if p.relative_to(SQL_DIR).parts[0] not in NOT_STAGES}
 
 
 def materialization(stem: str) -> str:

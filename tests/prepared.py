@@ -5,16 +5,17 @@ from pathlib import Path
 import polars as pl
 
 from tasks import warehouse
+from tasks.cleaning import sql_stages
+from tasks.cleaning.tracks import read_tracks
 from tasks.config import Config, load_config
+from tasks.dataset.files import SEGMENTS_FILE, TRIP_POINTS_FILE
 from tasks.ingest.files import ingest_file
-from tasks.layout import SEGMENTS_FILE, TRIP_POINTS_FILE
-from tasks.prepare.clean import sql_stages
 from tasks.prepare.split.by_vessel import split_vessels
-from tasks.prepare.traffic_prior import build_traffic_prior
-from tasks.prepare.trip_points.build import build_trip_points, read_tracks, summarise_segments
+from tasks.prepare.traffic_cells import build_traffic_prior
+from tasks.prepare.trip_points.build import build_trip_points, summarise_segments
 from tasks.prepare.windows import build_windows, save_windows, split_arrays
+from tasks.runs.spec import PreparedWindows
 from tasks.samples import bundled_sample_path
-from tasks.train.specs import PreparedWindows
 from tests.conftest import CONFIGS
 
 

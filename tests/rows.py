@@ -4,8 +4,8 @@ from datetime import datetime, timedelta
 
 import duckdb
 
+from tasks.cleaning import sql_stages
 from tasks.config import CleanConfig
-from tasks.prepare.clean import sql_stages
 
 T0 = datetime(2020, 12, 1, 0, 0, 0)
 COLUMNS = (

@@ -8,12 +8,14 @@ import sys
 from graphlib import CycleError, TopologicalSorter
 from pathlib import Path
 
-from tasks.layout import REPO_ROOT
+from tasks.repo import REPO_ROOT
 
 LAYERS = ("flows", "tasks", "models")  # each may import only those after it
 STAGES = (
     "dataset",
     "trajectory",
+    "cleaning",
+    "runs",
     "ingest",
     "prepare",
     "train",
@@ -85,37 +87,52 @@ def test_the_task_packages_form_no_cycle_and_the_core_imports_no_stage():
         raise AssertionError(f"the tasks packages import in a cycle: {exc.args[1]}") from exc
     assert not {b for a, b in edges if a == "tasks"}, "the core must not import a stage package"
     assert order.index("tasks") < order.index("tasks.dataset") < order.index("tasks.prepare")
-    assert order.index("tasks.train") < order.index("tasks.evaluate") < order.index("tasks.report")
+    assert order.index("tasks.runs") < order.index("tasks.train")
+    assert order.index("tasks.runs") < order.index("tasks.evaluate") < order.index("tasks.report")
 
 
 # Which package may import which, besides the core (`tasks`) and `models`, that any may: the
 # README's "Where things live" draws the same graph.
 DOCUMENTED = {
     ("tasks.dataset", "tasks.trajectory"),
+    ("tasks.cleaning", "tasks.trajectory"),
+    ("tasks.prepare", "tasks.cleaning"),
     ("tasks.prepare", "tasks.dataset"),
     ("tasks.prepare", "tasks.trajectory"),
+    ("tasks.runs", "tasks.dataset"),
     ("tasks.train", "tasks.dataset"),
+    ("tasks.train", "tasks.runs"),
     ("tasks.evaluate", "tasks.dataset"),
-    ("tasks.evaluate", "tasks.train"),
+    ("tasks.evaluate", "tasks.runs"),
+    ("tasks.predict", "tasks.cleaning"),
     ("tasks.predict", "tasks.dataset"),
     ("tasks.predict", "tasks.ingest"),
-    ("tasks.predict", "tasks.prepare"),
-    ("tasks.predict", "tasks.train"),
+    ("tasks.predict", "tasks.runs"),
     ("tasks.predict", "tasks.trajectory"),
     ("tasks.report", "tasks.dataset"),
     ("tasks.report", "tasks.evaluate"),
+    ("tasks.report", "tasks.runs"),
     ("tasks.export", "tasks.dataset"),
+    ("tasks.export", "tasks.runs"),
+    ("tasks.inspect", "tasks.cleaning"),
     ("tasks.inspect", "tasks.dataset"),
     ("tasks.inspect", "tasks.ingest"),
-    ("tasks.inspect", "tasks.prepare"),
-    ("tasks.inspect", "tasks.train"),
+    ("tasks.inspect", "tasks.runs"),
 }
+# Edges that once existed and must not come back: every stage after training meets a run only
+# through `tasks.runs`, and reads data only through `tasks.dataset` (and shared cleaning).
+FORBIDDEN = {
+    (after, before)
+    for after in ("tasks.evaluate", "tasks.predict", "tasks.inspect", "tasks.report")
+    for before in ("tasks.train", "tasks.prepare")
+} | {("tasks.export", "tasks.train"), ("tasks.export", "tasks.prepare")}
 
 
 def test_the_stage_packages_import_exactly_the_documented_edges():
     edges = {(a, b) for a, b in import_edges() if a.startswith("tasks.") and b.startswith("tasks.")}
     for a, b in sorted(edges):
         print(f"{a} → {b}")
+    assert not edges & FORBIDDEN, f"edges that must not come back: {sorted(edges & FORBIDDEN)}"
     assert edges == DOCUMENTED, (sorted(edges - DOCUMENTED), sorted(DOCUMENTED - edges))
     assert not {b for a, b in edges if a == "tasks.dataset"} - {"tasks.trajectory"}
     assert ("tasks.report", "tasks.evaluate") in edges and (
@@ -193,7 +210,7 @@ def test_preparing_imports_no_torch():
     """The prepare flow and its config load without torch (~3 s of every prepare's start)."""
     probe = (
         "import sys; sys.path.insert(0, sys.argv[1]); import flows.prepare, tasks.prepare.quality.gates;"
-        "from flows.edge import read_config; from tasks.layout import REPO_ROOT;"
+        "from flows.edge import read_config; from tasks.repo import REPO_ROOT;"
         "read_config(REPO_ROOT / 'flows' / 'configs' / 'monthly.toml');"
         "print(sorted(m for m in sys.modules if m.split('.')[0] == 'torch')[:3])"
     )
@@ -201,3 +218,18 @@ def test_preparing_imports_no_torch():
         [sys.executable, "-c", probe, str(REPO_ROOT)], capture_output=True, text=True, check=True
     )
     assert done.stdout.strip() == "[]", done.stdout
+
+
+RUN_FILE_NAMES = re.compile(
+    r"""["'](model\.pt|predictions\.parquet|regions\.json|result\.json|history\.parquet|error\.log)["']"""
+)
+
+
+def test_only_the_run_contract_spells_a_run_folders_files():
+    spelled = {
+        f"{name}:{text[: m.start()].count(chr(10)) + 1}": m.group(1)
+        for name, text in _code_text().items()
+        if not name.startswith("tasks/runs/")
+        for m in RUN_FILE_NAMES.finditer(text)
+    }
+    assert not spelled, f"run folder files spelled outside tasks/runs/: {spelled}"

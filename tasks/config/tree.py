@@ -26,7 +26,7 @@ from tasks.config.training import (
     TrainConfig,
     WarehouseConfig,
 )
-from tasks.layout import REPO_ROOT
+from tasks.repo import REPO_ROOT
 
 CONFIG_DIR = REPO_ROOT / "flows" / "configs"
 # The names of the sources `tasks.ingest.sources` defines (it checks the two agree at import).

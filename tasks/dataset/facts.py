@@ -6,9 +6,7 @@ from pathlib import Path
 from typing import Any
 
 from tasks.config import Config, PriorConfig
-from tasks.dataset.target_stats import load_target_stats
-from tasks.dataset.version import SHAPING_SECTIONS
-from tasks.layout import (
+from tasks.dataset.files import (
     PREPARED_FILE,
     SCALER_FILE,
     SEGMENTS_FILE,
@@ -17,6 +15,8 @@ from tasks.layout import (
     TRIP_POINTS_FILE,
     WINDOWS_FILE,
 )
+from tasks.dataset.target_stats import load_target_stats
+from tasks.dataset.version import SHAPING_SECTIONS
 from tasks.paths import DataDir
 
 FILES = {
@@ -44,10 +44,6 @@ class PreparedFacts:
     files: dict[str, str]
     split_months: dict[str, list[str]] | None = None  # a time split's months (and `left_out`)
     partial_months: dict[str, float] | None = None  # month → its share of the median month
-
-    def minutes(self, steps: int) -> float:
-        """`steps` of this version's grid step, in minutes."""
-        return steps * self.step_s / 60.0
 
     def prior(self) -> PriorConfig:
         """The traffic prior's settings this version was made with (defaults before them)."""
@@ -78,9 +74,14 @@ def load_prepared(folder: Path | str) -> PreparedFacts:
     return PreparedFacts(Path(folder).name, *shape, None, None, None, FILES)
 
 
+def minutes(steps: float, step_s: float) -> float:
+    """`steps` of `step_s` seconds, in minutes: the one conversion every stage uses."""
+    return steps * step_s / 60.0
+
+
 def minutes_text(steps: int, step_s: float) -> str:
     """`steps` of `step_s` seconds as minutes for a reader: `10`, `7.5`."""
-    return f"{steps * step_s / 60.0:g}"
+    return f"{minutes(steps, step_s):g}"
 
 
 DEFAULT_STEP_S = 120.0  # the step of a version whose folder is gone, as configs default to

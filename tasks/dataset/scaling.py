@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from tasks import atomic
-from tasks.layout import SCALER_FILE
+from tasks.dataset.files import SCALER_FILE
 from tasks.trajectory.kinematics import FEATURES
 
 

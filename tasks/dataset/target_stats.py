@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from tasks import atomic
+from tasks.dataset.files import TARGET_STATS_FILE
 from tasks.dataset.relative import (
     FRAMES,
     SOG,
@@ -17,7 +18,6 @@ from tasks.dataset.relative import (
     residual_m,
     target_m,
 )
-from tasks.layout import TARGET_STATS_FILE
 
 STATS_SAMPLE = 100_000  # training windows per horizon the statistics are taken from, at most
 

@@ -16,8 +16,8 @@ import polars as pl
 
 from models.geodesy import EARTH_RADIUS_M, from_local_m
 from tasks.config import PriorConfig
+from tasks.dataset.files import TRAFFIC_CELLS_FILE, fold_cells_file
 from tasks.dataset.relative import COG, LAT, LON, SOG, cv_offsets_m, from_frame
-from tasks.layout import TRAFFIC_CELLS_FILE, fold_cells_file
 
 OFFSET = 1 << 23  # cell indices fit ±2^23 at a 10 m cell; a key packs x, y and sector
 SECTOR_BITS = 7

@@ -9,19 +9,19 @@ import duckdb
 
 from tasks import warehouse
 from tasks.config import Config
-from tasks.layout import digest_code
 from tasks.paths import DataDir
+from tasks.repo import digest_code
 
 SHAPING_SECTIONS = ("clean", "sources", "interpolate", "segments", "split", "windows", "prior")
 SHAPING_CODE = (  # by package: a file added or moved inside one is in the digest
     "sql/staging",
     "sql/intermediate",
     "tasks.trajectory",
-    "tasks.prepare.clean",
+    "tasks.cleaning",
     "tasks.prepare.trip_points",
     "tasks.prepare.split",
     "tasks.prepare.windows",
-    "tasks.prepare.traffic_prior",
+    "tasks.prepare.traffic_cells",
     "tasks.dataset",
     "models.geodesy",
 )

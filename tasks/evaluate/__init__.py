@@ -1,1 +1,2 @@
-"""Evaluation: baselines and models scored on the test windows, metric marts, paired comparisons."""
+"""Evaluation: scores forecasters that exist (baselines, models rescored at shorter horizons, seed
+ensembles) on the test windows, the metric marts and the paired comparisons."""

@@ -1,7 +1,6 @@
 """Evaluation: great-circle errors, the baselines, and the metric tables."""
 
 import itertools
-import json
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -12,16 +11,17 @@ import numpy as np
 import polars as pl
 
 from models.geodesy import haversine_m
-from tasks import atomic, warehouse
-from tasks.dataset.baselines import Rule, baseline_rules
-from tasks.dataset.regions import Regions
+from tasks import warehouse
+from tasks.dataset.baseline_rules import Rule, baseline_rules
+from tasks.dataset.window_dataset import WindowDataset
 from tasks.evaluate.comparison_mart import build_comparisons
 from tasks.lazy_task import task
-from tasks.train.datasets import WindowDataset
-from tasks.train.forecasts import Forecasts, fit_regions, predictions_frame
-from tasks.train.grid import PlannedRun, code_version
-from tasks.train.runs import finished_on_disk, record_run, refresh_predictions, runs_dir
-from tasks.train.specs import PreparedWindows, RunSpec
+from tasks.runs.folder import RunFolder
+from tasks.runs.forecasts import Forecasts, fit_regions, predictions_frame
+from tasks.runs.planned import PlannedRun, code_version
+from tasks.runs.record import finished_on_disk, record_run, refresh_predictions
+from tasks.runs.regions import Regions
+from tasks.runs.spec import PreparedWindows, RunSpec
 
 
 def baseline_forecasts(data: WindowDataset, rule: Rule, step_s: float) -> Iterator[Forecasts]:
@@ -57,12 +57,11 @@ def baseline_predictions(
 
 
 def _write_baseline(
-    folder: Path, frame: pl.DataFrame, regions: Regions, result: dict[str, Any]
+    folder: RunFolder, frame: pl.DataFrame, regions: Regions, result: dict[str, Any]
 ) -> None:
-    with atomic.replacing(folder, folder=True) as staging:
-        frame.write_parquet(staging / "predictions.parquet")
-        regions.write(staging)
-        (staging / "result.json").write_text(json.dumps({"result": result}, indent=1))
+    with folder.writing() as staged:
+        staged.write(frame, regions)
+        staged.write_result({"result": result})
 
 
 def score_baselines(
@@ -89,7 +88,7 @@ def score_baselines(
             val = WindowDataset(folder, "validation", horizon, windows.input_steps)
             test = WindowDataset(folder, "test", horizon, windows.input_steps)
             frame, regions, val_ade = baseline_predictions(val, test, rule, windows.step_s)
-            out = runs_dir(data_dir) / run.run_id
+            out = RunFolder.of(data_dir, run.run_id)
             result = {
                 "seconds": time.perf_counter() - started,
                 "epochs": 0,
@@ -97,7 +96,7 @@ def score_baselines(
                 "parameters": 0,
                 "val_loss": None,
                 "val_ade_m": val_ade,
-                "folder": str(out),
+                "folder": str(out.path),
             }
             _write_baseline(out, frame, regions, result)
         record_run(con, run, data_version, result, None)

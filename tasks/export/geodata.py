@@ -10,7 +10,7 @@ import shapely
 
 from models.geodesy import from_local_m
 from tasks import warehouse
-from tasks.dataset.regions import REGION_COLUMNS, ellipse_axes, ellipse_outline
+from tasks.runs.regions import REGION_COLUMNS, ellipse_axes, ellipse_outline
 
 CRS = "OGC:CRS84"  # longitude, latitude (WGS 84), the GeoJSON order
 

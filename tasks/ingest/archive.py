@@ -11,33 +11,8 @@ from pathlib import Path
 
 import duckdb
 
-from tasks import warehouse
-from tasks.paths import ARCHIVE, DataDir
-
-MANIFEST_DDL = """
-create table if not exists ingest_manifest (
-    input_path varchar not null,
-    sha256 varchar not null primary key,
-    source varchar not null,
-    rows_read bigint not null,
-    rows_written bigint not null,
-    unparseable json not null,
-    months varchar[] not null,
-    files varchar[] not null,
-    ingested_at timestamp not null,
-    seconds double not null,
-    unmapped_ship_types json not null default '{}',
-    lossy_rows bigint not null default 0,
-    file_bytes bigint[],
-    file_sha256 varchar[]
-)
-"""
-MANIFEST_MIGRATIONS = (
-    "alter table ingest_manifest add column if not exists unmapped_ship_types json default '{}'",
-    "alter table ingest_manifest add column if not exists lossy_rows bigint default 0",
-    "alter table ingest_manifest add column if not exists file_bytes bigint[]",  # 2026-12
-    "alter table ingest_manifest add column if not exists file_sha256 varchar[]",
-)
+from tasks import schema, warehouse
+from tasks.paths import DataDir
 
 
 @dataclass(frozen=True)
@@ -86,11 +61,6 @@ def sha256_of(path: Path, chunk: int = 1 << 22) -> str:
 
 
 ARCHIVE_NAME = re.compile(r"^[0-9a-f]{20}\.parquet(\.tmp)?$")  # only what `write_months` writes
-ABSOLUTE_TO_RELATIVE = """
-update ingest_manifest
-set files = list_transform(files, lambda f: regexp_extract(f, $relative, 1))
-where len(list_filter(files, lambda f: f like '/%')) > 0
-"""
 
 
 def relative_name(path: Path, data_dir: Path) -> str:
@@ -99,11 +69,8 @@ def relative_name(path: Path, data_dir: Path) -> str:
 
 
 def ensure_manifest(con: duckdb.DuckDBPyConnection) -> None:
-    """Create the manifest table on first use; store older absolute paths relative."""
-    con.execute(MANIFEST_DDL)
-    for migration in MANIFEST_MIGRATIONS:
-        con.execute(migration)
-    con.execute(ABSOLUTE_TO_RELATIVE, {"relative": f"({ARCHIVE}/month=[^/]+/[^/]+)$"})
+    """Create the manifest table on first use, or bring an older one up to date."""
+    schema.ensure(con, "ingest_manifest")
 
 
 def find_by_sha(con: duckdb.DuckDBPyConnection, sha: str) -> str | None:

@@ -1,11 +1,14 @@
 """What a data directory holds: months ingested, rows per stage, data version, runs, report."""
 
+from collections.abc import Callable
 from pathlib import Path
 
 import duckdb
 
 from tasks import warehouse
+from tasks.cleaning import sql_stages
 from tasks.config import Config
+from tasks.dataset.months import partial_months
 from tasks.dataset.version import (
     current_version,
     data_version,
@@ -13,12 +16,11 @@ from tasks.dataset.version import (
     prepared_months,
     shaping_settings,
 )
-from tasks.prepare.clean import sql_stages
-from tasks.prepare.split.by_time import partial_months
 from tasks.progress import one_line
-from tasks.train.grid import expand_grid
-from tasks.train.runs import finished_on_disk
+from tasks.runs.planned import PlannedRun
+from tasks.runs.record import finished_on_disk
 
+Plan = Callable[[Config, str], list[PlannedRun]]  # the configured grid of a data version
 GRAINS = {"int_tracks": "vessels", "fct_trips": "trips", "fct_segments": "segments"}
 MONTHS_SQL = """
 with
@@ -63,9 +65,8 @@ def _months(con: duckdb.DuckDBPyConnection, config: Config) -> list[str]:
 
 
 def _runs(
-    con: duckdb.DuckDBPyConnection, data_dir: Path, config: Config, version: str
+    con: duckdb.DuckDBPyConnection, data_dir: Path, planned: list[PlannedRun], version: str
 ) -> list[str]:
-    planned = expand_grid(config, version)
     failed: dict[str, tuple[str, str | None]] = {}
     if warehouse.has_relation(con, "runs"):
         rows = warehouse.run_query(con, "report_failed_runs", {"v": version}).to_pylist()
@@ -83,9 +84,10 @@ def _runs(
 
 
 def describe_status(
-    con: duckdb.DuckDBPyConnection, data_dir: Path, config: Config, build_dir: Path
+    con: duckdb.DuckDBPyConnection, data_dir: Path, config: Config, build_dir: Path, plan: Plan
 ) -> str:
-    """A readable summary of the data directory against a config."""
+    """A readable summary of the data directory against a config and the grid `plan` makes of
+    a data version."""
     lines = [
         f"data dir: {Path(data_dir).resolve()}",
         "months ingested:",
@@ -107,7 +109,7 @@ def describe_status(
         state += f" (the config and archive now call for {wanted}: run `vessel-pinn prepare`)"
     lines.append(f"data version: {state}")
     if current:
-        lines += ["runs:", *_runs(con, Path(data_dir), config, current)]
+        lines += ["runs:", *_runs(con, Path(data_dir), plan(config, current), current)]
     latest = Path(build_dir) / "latest"
     lines.append(
         f"latest report: {latest.resolve() / 'index.html' if latest.exists() else 'none yet'}"
@@ -115,7 +117,7 @@ def describe_status(
     return "\n".join(lines)
 
 
-def status_text(data_dir: Path, config: Config, build_dir: Path) -> str:
+def status_text(data_dir: Path, config: Config, build_dir: Path, plan: Plan) -> str:
     """`describe_status` of the warehouse in `data_dir` (opened read-only)."""
     with warehouse.connect(data_dir, read_only=True) as con:
-        return describe_status(con, data_dir, config, build_dir)
+        return describe_status(con, data_dir, config, build_dir, plan)

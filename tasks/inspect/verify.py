@@ -9,8 +9,8 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from tasks import warehouse
+from tasks.dataset.files import PREPARED_FILE, raw_file, scaled_file
 from tasks.ingest.archive import sha256_of
-from tasks.layout import PREPARED_FILE, raw_file, scaled_file
 from tasks.paths import DataDir
 
 SPLITS = ("train", "validation", "test")

@@ -16,27 +16,27 @@ import torch
 
 from models.gaussian import forecast
 from tasks import atomic, warehouse
+from tasks.cleaning import sql_stages
+from tasks.cleaning.tracks import read_tracks
 from tasks.config import Config
-from tasks.dataset.baselines import baseline_rules
+from tasks.dataset.baseline_rules import baseline_rules
 from tasks.dataset.facts import load_prepared
-from tasks.dataset.regions import (
-    ELLIPSE_COLUMNS,
-    REGION_COLUMNS,
-    Regions,
-    ellipse_axes,
-    load_regions,
-    region_columns,
-)
 from tasks.dataset.version import current_version
 from tasks.ingest.files import ingest_file
 from tasks.outputs import OutputError, check_output, marker, parquet_written_by
 from tasks.paths import DataDir
-from tasks.prepare.clean import sql_stages
-from tasks.prepare.trip_points.build import read_tracks
+from tasks.runs.folder import RunFolder
+from tasks.runs.forecasts import course_covariance_m, load_model, region_parts
+from tasks.runs.regions import (
+    ELLIPSE_COLUMNS,
+    REGION_COLUMNS,
+    Regions,
+    ellipse_axes,
+    region_columns,
+)
+from tasks.runs.run_data import encoding_for
+from tasks.runs.spec import PreparedWindows, RunSpec
 from tasks.ship_types import ship_group_codes
-from tasks.train.forecasts import course_covariance_m, load_model, region_parts
-from tasks.train.run_data import encoding_for
-from tasks.train.specs import PreparedWindows, RunSpec
 from tasks.trajectory.interpolate import Tracks, interpolate_tracks
 from tasks.trajectory.kinematics import FEATURES, add_features
 
@@ -142,7 +142,7 @@ def _predictor(data: DataDir, chosen: dict[str, Any], config: Config) -> Predict
     context = chosen.get("context") or "none"
     spec = replace(spec, trained_horizon=chosen.get("trained_horizon"), context=context)
     encoding = encoding_for(windows, spec)
-    model = load_model(spec, encoding, data.run(chosen["run_id"]))
+    model = load_model(spec, encoding, RunFolder(data.run(chosen["run_id"])))
     model.eval()
 
     def predict(raw: np.ndarray, groups: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
@@ -217,7 +217,7 @@ def predict_file(
         raw = np.stack([ready[m].select(FEATURES).to_numpy() for m in mmsis])  # (V, W_in, 6)
         groups = np.asarray(ship_group_codes([latest.ship_types.get(m) for m in mmsis]))
         pred, sigma = predict(raw, groups)  # (V, H, 2), (V, H, 2, 2) or None
-        regions = load_regions(data.run(chosen["run_id"]))
+        regions = RunFolder(data.run(chosen["run_id"])).regions()
         region = _regions(regions, sigma, raw, config.interpolate.step_s)
         for i, mmsi in enumerate(mmsis):
             rows += _vessel_rows(mmsi, pred[i], ready[mmsi]["t_s"][-1], latest, config)

@@ -11,9 +11,16 @@ from typing import Any
 
 import duckdb
 
-from tasks import atomic, warehouse
+from tasks import atomic, schema, warehouse
 from tasks.config import WarehouseConfig
 from tasks.dataset.facts import FILES, PreparedFacts
+from tasks.dataset.files import (
+    PREPARED_FILE,
+    SEGMENTS_FILE,
+    TRAFFIC_CELLS_FILE,
+    TRIP_POINTS_FILE,
+    WINDOWS_FILE,
+)
 from tasks.dataset.target_stats import load_target_stats
 from tasks.dataset.version import (
     code_digest,
@@ -22,16 +29,9 @@ from tasks.dataset.version import (
     month_versions,
     prepared_dir,
 )
-from tasks.layout import (
-    PREPARED_FILE,
-    SEGMENTS_FILE,
-    TRAFFIC_CELLS_FILE,
-    TRIP_POINTS_FILE,
-    WINDOWS_FILE,
-)
 from tasks.lazy_task import task
 from tasks.paths import DataDir
-from tasks.prepare.quality.counts import StageCounts, record_counts
+from tasks.stage_counts import StageCounts, record_counts
 
 PUBLISHED_MARTS = (
     "fct_trip_points",
@@ -40,18 +40,6 @@ PUBLISHED_MARTS = (
     "fct_traffic_cells",
     "fct_split_summary",
 )
-VERSIONS_DDL = """
-create table if not exists data_versions (
-    data_version varchar primary key,
-    prepared_at timestamp not null,
-    folder varchar not null,
-    is_current boolean not null,
-    counts json not null
-)
-"""
-
-
-MONTHS_DDL = "alter table data_versions add column if not exists months json"
 
 
 def staging_dir(data_dir: Path, version: str) -> Path:
@@ -84,8 +72,7 @@ def publish(
         "traffic_cells_file": str(relative / TRAFFIC_CELLS_FILE),
     }
     with warehouse.transaction(con):
-        con.execute(VERSIONS_DDL)
-        con.execute(MONTHS_DDL)
+        schema.ensure(con, "data_versions")
         for stem in PUBLISHED_MARTS:
             warehouse.build(con, stem, files)
         record_counts(con, segments_counts)

@@ -9,9 +9,9 @@ import polars as pl
 
 from tasks import progress
 from tasks.config import WindowsConfig
+from tasks.dataset.files import SEGMENTS_FILE, TRIP_POINTS_FILE, WINDOWS_FILE, raw_file, scaled_file
 from tasks.dataset.scaling import MinMaxScaler, fit_scaler, save_scaler
 from tasks.dataset.target_stats import TargetStats, fit_target_stats, save_target_stats
-from tasks.layout import SEGMENTS_FILE, TRIP_POINTS_FILE, WINDOWS_FILE, raw_file, scaled_file
 from tasks.lazy_task import task
 from tasks.prepare.split.by_vessel import SPLITS
 from tasks.trajectory.interpolate import trip_bounds

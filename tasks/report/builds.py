@@ -6,11 +6,11 @@ from pathlib import Path
 
 import duckdb
 
-from tasks import atomic, warehouse
+from tasks import atomic, schema, warehouse
 from tasks.dataset.version import current_version
-from tasks.layout import digest_code
 from tasks.lazy_task import task
 from tasks.outputs import OutputError
+from tasks.repo import digest_code
 
 
 def check_build_dir(build_dir: Path, data_dir: Path) -> None:
@@ -40,14 +40,6 @@ def write_report(html: str, build_dir: Path, extra: dict[str, bytes] | None = No
     return final / "index.html"
 
 
-BUILDS_DDL = """
-create table if not exists report_builds (
-    path varchar not null, data_version varchar, evaluated varchar not null,
-    built_at timestamp not null
-)
-"""
-
-
 REPORT_CODE = (
     "reports/templates",
     "sql/marts",
@@ -65,7 +57,8 @@ def report_code_digest() -> str:
 def _evaluated(con: duckdb.DuckDBPyConnection) -> str:
     """A digest of the evaluated run ids (each names one trained model) and of the report code:
     what a report shows, and how."""
-    rows = con.execute("select run_id from evaluated_runs order by 1").fetchall()
+    ids = warehouse.run_query(con, "report_evaluated_run_ids", {})["run_id"].to_pylist()
+    rows = [(run_id,) for run_id in ids]  # as fetchall() gave them: earlier digests still match
     return hashlib.sha256((repr(rows) + report_code_digest()).encode()).hexdigest()[:16]
 
 
@@ -74,26 +67,17 @@ def up_to_date_report(con: duckdb.DuckDBPyConnection) -> str | None:
     needed = ("report_builds", "evaluated_runs")
     if not all(warehouse.has_relation(con, name) for name in needed):
         return None
-    rows = con.execute(
-        "select path from report_builds where data_version = $v and evaluated = $e "
-        "order by built_at desc limit 1",
-        {"v": current_version(con), "e": _evaluated(con)},
-    ).fetchall()
-    return rows[0][0] if rows and Path(rows[0][0]).exists() else None
+    params = {"data_version": current_version(con), "evaluated": _evaluated(con)}
+    paths = warehouse.run_query(con, "report_latest_build", params)["path"].to_pylist()
+    return paths[0] if paths and Path(paths[0]).exists() else None
 
 
 def record_build(con: duckdb.DuckDBPyConnection, path: Path) -> None:
     """Note that `path` shows the current data version and evaluated runs."""
-    con.execute(BUILDS_DDL)
-    con.execute(
-        "insert into report_builds values ($p, $v, $e, $t)",
-        {
-            "p": str(Path(path).resolve()),
-            "v": current_version(con),
-            "e": _evaluated(con),
-            "t": datetime.now(UTC).replace(tzinfo=None),
-        },
-    )
+    schema.ensure(con, "report_builds")
+    built_at = datetime.now(UTC).replace(tzinfo=None)
+    row = [str(Path(path).resolve()), current_version(con), _evaluated(con), built_at]
+    con.table("report_builds").insert(row)  # path, data_version, evaluated, built_at
 
 
 @task(task_run_name="up-to-date-report")

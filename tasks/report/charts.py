@@ -9,12 +9,13 @@ import plotly.graph_objects as go
 
 from tasks import warehouse
 from tasks.config import ReportConfig
+from tasks.dataset.facts import minutes
 from tasks.evaluate.labels import ORDER_LABELS
 from tasks.report import maps
 from tasks.report.figures import colour, figure, to_div
 from tasks.report.headline import run_label
 from tasks.report.strata import strata
-from tasks.report.tables import rows
+from tasks.report.tables import stored_rows
 from tasks.report.verdict import BASELINE_SHORT, physics_verdicts
 
 VERDICT_COLOURS = {"better": "#2ca02c", "worse": "#d62728", "no clear difference": "#5b6478"}
@@ -72,12 +73,15 @@ def _baseline_lines(fig: go.Figure, baselines: list[dict[str, Any]]) -> None:
         )
 
 
+def _box_order(r: dict[str, Any]) -> tuple:
+    return r["architecture"], r["physics_order"]
+
+
 def box(con: duckdb.DuckDBPyConnection) -> go.Figure | None:
     """Per-window ADE per architecture and physics order (5/25/50/75/95 %), and the baselines."""
     groups: dict[str, dict[str, list[float]]] = {}
-    for r in rows(
-        con, "select * from report_window_errors order by kind desc, architecture, physics_order"
-    ):
+    by_box = sorted(stored_rows(con, "report_window_errors"), key=_box_order)
+    for r in sorted(by_box, key=lambda r: r["kind"], reverse=True):  # models, then baselines
         group = r["architecture"] if r["kind"] == "model" else "baselines"
         name = r["order_label"] if r["kind"] == "model" else r["architecture"]
         groups.setdefault(group, {}).setdefault(name, []).append(r["ade_m"])
@@ -137,7 +141,7 @@ def _lines(
 def lambda_sweep(con: duckdb.DuckDBPyConnection) -> go.Figure | None:
     """Validation ADE against λ, one line per architecture and physics order."""
     series: dict[str, tuple[list, list]] = {}
-    for r in rows(con, "select * from report_lambda_sweep"):
+    for r in stored_rows(con, "report_lambda_sweep"):
         xs, ys = series.setdefault(
             f"{r['architecture']} {ORDER_LABELS[r['physics_order']]}", ([], [])
         )
@@ -157,9 +161,9 @@ def lambda_sweep(con: duckdb.DuckDBPyConnection) -> go.Figure | None:
 def steps(con: duckdb.DuckDBPyConnection, name: str, step_s: float) -> go.Figure | None:
     """Mean error by minutes ahead for the best model's physics orders and the baselines."""
     series: dict[str, tuple[list, list]] = {}
-    for r in rows(con, "select * from report_step_errors"):
+    for r in stored_rows(con, "report_step_errors"):
         xs, ys = series.setdefault(r["label"], ([], []))
-        xs.append(r["step"] * step_s / 60.0)
+        xs.append(minutes(r["step"], step_s))
         ys.append(r["error_m"])
     if not series:
         return None
@@ -176,12 +180,12 @@ def calibration(con: duckdb.DuckDBPyConnection, name: str, step_s: float) -> go.
     for r in warehouse.run_query(con, "report_calibration", {}).to_pylist():
         for level in (90, 50):
             xs, ys = series.setdefault(f"{r['label']}, {level} %", ([], []))
-            xs.append(r["step"] * step_s / 60.0)
+            xs.append(minutes(r["step"], step_s))
             ys.append(100 * r[f"coverage_{level}"])
     if not series:
         return None
-    minutes = sorted({x for xs, _ in series.values() for x in xs})
-    nominal = {f"nominal {level} %": (minutes, [float(level)] * len(minutes)) for level in (90, 50)}
+    ahead = sorted({x for xs, _ in series.values() for x in xs})
+    nominal = {f"nominal {level} %": (ahead, [float(level)] * len(ahead)) for level in (90, 50)}
     title = f"Calibration (test windows): observed coverage of the {name} and best baseline regions"
     fig = figure(title, "minutes ahead", "positions inside (%)")
     return _lines(fig, series | nominal, "%", dashed=tuple(nominal))
@@ -229,7 +233,7 @@ def forest(con: duckdb.DuckDBPyConnection) -> go.Figure | None:
 
 def epochs(con: duckdb.DuckDBPyConnection) -> go.Figure | None:
     """Training seconds per epoch by physics order."""
-    found = rows(con, "select * from report_epoch_seconds")
+    found = stored_rows(con, "report_epoch_seconds")
     if not found:
         return None
     fig = figure("Training seconds per epoch by physics order", "", "s / epoch")

@@ -10,10 +10,6 @@ from tasks.report.tables import rows
 from tasks.report.verdict import BASELINE_SHORT, interval, physics_verdicts, verdicts
 
 SKILL_ROWS = 12  # the skill chart's models; every one is in Table 6
-RESULTS_AT_SQL = """
-select * from fct_results where "case" = 'case1' and horizon = $h
-order by kind desc, skill_pct desc
-"""
 
 
 def _context(r: dict[str, Any]) -> str:
@@ -45,7 +41,7 @@ def headline_card(con: duckdb.DuckDBPyConnection, step_s: float) -> dict[str, An
         return None
     v = found[-1]
     r = v["row"]
-    results = rows(con, RESULTS_AT_SQL, {"h": r["horizon"]})
+    results = rows(con, "report_results_at_horizon", {"h": r["horizon"]})
     return {
         "minutes": minutes_text(r["horizon"], step_s),
         "model": run_label(r),

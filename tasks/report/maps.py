@@ -10,12 +10,12 @@ import polars as pl
 
 from models.geodesy import from_local_m, to_local_m
 from tasks import warehouse
-from tasks.dataset.regions import REGION_COLUMNS, ellipse_axes, ellipse_outline
+from tasks.dataset.files import TARGET_STATS_FILE, raw_file
 from tasks.dataset.target_stats import load_target_stats
-from tasks.layout import TARGET_STATS_FILE, raw_file
 from tasks.report.coastline import padded_box
 from tasks.report.figures import add_land, colour, equal_axes, figure, joined
-from tasks.report.tables import rows
+from tasks.report.tables import stored_rows
+from tasks.runs.regions import REGION_COLUMNS, ellipse_axes, ellipse_outline
 
 SPLIT_ORDER = ("train", "validation", "test")
 MAP_HEIGHT = 460
@@ -111,7 +111,7 @@ def tracks(con: duckdb.DuckDBPyConnection, prepared: Path | None, name: str) -> 
     by_window: dict[int, dict[str, list]] = {}
     starts: dict[int, int] = {}
     last_regions: dict[int, dict[str, dict]] = {}
-    for r in rows(con, "select * from report_tracks"):
+    for r in stored_rows(con, "report_tracks"):
         starts[r["window_id"]] = r["start_idx"]
         by_window.setdefault(r["window_id"], {}).setdefault(r["series"], []).append(
             (r["lat"], r["lon"])

@@ -17,9 +17,9 @@ from tasks.dataset.facts import current_facts, minutes_text, step_of
 from tasks.dataset.version import current_version
 from tasks.evaluate.comparison_mart import build_comparisons
 from tasks.evaluate.comparisons import LOW_POWER_VESSELS
-from tasks.layout import REPO_ROOT
 from tasks.lazy_task import task
 from tasks.paths import DataDir
+from tasks.repo import REPO_ROOT
 from tasks.report.builds import check_build_dir, record_build, write_report
 from tasks.report.charts import gather_charts, skill
 from tasks.report.failures import failed_runs
@@ -43,15 +43,7 @@ REPORT_TABLES = (
     "report_step_errors",
     "report_tracks",
 )
-RUN_COUNTS_SQL = (
-    "select status, count(*) as n, sum(seconds) as seconds from runs "
-    "where data_version = $v group by 1"
-)
-CSV_SQL = {
-    "results.csv": 'select * from fct_results order by "case", kind desc, ade_m',
-    "comparisons.csv": 'select * from fct_comparisons order by "case", metric, comparison, '
-    "architecture, size, target, context, horizon, treatment, control",
-}
+CSV_QUERIES = {"results.csv": "report_results_csv", "comparisons.csv": "report_comparisons_csv"}
 
 
 def _git_commit() -> str:
@@ -96,7 +88,7 @@ def render_report(
         "tables": gather_tables(con),
         "data": gather_data(con),
         "charts": gather_charts(con, prepared, step_s, settings, skill_chart),
-        "runs": rows(con, RUN_COUNTS_SQL, {"v": version}),
+        "runs": rows(con, "report_run_counts", {"v": version}),
         "config_text": config_text,
         "data_version": version,
         "commit": _git_commit(),
@@ -129,9 +121,9 @@ def _first_screen(
 def csv_files(con: duckdb.DuckDBPyConnection) -> dict[str, bytes]:
     """The two headline tables as CSV, for pasting numbers elsewhere."""
     files = {}
-    for name, sql in CSV_SQL.items():
+    for name, stem in CSV_QUERIES.items():
         sink = pa.BufferOutputStream()
-        pacsv.write_csv(con.sql(sql).to_arrow_table(), sink)
+        pacsv.write_csv(warehouse.run_query(con, stem, {}), sink)
         files[name] = sink.getvalue().to_pybytes()
     return files
 

@@ -4,25 +4,20 @@ from typing import Any
 
 import duckdb
 
+from tasks import warehouse
 from tasks.evaluate.labels import ORDER_NAMES, SEED_MEAN, order_label
-
-RESULTS_SQL = (
-    "select * from fct_results "
-    'order by kind desc, architecture, size, target, context, horizon, physics_order, "case"'
-)
-COMPARISONS_SQL = "select * from fct_comparisons where metric = 'ade'"
-GATES_SQL = """
-select gate, count(*) as checks, count(*) filter (where success) as passed,
-    max(rows_validated) as rows_validated, bool_and(success) as success,
-from quality_results group by gate order by success, gate
-"""
 
 
 def rows(
-    con: duckdb.DuckDBPyConnection, sql: str, params: dict | None = None
+    con: duckdb.DuckDBPyConnection, stem: str, params: dict | None = None
 ) -> list[dict[str, Any]]:
-    """A query's rows as dicts."""
-    return con.sql(sql, params=params or {}).to_arrow_table().to_pylist()
+    """The rows of the `sql/report/` query `stem` as dicts."""
+    return warehouse.run_query(con, stem, params or {}).to_pylist()
+
+
+def stored_rows(con: duckdb.DuckDBPyConnection, table: str) -> list[dict[str, Any]]:
+    """Every row of a table the report built (`sql/report/<table>.sql`), as dicts."""
+    return con.table(table).to_arrow_table().to_pylist()
 
 
 def mark_best(table: list[dict], by_case: bool = False) -> list[dict]:
@@ -64,10 +59,10 @@ def order_name(r: dict[str, Any]) -> str:
 
 def gather_tables(con: duckdb.DuckDBPyConnection) -> dict[str, Any]:
     """Every results table of the report, as lists of rows, comparisons attached."""
-    results = rows(con, RESULTS_SQL)
+    results = rows(con, "report_results_table")
     for r in results:
         r["order_name"] = order_name(r)
-    _attach(results, rows(con, COMPARISONS_SQL))
+    _attach(results, rows(con, "report_ade_comparisons"))
     case1 = [r for r in results if r["case"] == "case1"]
     models = [r for r in case1 if r["kind"] != "baseline"]
     baselines = [r for r in case1 if r["kind"] == "baseline"]
@@ -92,17 +87,13 @@ def _copies(table: list[dict]) -> list[dict]:
 
 def gather_data(con: duckdb.DuckDBPyConnection) -> dict[str, Any]:
     """The data summary and data-quality sections: one summary row per gate, then its checks."""
-    gates = rows(con, GATES_SQL)
-    checks = rows(con, "select * from quality_results order by success, gate, expectation")
+    gates = rows(con, "report_gates")
+    checks = rows(con, "report_gate_checks")
     for gate in gates:
         gate["checks_rows"] = [c for c in checks if c["gate"] == gate["gate"]]
     return {
-        "manifest": rows(
-            con,
-            "select input_path, source, rows_read, rows_written, months "
-            "from ingest_manifest order by ingested_at",
-        ),
-        "counts": rows(con, "select * from quality_counts order by stage, rows_removed desc"),
-        "splits": rows(con, "select * from fct_split_summary"),
+        "manifest": rows(con, "report_manifest"),
+        "counts": rows(con, "report_stage_counts"),
+        "splits": rows(con, "report_split_summary"),
         "gates": gates,
     }

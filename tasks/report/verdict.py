@@ -21,29 +21,6 @@ BASELINE_SHORT = {
     "ctra": "CTRA",
     "lanes": "lanes",
 }
-VERDICT_SQL = """
-with
-results as (select * from fct_results where "case" = 'case1'),
-models as (select * from results where kind != 'baseline'),
-best as (
-    select * from models
-    qualify row_number() over (partition by horizon order by val_ade_m, ade_m) = 1
-),
-beating as (
-    select horizon, count(*) filter (where skill_pct > 0) as beating, count(*) as models,
-    from models
-    group by horizon
-)
-select best.*, beating.beating, beating.models from best join beating using (horizon)
-order by horizon
-"""
-
-
-TEST_PERIOD_SQL = """
-select min(start_ts) as first_ts, max(end_ts) as last_ts, count(distinct mmsi) as vessels,
-    count(*) as segments
-from fct_segments where split = 'test'
-"""
 
 
 def _minutes(moment: Any) -> str:
@@ -55,7 +32,7 @@ def period_tested(con: duckdb.DuckDBPyConnection, facts: PreparedFacts | None) -
     and for a time split its months and the partial months it did not test on."""
     if not warehouse.has_relation(con, "fct_segments"):
         return None
-    period = con.sql(TEST_PERIOD_SQL).to_arrow_table().to_pylist()[0]
+    period = warehouse.run_query(con, "report_test_period", {}).to_pylist()[0]
     if not period["segments"]:
         return None
     days = (period["last_ts"] - period["first_ts"]).total_seconds() / 86400
@@ -118,13 +95,6 @@ def _warning(r: dict[str, Any], step_s: float) -> str | None:
     return None
 
 
-BASELINE_COMPARISON_SQL = """
-select * from fct_comparisons
-where "case" = 'case1' and metric = 'ade' and comparison = 'baseline' and architecture = $a
-    and size = $s and target = $t and context = $c and horizon = $h and treatment = $o
-"""
-
-
 def signed(metres: float) -> str:
     """`+12`, `−3`, `0`: whole metres with a typographic sign."""
     text = f"{metres:+,.0f}"
@@ -141,35 +111,9 @@ def _against_baseline(con: duckdb.DuckDBPyConnection, r: dict[str, Any]) -> dict
         return None
     params = {"a": r["architecture"], "s": r["size"], "t": r["target"], "h": r["horizon"]}
     params["c"] = r.get("context") or "none"
-    found = con.sql(
-        BASELINE_COMPARISON_SQL, params=params | {"o": order_label(r["physics_order"], r["kind"])}
-    )
-    rows = found.to_arrow_table().to_pylist()
+    params["o"] = order_label(r["physics_order"], r["kind"])
+    rows = warehouse.run_query(con, "report_baseline_comparison", params).to_pylist()
     return rows[0] if rows else None
-
-
-REGION_SQL = """
-with
-chosen as (
-    select r.run_id, r.kind from runs as r
-    join fct_selected_runs
-        using (kind, architecture, size, target, context, physics_order, horizon, lam)
-    semi join evaluated_runs using (run_id)
-    where r.horizon = $h and (
-        (r.kind = $k and r.architecture = $a and r.size = $s and r.target = $t
-            and r.context = $c and r.physics_order = $o)
-        or (r.kind = 'baseline' and r.architecture = $b))
-)
-select
-    kind,
-    avg(coverage_90) filter (where step = $h) as coverage_90,
-    avg(coverage_50) filter (where step = $h) as coverage_50,
-    avg(area_90_km2) filter (where step = $h) as area_90_km2,
-    min(coverage_90) as low_90,
-    max(coverage_90) as high_90,
-from fct_calibration join chosen using (run_id)
-group by kind
-"""
 
 
 def regions_sentence(con: duckdb.DuckDBPyConnection, r: dict[str, Any], step_s: float) -> str:
@@ -180,9 +124,8 @@ def regions_sentence(con: duckdb.DuckDBPyConnection, r: dict[str, Any], step_s: 
     params = {"a": r["architecture"], "s": r["size"], "t": r["target"], "h": r["horizon"]}
     params |= {"c": r.get("context") or "none", "o": r["physics_order"], "b": r["best_baseline"]}
     params["k"] = r["kind"]
-    found = {
-        row["kind"]: row for row in con.sql(REGION_SQL, params=params).to_arrow_table().to_pylist()
-    }
+    regions = warehouse.run_query(con, "report_verdict_regions", params).to_pylist()
+    found = {row["kind"]: row for row in regions}
     model, baseline = found.get(r["kind"]), found.get("baseline")
     if model is None or model["coverage_90"] is None:
         return ""
@@ -205,7 +148,7 @@ def regions_sentence(con: duckdb.DuckDBPyConnection, r: dict[str, Any], step_s: 
 def verdicts(con: duckdb.DuckDBPyConnection, step_s: float) -> list[dict[str, Any]]:
     """Per horizon (of `step_s`-second steps): the verdict sentence, a warning (or None), the
     best model's row and its paired comparison with the best baseline."""
-    rows = con.sql(VERDICT_SQL).to_arrow_table().to_pylist()
+    rows = warehouse.run_query(con, "report_verdicts", {}).to_pylist()
     return [
         {"sentence": _sentence(r, step_s), "warning": _warning(r, step_s), "row": r}
         | {"baseline": _against_baseline(con, r), "regions": regions_sentence(con, r, step_s)}
@@ -240,21 +183,12 @@ def physics_sentence(entry: dict[str, Any]) -> str:
     return f"physics, {name}: " + "; ".join(parts)
 
 
-WARNINGS_SQL = {
-    "splits": "select split, min(vessels) as vessels from fct_split_summary group by split "
-    "having min(vessels) < $low order by vessels",
-    "seeds": "select max(seeds) from fct_results where kind = 'model'",
-    "gates": "select distinct gate from quality_results where not success order by gate",
-}
-
-
 def unreachable_verdicts(con: duckdb.DuckDBPyConnection) -> list[str]:
     """A warning when the test split is too small for any verdict to pass the Holm correction."""
     if not warehouse.has_relation(con, "fct_comparisons"):
         return []
-    vessels, comparisons = con.execute(
-        "select max(vessels), count(*) from fct_comparisons where metric in ('ade', 'fde')"
-    ).fetchall()[0]  # the error verdicts' Holm family (the region rows are their own)
+    family = warehouse.run_query(con, "report_verdict_family", {}).to_pylist()[0]
+    vessels, comparisons = family["vessels"], family["comparisons"]  # the region rows: their own
     if not vessels or comparisons * 2.0 / 2**vessels < ALPHA:
         return []
     return [
@@ -267,19 +201,18 @@ def unreachable_verdicts(con: duckdb.DuckDBPyConnection) -> list[str]:
 def warnings(con: duckdb.DuckDBPyConnection, low_power_vessels: int) -> list[str]:
     """What the reader must know before trusting a number: thin splits, one seed, failed gates."""
     found = []
-    for split, vessels in con.execute(
-        WARNINGS_SQL["splits"], {"low": low_power_vessels}
-    ).fetchall():
+    thin = warehouse.run_query(con, "report_thin_splits", {"low": low_power_vessels})
+    for split, vessels in zip(*thin.to_pydict().values(), strict=True):
         found.append(
             f"The {split} split has {vessels} vessel(s), fewer than {low_power_vessels}: "
             "intervals over vessels are low power (marked †) and a verdict from them is weak."
         )
     found += unreachable_verdicts(con)
-    if (con.execute(WARNINGS_SQL["seeds"]).fetchall() or [[None]])[0][0] == 1:
+    if warehouse.run_query(con, "report_most_seeds", {}).column("seeds")[0].as_py() == 1:
         found.append(
             "One seed only: no interval over seeds is possible; the intervals shown are over "
             "vessels and leave out the spread of training from another seed."
         )
-    for (gate,) in con.execute(WARNINGS_SQL["gates"]).fetchall():
+    for gate in warehouse.run_query(con, "report_failed_gates", {}).column("gate").to_pylist():
         found.append(f"The data-quality gate {gate!r} failed: see Data quality below.")
     return found

@@ -1,1 +1,1 @@
-"""Train: the grid of runs, their training and records, evaluation and the comparison marts."""
+"""Train: plans the grid of runs and fits each one; every trained run is a `tasks.runs` folder."""

@@ -7,9 +7,13 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 from tasks import warehouse
 from tests.configs import edited_config
 from tests.conftest import CONFIGS
+
+pytestmark = pytest.mark.slow  # trains models
 
 CLI = [sys.executable, "-m", "flows.cli"]
 

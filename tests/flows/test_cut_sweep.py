@@ -12,6 +12,8 @@ from tasks import warehouse
 from tests.conftest import CONFIGS, require_shared
 from tests.cuts import CUTS, needs_shared, write_cut
 
+pytestmark = pytest.mark.slow  # trains models
+
 SWEEP = CONFIGS / "cut_sweep.toml"
 
 

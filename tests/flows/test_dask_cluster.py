@@ -22,6 +22,8 @@ from tasks.samples import bundled_sample_path
 from tests.configs import edited_config
 from tests.conftest import CONFIGS
 
+pytestmark = pytest.mark.slow  # trains models
+
 DASK = Path(sys.executable).with_name("dask")
 
 

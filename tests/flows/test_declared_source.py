@@ -14,6 +14,8 @@ from tasks.ingest.readers import read_raw
 from tasks.ingest.sources import TRACKTABLE
 from tasks.samples import bundled_sample_path
 
+pytestmark = pytest.mark.slow  # trains models
+
 CONFIG = """
 [ingest]
 bundled_sample = false

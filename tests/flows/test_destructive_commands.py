@@ -58,7 +58,7 @@ def writing_statements(data: Path, elsewhere: Path) -> list[str]:
         "load parquet",
         "set threads = 1",
         "pragma threads = 1",
-        "create table t as select 1",
+        "create view t as select 1",
         "drop view stg_positions",
         "delete from ingest_manifest",
         f"select 1; copy (select 1) to '{elsewhere / 'y.csv'}'",

@@ -9,6 +9,8 @@ import pytest
 from tasks.paths import DataDir
 from tests.flows.smoke import predict_next_day, query, train_edited_sample
 
+pytestmark = pytest.mark.slow  # trains models
+
 GAUSSIAN = {
     "windows": {"horizons": [5]},
     "train": {"output": "gaussian"},

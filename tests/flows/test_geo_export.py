@@ -13,6 +13,8 @@ from typer.testing import CliRunner
 from flows.cli import app
 from tests.flows.smoke import query
 
+pytestmark = pytest.mark.slow  # trains models
+
 
 @pytest.fixture(scope="module")
 def exported(trained, tmp_path_factory):

@@ -9,11 +9,12 @@ import pytest
 from flows.ingest import ingest_flow
 from flows.prepare import prepare_flow
 from tasks import warehouse
+from tasks.cleaning.sql_stages import build_clean_months, clean_params
 from tasks.config import load_config
 from tasks.dataset.version import data_version, month_versions, shaping_settings
 from tasks.inspect.status import describe_status
-from tasks.prepare.clean.sql_stages import build_clean_months, clean_params
 from tasks.samples import bundled_sample_path
+from tasks.train.grid import expand_grid
 from tests.conftest import CONFIGS
 from tests.flows.smoke import query
 from tests.tiling import archive_as_noaa, read_noaa, shifted, write_shifted
@@ -62,7 +63,7 @@ def gate_scopes(data):
 
 def month_states(data, config):
     with warehouse.connect(data, read_only=True) as con:
-        text = describe_status(con, data, config, data / "build")
+        text = describe_status(con, data, config, data / "build", expand_grid)
     lines = [line.strip() for line in text.splitlines() if "file(s)" in line]
     return {line.split(":")[0]: line.rsplit(", ", 1)[1] for line in lines}
 

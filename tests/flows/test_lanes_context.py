@@ -11,13 +11,15 @@ import torch
 
 from models.geodesy import haversine_m
 from tasks.dataset.relative import cv_positions_deg
+from tasks.dataset.window_dataset import WindowDataset
 from tasks.paths import DataDir
+from tasks.runs.forecasts import new_model
+from tasks.runs.run_data import encoding_for
+from tasks.runs.spec import PreparedWindows, RunSpec
 from tasks.ship_types import SHIP_GROUPS
-from tasks.train.datasets import WindowDataset
-from tasks.train.forecasts import new_model
-from tasks.train.run_data import encoding_for
-from tasks.train.specs import PreparedWindows, RunSpec
 from tests.flows.smoke import predict_next_day, query, train_edited_sample
+
+pytestmark = pytest.mark.slow  # trains models
 
 GRID = {"architectures": ["lstm"], "targets": ["residual"], "orders": [0, 1], "lambdas": [0.1]}
 LANES = {

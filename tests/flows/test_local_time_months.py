@@ -15,6 +15,7 @@ from tasks.dataset.version import current_version
 from tasks.inspect.status import status_text
 from tasks.report.verdict import period_tested
 from tasks.samples import bundled_sample_path
+from tasks.train.grid import expand_grid
 from tests.configs import edited_config
 from tests.conftest import CONFIGS
 from tests.flows.smoke import query
@@ -64,12 +65,14 @@ def test_the_second_local_month_tests_and_the_spill_over_is_partial(local_files,
     assert ingest_flow([str(november)], config, data)[0].months == ("2020-11", "2020-12")
     with pytest.raises(warehouse.StageError, match=r"has 1: 2020-11 \(and partial 2020-12"):
         prepare_flow(config, data)  # a month and its sliver: it waits for the next month
-    assert "2020-12: 1 file(s)" in (status := status_text(data, config, tmp_path / "build"))
+    assert "2020-12: 1 file(s)" in (
+        status := status_text(data, config, tmp_path / "build", expand_grid)
+    )
     assert "2020-12" in next(line for line in status.splitlines() if "partial" in line)
 
     ingest_flow([str(december)], config, data)
     assert prepare_flow(config, data)["status"] == "prepared"
-    status = status_text(data, config, tmp_path / "build")
+    status = status_text(data, config, tmp_path / "build", expand_grid)
     partial = [line.split(":")[0].strip() for line in status.splitlines() if "partial" in line]
     assert partial == ["2021-01"]  # December's own last hours, in UTC
     spans = dict(query(data, "select split, min(start_ts) from fct_segments group by split"))

@@ -3,10 +3,13 @@
 from pathlib import Path
 
 import polars as pl
+import pytest
 
 from tasks.config import load_config
 from tests.configs import edited_config
 from tests.flows.smoke import SMOKE, query
+
+pytestmark = pytest.mark.slow  # trains models
 
 
 def _predict(args: list[str]) -> None:

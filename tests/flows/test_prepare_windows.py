@@ -10,8 +10,8 @@ from flows.ingest import ingest_flow
 from flows.prepare import prepare_flow
 from tasks import warehouse
 from tasks.config import QualityConfig, load_config
+from tasks.dataset.window_dataset import WindowDataset
 from tasks.prepare.quality import gates, suites
-from tasks.train.datasets import WindowDataset
 from tests.conftest import CONFIGS
 from tests.flows.smoke import query
 
@@ -114,7 +114,7 @@ def test_windows_gate_catches_a_vessel_in_two_splits(prepared, tmp_path):
 
 def test_a_published_version_describes_itself_and_training_reads_that(prepared, tmp_path):
     from tasks.dataset.facts import load_prepared
-    from tasks.train.runs import current_windows
+    from tasks.train.plan import current_windows
     from tests.configs import edited_config
 
     data, outcome = prepared
@@ -137,7 +137,7 @@ def test_a_published_version_describes_itself_and_training_reads_that(prepared, 
 
 def test_a_version_prepared_before_prepared_json_still_gives_its_window_shape(prepared, tmp_path):
     from tasks.dataset.facts import load_prepared
-    from tasks.layout import PREPARED_FILE
+    from tasks.dataset.files import PREPARED_FILE
 
     data, _ = prepared
     folder = Path(query(data, "select folder from data_versions where is_current")[0][0])

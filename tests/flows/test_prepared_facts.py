@@ -16,6 +16,8 @@ from tests.configs import edited_config
 from tests.conftest import CONFIGS
 from tests.flows.smoke import query
 
+pytestmark = pytest.mark.slow  # trains models
+
 SMOKE = CONFIGS / "smoke.toml"
 
 ONE_MINUTE = {
@@ -50,7 +52,9 @@ def test_a_one_minute_grid_says_five_steps_are_five_minutes(one_minute):
     cells = re.findall(r"<td>(\d+)</td><td>[\d,]+ ± ", html)  # horizon (min), then ADE ± std
     assert cells and set(cells) == {"5"}
     with warehouse.connect(data, read_only=True) as con:
-        rows = warehouse.run_query(con, "report_console_headline", {"step_s": 60.0}).to_pylist()
+        rows = warehouse.run_query(
+            con, "report_console_headline", {"minutes_per_step": 1.0}
+        ).to_pylist()
     assert {r["minutes"] for r in rows} == {5}
 
 

@@ -12,6 +12,8 @@ from tests.flows.smoke import SMOKE
 PROBE = """
 import json, sys
 from flows.cli import app
+
+pytestmark = pytest.mark.slow  # trains models
 try:
     app(sys.argv[1:], standalone_mode=False)
 except SystemExit as stop:  # --help stops with 0; a failure must still fail
@@ -51,7 +53,7 @@ def test_a_read_only_command_imports_neither_prefect_nor_gx(trained, tmp_path, c
 def test_the_plan_without_a_flow_is_the_flows_plan(trained):
     from flows.train_grid import train_flow
     from tasks.config import load_config
-    from tasks.train.runs import training_plan
+    from tasks.train.plan import training_plan
 
     data, _ = trained
     direct = training_plan(load_config(SMOKE), data)

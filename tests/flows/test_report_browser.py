@@ -12,7 +12,10 @@ import pytest
 
 from tasks import warehouse
 from tasks.config import load_config
+from tasks.train.grid import expand_grid
 from tests.flows.smoke import PLOTS, PROBE, SMOKE, TABLES
+
+pytestmark = pytest.mark.slow  # trains models
 
 
 def chromium() -> str | None:
@@ -90,7 +93,7 @@ def test_status_counts_finished_runs_and_finds_the_report(trained, report):
     data, outcome = trained
     con = warehouse.connect(data, read_only=True)
     try:
-        text = describe_status(con, data, load_config(SMOKE), report.parent.parent)
+        text = describe_status(con, data, load_config(SMOKE), report.parent.parent, expand_grid)
     finally:
         con.close()
     assert "2020-12: 1 file(s)" in text

@@ -8,6 +8,8 @@ from tasks.config import load_config
 from tasks.paths import DataDir
 from tests.flows.smoke import predict_next_day, query, train_edited_sample
 
+pytestmark = pytest.mark.slow  # trains models
+
 GRID = {"architectures": ["lstm"], "targets": ["residual"], "orders": [0, 1], "lambdas": [0.1]}
 SEEDS = {"windows": {"horizons": [5]}, "grid": GRID | {"horizons": [5], "seeds": [0, 1]}}
 

@@ -5,11 +5,13 @@ import pytest
 
 from flows.train_grid import train_flow
 from tasks.config import load_config
-from tasks.layout import WINDOWS_FILE
+from tasks.dataset.files import WINDOWS_FILE
 from tasks.paths import DataDir
 from tests.configs import edited_config
 from tests.conftest import CONFIGS
 from tests.flows.smoke import predict_next_day, query, train_edited_sample
+
+pytestmark = pytest.mark.slow  # trains models
 
 SMOKE = CONFIGS / "smoke.toml"
 GRID = {"architectures": ["lstm"], "targets": ["residual"], "orders": [0, 1], "lambdas": [0.1]}
@@ -82,7 +84,7 @@ def test_a_rerun_trains_nothing_and_per_horizon_models_are_other_runs(shared, tm
 def test_a_shared_models_loss_is_the_mean_of_each_horizons_loss():
     import torch
 
-    from tasks.train.train import data_loss, step_weights
+    from tasks.runs.objective import data_loss, step_weights
 
     weights = step_weights((5, 10, 15), 15)
     assert float(weights.sum()) == pytest.approx(1.0)

@@ -5,6 +5,7 @@ import shutil
 from pathlib import Path
 
 import polars as pl
+import pytest
 
 from flows.train_grid import train_flow
 from tasks import warehouse
@@ -13,6 +14,8 @@ from tasks.evaluate.scoring import build_metrics
 from tasks.train.grid import expand_grid
 from tests.configs import edited_config
 from tests.flows.smoke import PLOTS, SMOKE, TABLES, query
+
+pytestmark = pytest.mark.slow  # trains models
 
 
 def test_every_run_is_trained_recorded_and_scored(trained):

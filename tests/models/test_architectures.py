@@ -14,7 +14,7 @@ from tests.conftest import REPO
 def readme_counts() -> dict[tuple[str, str], list[int]]:
     rows = re.findall(
         r"^\| `(\w+)` \| (basic|complex) \|[^|]*\| ([\d,]+) \| ([\d,]+) \| ([\d,]+) \|$",
-        (REPO / "README.md").read_text(),
+        (REPO / "docs" / "models.md").read_text(),
         re.M,
     )
     return {(a, s): [int(n.replace(",", "")) for n in ns] for a, s, *ns in rows}

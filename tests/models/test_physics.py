@@ -186,7 +186,7 @@ def test_gradients_reach_the_predictions():
 
 def test_the_loss_is_the_mean_squared_residual_length_and_training_uses_it():
     from tasks.config import TrainConfig
-    from tasks.train.train import _losses
+    from tasks.runs.objective import losses
 
     s, scaler = state(40.6, -74.0, 5.0, 200.0, 0.01, -0.1), Scaler()
     targets = physics_targets(s, 5, 120.0, 1, "great_circle", "propagate", scaler)
@@ -194,5 +194,5 @@ def test_the_loss_is_the_mean_squared_residual_length_and_training_uses_it():
     by_hand = scaled_residual(pred, targets).pow(2).sum(dim=-1).mean()
     assert torch.allclose(physics_loss(pred, targets), by_hand, rtol=1e-6)
     model = torch.nn.Identity()  # the "model" returns its input: the loop's physics term is ours
-    _, physics, _ = _losses(model, pred, pred, targets, 1.0, TrainConfig(loss="mse"))
+    _, physics, _ = losses(model, pred, pred, targets, 1.0, TrainConfig(loss="mse"))
     assert torch.equal(physics, physics_loss(pred, targets))

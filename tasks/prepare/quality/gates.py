@@ -1,4 +1,4 @@
-"""The data-quality suites as code, one gate per stage boundary, and the task that runs one."""
+"""The gates: which expectations each stage boundary checks, and the task that runs one."""
 
 from collections.abc import Callable
 from pathlib import Path
@@ -9,8 +9,9 @@ import numpy as np
 import pandas as pd
 
 from tasks import progress, warehouse
+from tasks.cleaning import clean_increment
 from tasks.config import Config, QualityConfig, SplitConfig, WarehouseConfig
-from tasks.layout import (
+from tasks.dataset.files import (
     SEGMENTS_FILE,
     TRAFFIC_CELLS_FILE,
     TRIP_POINTS_FILE,
@@ -18,7 +19,6 @@ from tasks.layout import (
     scaled_file,
 )
 from tasks.lazy_task import task
-from tasks.prepare.clean import clean_increment
 from tasks.prepare.quality.suites import (
     ALL_ROWS,
     GateFailed,

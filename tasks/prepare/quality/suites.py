@@ -1,4 +1,4 @@
-"""Data-quality gates: Great Expectations suites on pandas frames, exact checks in DuckDB."""
+"""Running a gate: Great Expectations on pandas frames, exact checks in DuckDB, results kept."""
 
 import json
 import logging
@@ -11,26 +11,10 @@ from typing import Any
 import duckdb
 import pandas as pd
 
-from tasks import atomic, warehouse
+from tasks import atomic, schema, warehouse
 from tasks.config import QualityConfig
 from tasks.paths import DataDir
 
-RESULTS_DDL = """
-create table if not exists quality_results (
-    gate varchar not null,
-    checked_at timestamp not null,
-    gate_success boolean not null,
-    rows_total bigint not null,
-    rows_validated bigint not null,
-    sampled boolean not null,
-    expectation varchar not null,
-    "column" varchar,
-    success boolean not null,
-    observed varchar,
-    unexpected_count bigint
-)
-"""
-SCOPE_DDL = "alter table quality_results add column if not exists scope varchar"
 ALL_ROWS = "all rows"
 
 
@@ -177,8 +161,7 @@ def store_result(con: duckdb.DuckDBPyConnection, result: GateResult, data_dir: P
     target = folder / f"{result.gate}.json"
     with atomic.replacing(target) as staged, warehouse.transaction(con):
         staged.write_text(json.dumps(asdict(result), default=str, indent=1))
-        con.execute(RESULTS_DDL)
-        con.execute(SCOPE_DDL)
+        schema.ensure(con, "quality_results")
         con.execute("delete from quality_results where gate = $gate", {"gate": result.gate})
         for check in result.checks:
             con.execute(

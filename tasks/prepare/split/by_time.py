@@ -1,7 +1,6 @@
 """The time split: train on earlier months, validate and test on the newest complete months."""
 
-import statistics
-from collections.abc import Collection, Mapping
+from collections.abc import Collection
 
 import numpy as np
 import polars as pl
@@ -11,16 +10,6 @@ from tasks.config import SplitConfig
 from tasks.prepare.split.by_vessel import SPLITS, vessel_order
 
 RANK = {"train": 0, "validation": 1, "test": 2}
-
-
-def partial_months(positions: Mapping[str, int], fraction: float) -> dict[str, float]:
-    """Months holding fewer positions than `fraction` of the median month, each with its share
-    of it (a local-time dump's last hours spill into the next UTC month). The median of an
-    even count is the upper middle month: of a month and its sliver, the month."""
-    if not positions:
-        return {}
-    median = float(statistics.median_high(positions.values()))
-    return {m: n / median for m, n in sorted(positions.items()) if n < fraction * median}
 
 
 def _too_few(months: list[str], complete: list[str], held: int) -> warehouse.StageError:

@@ -8,9 +8,10 @@ import polars as pl
 
 from tasks import atomic
 from tasks.config import SplitConfig
-from tasks.layout import SEGMENTS_FILE, TRIP_POINTS_FILE, UNSPLIT_SEGMENTS_FILE
+from tasks.dataset.files import SEGMENTS_FILE, TRIP_POINTS_FILE, UNSPLIT_SEGMENTS_FILE
+from tasks.dataset.months import partial_months
 from tasks.lazy_task import task
-from tasks.prepare.split.by_time import partial_months, split_by_time
+from tasks.prepare.split.by_time import split_by_time
 from tasks.prepare.split.by_vessel import split_vessels
 from tasks.sufficiency import require_segments, require_splits
 

@@ -8,11 +8,11 @@ import polars as pl
 
 from tasks import atomic, progress, warehouse
 from tasks.config import InterpolateConfig, SegmentsConfig, WarehouseConfig
-from tasks.layout import TRIP_POINTS_FILE, UNSPLIT_SEGMENTS_FILE
+from tasks.dataset.files import TRIP_POINTS_FILE, UNSPLIT_SEGMENTS_FILE
 from tasks.lazy_task import task
-from tasks.prepare.quality.counts import StageCounts
 from tasks.prepare.trip_points import trip_cache
 from tasks.prepare.trip_points.build import build_trip_points
+from tasks.stage_counts import StageCounts
 from tasks.sufficiency import require_trips
 from tasks.trajectory.interpolate import Tracks
 

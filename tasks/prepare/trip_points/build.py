@@ -1,30 +1,11 @@
 """The trip-points stage: int_trips → 2-minute grid → features → segments of at least 3 hours."""
 
-import duckdb
 import numpy as np
 import polars as pl
 
 from tasks.config import InterpolateConfig, SegmentsConfig
 from tasks.trajectory.interpolate import Tracks, interpolate_parallel, trip_bounds
 from tasks.trajectory.kinematics import add_features
-
-
-def read_tracks(con: duckdb.DuckDBPyConnection) -> tuple[Tracks, pl.DataFrame]:
-    """Points of `int_trips` sorted by trip and time, and one row of facts per trip."""
-    points = pl.from_arrow(
-        con.sql(
-            "select trip_id, epoch_us(ts) / 1e6 as t_s, lat, lon, sog_kn, cog_deg "
-            "from int_trips order by trip_id, ts"
-        ).to_arrow_table()
-    )
-    trips = pl.from_arrow(
-        con.sql(
-            "select trip_id, any_value(mmsi) as mmsi, bool_or(kinematics_derived) as "
-            "kinematics_derived from int_trips group by trip_id"
-        ).to_arrow_table()
-    )
-    arrays = [points[c].to_numpy() for c in ("trip_id", "t_s", "lat", "lon", "sog_kn", "cog_deg")]
-    return Tracks(*arrays), trips
 
 
 def keep_long_segments(points: dict[str, np.ndarray], min_duration_s: float) -> dict:

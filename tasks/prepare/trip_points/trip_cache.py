@@ -10,8 +10,8 @@ import polars as pl
 
 from tasks import atomic
 from tasks.config import InterpolateConfig, SegmentsConfig
-from tasks.layout import digest_code
 from tasks.paths import DataDir
+from tasks.repo import digest_code
 from tasks.trajectory.interpolate import Tracks, trip_bounds
 
 CACHE_CODE = (

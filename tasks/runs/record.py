@@ -1,0 +1,101 @@
+"""The warehouse's record of training runs: `runs`, `run_epochs` and the `stg_predictions` view."""
+
+from dataclasses import asdict
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import duckdb
+import polars as pl
+
+from tasks import schema, warehouse
+from tasks.runs.folder import RunFolder, predictions_relative
+from tasks.runs.planned import PlannedRun
+
+
+def finished_on_disk(data_dir: Path, run: PlannedRun) -> dict[str, Any] | None:
+    """The result a run folder holds, if the run completed (folders appear only when complete)."""
+    return RunFolder.of(data_dir, run.run_id).result()
+
+
+def record_run(
+    con: duckdb.DuckDBPyConnection,
+    run: PlannedRun,
+    data_version: str,
+    result: dict | None,
+    error: str | None,
+    error_log: str | None = None,
+) -> None:
+    """Insert or replace one run's row and its epochs, in one transaction; a failed run's row
+    names its `error.log` when it left one."""
+    row = asdict(run.spec) | {"run_id": run.run_id, "kind": run.kind, "data_version": data_version}
+    row["loss_horizons"] = row["loss_horizons"] and list(row["loss_horizons"])
+    row["seeds"] = row["seeds"] and list(row["seeds"])
+    row |= {"train_settings": run.train_settings, "code_version": run.code_version}
+    row |= {"status": "completed" if error is None else "failed", "error": error}
+    row["error_log"] = error_log if error is not None else None
+    fields = ("seconds", "epochs", "best_epoch", "parameters", "val_loss", "val_ade_m", "folder")
+    row |= {k: (result or {}).get(k) for k in fields}
+    row["finished_at"] = datetime.now(UTC).replace(tzinfo=None)
+    with warehouse.transaction(con):
+        create_run_tables(con)
+        con.execute("delete from runs where run_id = $id", {"id": run.run_id})
+        con.execute("delete from run_epochs where run_id = $id", {"id": run.run_id})
+        names = ", ".join(f'"{k}"' for k in row)
+        con.execute(f"insert into runs ({names}) values ({', '.join(f'${k}' for k in row)})", row)
+        history = RunFolder(Path(result["folder"])).history() if result else None
+        if history is not None:
+            con.register("new_epochs", history.with_columns(pl.lit(run.run_id).alias("run_id")))
+            con.execute("insert into run_epochs by name select * from new_epochs")
+            con.unregister("new_epochs")
+
+
+def create_run_tables(con: duckdb.DuckDBPyConnection) -> None:
+    """`runs` and `run_epochs`, created or brought up to the current columns."""
+    schema.ensure(con, "runs")
+    schema.ensure(con, "run_epochs")
+    warehouse.build(con, "stg_runs", {})
+
+
+def latest_runs(con: duckdb.DuckDBPyConnection) -> dict[tuple, dict[str, Any]]:
+    """The latest completed model run of each grid point, as a row."""
+    if not warehouse.has_relation(con, "stg_runs"):
+        return {}
+    rows = con.sql("select * from stg_runs where kind = 'model' order by finished_at")
+    return {
+        _spec_key(r | {"context": r.get("context") or "none"}): r
+        for r in rows.to_arrow_table().to_pylist()
+    }
+
+
+def _spec_key(row: dict[str, Any]) -> tuple:
+    """A run's place in the grid; the other spec fields are what `why_train` compares."""
+    return tuple(
+        row[n]
+        for n in (
+            "architecture",
+            "size",
+            "target",
+            "context",
+            "physics_order",
+            "lam",
+            "horizon",
+            "seed",
+        )
+    )
+
+
+def spec_key(run: PlannedRun) -> tuple:
+    """The key `latest_runs` uses for a planned run."""
+    return _spec_key(asdict(run.spec))
+
+
+def refresh_predictions(con: duckdb.DuckDBPyConnection) -> None:
+    """Point the `stg_predictions` view at every completed run's predictions file."""
+    create_run_tables(con)
+    rows = con.execute("select run_id from stg_runs order by run_id")
+    files = [predictions_relative(run_id) for (run_id,) in rows.fetchall()]
+    if not files:
+        con.execute("drop view if exists stg_predictions")
+        return
+    warehouse.build(con, "stg_predictions", {"prediction_files": files})
