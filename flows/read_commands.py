@@ -34,15 +34,15 @@ def sql(
         config_of(config)
     import duckdb
 
-    from tasks import warehouse
+    from tasks import user_query, warehouse
 
     if format not in ("table", "csv", "json"):
         fail(ValueError(f"--format must be table, csv or json, not {format!r}"))
     if not query.strip():
         fail(ValueError("an empty query; e.g. vessel-pinn sql 'select count(*) from runs'"))
     try:
-        warehouse.check_read_only(query)
-        con = warehouse.query_connection(data_dir)
+        user_query.check_read_only(query)
+        con = user_query.query_connection(data_dir)
         relation = con.sql(query)
         if relation is not None:
             console.print_relation(relation, format)

@@ -114,39 +114,6 @@ def _unopenable(path: Path, exc: duckdb.Error) -> StageError:
     )
 
 
-READ_ONLY_HINT = (
-    "`vessel-pinn sql` is read-only: it runs statements that only read (select, with, from, "
-    "values, describe, show, summarize, explain)"
-)
-
-
-def check_read_only(query: str) -> None:
-    """Refuse, naming it, any statement of `query` that writes or loads anything (COPY … TO,
-    EXPORT, ATTACH, INSTALL/LOAD, SET, PRAGMA, CALL, DDL or DML): `vessel-pinn sql` only reads."""
-    try:
-        statements = duckdb.extract_statements(query)
-    except duckdb.Error as exc:
-        raise StageError(str(exc)) from exc
-    for statement in statements:
-        kind = statement.type
-        if kind == duckdb.StatementType.EXPLAIN:
-            inner = re.sub(r"^\s*explain\s+(analy[sz]e\s+)?", "", statement.query, flags=re.I)
-            check_read_only(inner)
-        elif kind != duckdb.StatementType.SELECT:
-            text = " ".join(statement.query.split())[:60]
-            raise StageError(f"refused {kind.name} statement {text!r}: {READ_ONLY_HINT}")
-
-
-def query_connection(data_dir: Path) -> duckdb.DuckDBPyConnection:
-    """The warehouse opened read-only for a user's query: no extension is installed or loaded
-    behind its back, and no setting can change."""
-    con = connect(data_dir, read_only=True)
-    con.execute("set autoinstall_known_extensions = false")
-    con.execute("set autoload_known_extensions = false")
-    con.execute("set lock_configuration = true")
-    return con
-
-
 NOT_STAGES = ("ddl", "migrations")  # the warehouse's own tables and their upgrades: tasks/schema.py
 
 
@@ -222,6 +189,14 @@ def run_query(con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, An
     """Run a `query` stage and return its rows."""
     sql = compiled_sql(stem)
     return con.sql(sql, params=bind_params(stem, sql, params)).to_arrow_table()
+
+
+def fetch(
+    con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any] | None = None
+) -> list[tuple]:
+    """Every row of a `query` stage, as tuples."""
+    sql = compiled_sql(stem)
+    return con.execute(sql, bind_params(stem, sql, params or {})).fetchall()
 
 
 def scalar(

@@ -3,22 +3,13 @@
 import duckdb
 import polars as pl
 
+from tasks import warehouse
 from tasks.trajectory.interpolate import Tracks
 
 
 def read_tracks(con: duckdb.DuckDBPyConnection) -> tuple[Tracks, pl.DataFrame]:
     """Points of `int_trips` sorted by trip and time, and one row of facts per trip."""
-    points = pl.from_arrow(
-        con.sql(
-            "select trip_id, epoch_us(ts) / 1e6 as t_s, lat, lon, sog_kn, cog_deg "
-            "from int_trips order by trip_id, ts"
-        ).to_arrow_table()
-    )
-    trips = pl.from_arrow(
-        con.sql(
-            "select trip_id, any_value(mmsi) as mmsi, bool_or(kinematics_derived) as "
-            "kinematics_derived from int_trips group by trip_id"
-        ).to_arrow_table()
-    )
+    points = pl.from_arrow(warehouse.run_query(con, "int_trip_fixes", {}))
+    trips = pl.from_arrow(warehouse.run_query(con, "int_trip_facts", {}))
     arrays = [points[c].to_numpy() for c in ("trip_id", "t_s", "lat", "lon", "sog_kn", "cog_deg")]
     return Tracks(*arrays), trips

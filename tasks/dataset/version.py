@@ -25,10 +25,6 @@ SHAPING_CODE = (  # by package: a file added or moved inside one is in the diges
     "tasks.dataset",
     "models.geodesy",
 )
-MONTH_FILES = """
-with files as (select sha256, unnest(months) as month from ingest_manifest)
-select month, list(sha256 order by sha256) from files group by month order by month
-"""
 
 
 def code_digest() -> str:
@@ -46,7 +42,7 @@ def month_versions(con: duckdb.DuckDBPyConnection) -> dict[str, str]:
     """Each ingested month's version: 16 hex digits of the files that hold its rows."""
     return {
         month: hashlib.sha256(json.dumps(shas).encode()).hexdigest()[:16]
-        for month, shas in con.execute(MONTH_FILES).fetchall()
+        for month, shas in warehouse.fetch(con, "version_month_files")
     }
 
 
@@ -62,13 +58,10 @@ def prepared_months(con: duckdb.DuckDBPyConnection) -> dict[str, str] | None:
     """The month versions the current data version was prepared from (None: none recorded)."""
     if not warehouse.has_relation(con, "data_versions"):
         return None
-    columns = {
-        name
-        for (name,) in con.execute("select name from pragma_table_info('data_versions')").fetchall()
-    }
-    if "months" not in columns:
+    columns = warehouse.fetch(con, "schema_columns", {"table_name": "data_versions"})
+    if ("months",) not in columns:  # prepared before months were recorded, opened read-only
         return None
-    rows = con.execute("select months from data_versions where is_current").fetchall()
+    rows = warehouse.fetch(con, "version_current_months")
     return json.loads(rows[0][0]) if rows and rows[0][0] else None
 
 
@@ -81,5 +74,5 @@ def current_version(con: duckdb.DuckDBPyConnection) -> str | None:
     """The data version the warehouse's prepared tables point at, if any."""
     if not warehouse.has_relation(con, "data_versions"):
         return None
-    rows = con.execute("select data_version from data_versions where is_current").fetchall()
+    rows = warehouse.fetch(con, "version_current")
     return rows[0][0] if rows else None

@@ -22,17 +22,6 @@ from tasks.runs.record import finished_on_disk
 
 Plan = Callable[[Config, str], list[PlannedRun]]  # the configured grid of a data version
 GRAINS = {"int_tracks": "vessels", "fct_trips": "trips", "fct_segments": "segments"}
-MONTHS_SQL = """
-with
-files as (
-    select unnest(months) as month, count(*) as files, max(ingested_at) as last_ingested
-    from ingest_manifest group by 1
-),
-positions as (select month, count(*) as positions from stg_positions group by 1)
-select month, files, coalesce(positions, 0), last_ingested
-from files left join positions using (month)
-order by month
-"""
 
 
 def _month_state(month: str, now: dict[str, str], prepared: dict[str, str]) -> str:
@@ -51,7 +40,7 @@ def _months(con: duckdb.DuckDBPyConnection, config: Config) -> list[str]:
     fraction = config.split.partial_month_fraction
     partial = partial_months(sql_stages.month_positions(con), fraction)
     lines = []
-    for month, files, rows, _ in con.execute(MONTHS_SQL).fetchall():
+    for month, files, rows, _ in warehouse.fetch(con, "inspect_months"):
         line = (
             f"  {month}: {files} file(s), {rows:,} positions, {_month_state(month, now, prepared)}"
         )

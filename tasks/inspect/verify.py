@@ -85,8 +85,7 @@ def _file_problem(row: dict, data: DataDir) -> str | None:
 
 
 def _view_names(con: duckdb.DuckDBPyConnection) -> list[str]:
-    rows = con.execute("select view_name from duckdb_views() where not internal order by 1")
-    return [name for (name,) in rows.fetchall()]
+    return [name for (name,) in warehouse.fetch(con, "inspect_views")]
 
 
 def _view_problem(con: duckdb.DuckDBPyConnection, name: str) -> str | None:
@@ -102,8 +101,7 @@ def _view_problem(con: duckdb.DuckDBPyConnection, name: str) -> str | None:
 def _versions(con: duckdb.DuckDBPyConnection) -> list[str]:
     if not warehouse.has_relation(con, "data_versions"):
         return []
-    rows = con.execute("select data_version from data_versions order by prepared_at")
-    return [version for (version,) in rows.fetchall()]
+    return [version for (version,) in warehouse.fetch(con, "inspect_data_versions")]
 
 
 def _version_problems(version: str, folder: Path) -> list[str]:

@@ -53,8 +53,7 @@ def resolve_run(con: duckdb.DuckDBPyConnection, run: str) -> dict[str, Any]:
         best = {"data_version": current_version(con)}
         rows = warehouse.run_query(con, "int_best_model_run", best).to_pylist()
     else:
-        rows = con.sql("select * from stg_runs where run_id = $r", params={"r": run})
-        rows = rows.to_arrow_table().to_pylist()
+        rows = warehouse.run_query(con, "predict_run", {"r": run}).to_pylist()
     if not rows:
         hint = "vessel-pinn sql 'select run_id, kind, val_ade_m from runs'"
         raise warehouse.StageError(f"no completed run {run!r}; list them with: {hint}")
@@ -79,12 +78,12 @@ def latest_steps(
     with tempfile.TemporaryDirectory(prefix="vessel-pinn-predict-") as tmp:
         ingest_file(input_path, Path(tmp), config.ingest, config.sources, source)
         con = warehouse.connect(Path(tmp))
-        vessels = {m for (m,) in con.execute("select distinct mmsi from stg_positions").fetchall()}
-        newest = con.execute("select epoch(max(ts)) from stg_positions").fetchall()[0][0]
+        vessels = {m for (m,) in warehouse.fetch(con, "predict_vessels")}
+        newest = warehouse.fetch(con, "predict_newest_fix")[0][0]
         sql_stages.build_clean(con, sql_stages.clean_params(clean, config.sources))
         sql_stages.build_trips(con, clean)
         tracks, trips = read_tracks(con)
-        types = dict(con.execute("select mmsi, ship_type from int_tracks").fetchall())
+        types = dict(warehouse.fetch(con, "predict_ship_types"))
         con.close()
     empty = len(tracks.trip_id) == 0  # nothing left after cleaning: every vessel is skipped
     ready, skipped = ({}, {}) if empty else _ready_vessels(tracks, trips, config, input_steps)

@@ -5,8 +5,11 @@ import duckdb
 import pytest
 
 from tasks import schema, warehouse
+from tasks.config import load_config
+from tasks.inspect.status import status_text
 from tasks.repo import REPO_ROOT
 from tasks.runs.record import create_run_tables, latest_runs
+from tasks.train.grid import expand_grid
 
 OLD_WAREHOUSE = REPO_ROOT / "tests" / "fixtures" / "warehouse_before_migrations.sql"
 
@@ -64,3 +67,13 @@ def test_a_migration_names_its_table_and_runs_in_file_order():
     names = [name for name, *_ in schema.migrations()]
     assert names == sorted(names) and len(set(n[:3] for n in names)) == len(names)
     assert {table for _, table, *_ in schema.migrations()} <= set(schema.tables())
+
+
+def test_status_reads_an_old_warehouse_read_only_before_any_upgrade(tmp_path):
+    con = warehouse.connect(tmp_path / "old")
+    con.execute(OLD_WAREHOUSE.read_text())
+    con.close()
+    text = status_text(tmp_path / "old", load_config(None), tmp_path / "build", expand_grid)
+    assert "data version: v-old" in text and "configured grid:" in text
+    with warehouse.connect(tmp_path / "old", read_only=True) as again:
+        assert not warehouse.has_relation(again, "schema_migrations")  # reading changed nothing
