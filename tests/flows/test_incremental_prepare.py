@@ -19,6 +19,8 @@ from tests.conftest import CONFIGS
 from tests.flows.smoke import query
 from tests.tiling import archive_as_noaa, read_noaa, shifted, write_shifted
 
+pytestmark = pytest.mark.slow  # prepares months again and again: tens of seconds each
+
 SMOKE = CONFIGS / "smoke.toml"
 # The NY week (Dec 1–7) moved to Oct 25–31, and moved to Nov 28 – Dec 4 and cut at midnight
 # into a November and a December file: the trips under way at the cut cross into the last month.

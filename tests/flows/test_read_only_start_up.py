@@ -9,11 +9,12 @@ import pytest
 from tests.conftest import REPO
 from tests.flows.smoke import SMOKE
 
+pytestmark = pytest.mark.slow  # reads the session's trained data dir
+
 PROBE = """
 import json, sys
 from flows.cli import app
 
-pytestmark = pytest.mark.slow  # trains models
 try:
     app(sys.argv[1:], standalone_mode=False)
 except SystemExit as stop:  # --help stops with 0; a failure must still fail

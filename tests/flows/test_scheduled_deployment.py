@@ -14,6 +14,8 @@ from prefect.settings import PREFECT_API_URL, temporary_settings
 
 from tests.conftest import CONFIGS
 
+pytestmark = pytest.mark.slow  # runs the monthly pipeline on a served deployment
+
 PREFECT = Path(sys.executable).with_name("prefect")
 
 

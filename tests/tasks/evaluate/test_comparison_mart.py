@@ -6,6 +6,8 @@ import pytest
 
 from tasks.evaluate.comparison_mart import comparison_plan, comparison_rows, strata_rows
 
+pytestmark = pytest.mark.slow  # bootstraps thousands of paired comparisons: tens of seconds
+
 SELECTED = [
     {"kind": "model", "architecture": "lstm", "size": "basic", "target": "offset",
      "context": "none", "physics_order": o, "horizon": 10, "lam": lam}
