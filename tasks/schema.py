@@ -46,7 +46,8 @@ def ensure(con: duckdb.DuckDBPyConnection, table: str) -> list[str]:
     if table not in tables():
         raise SchemaError(f"no table {table!r} in sql/ddl/; known: {', '.join(tables())}")
     _create(con, RECORD)
-    pending = [m for m in migrations() if m[1] == table and m[0] not in _recorded(con)]
+    recorded = _recorded(con)
+    pending = [m for m in migrations() if m[1] == table and m[0] not in recorded]
     if _exists(con, table):
         return _apply(con, pending)
     _create(con, table)
