@@ -79,7 +79,7 @@ def _apply(con: duckdb.DuckDBPyConnection, pending: list[tuple]) -> list[str]:
 def _record(con: duckdb.DuckDBPyConnection, names: list[str]) -> None:
     now = datetime.now(UTC).replace(tzinfo=None)
     for name in names:
-        con.execute(f"insert into {RECORD} values ($m, $t)", {"m": name, "t": now})
+        warehouse.execute(con, "schema_migrations_record", {"m": name, "t": now})
 
 
 def _create(con: duckdb.DuckDBPyConnection, table: str) -> None:
@@ -91,7 +91,7 @@ def _recorded(con: duckdb.DuckDBPyConnection) -> set[str]:
 
 
 def _exists(con: duckdb.DuckDBPyConnection, table: str) -> bool:
-    return bool(warehouse.scalar(con, warehouse.TABLE_IN_MAIN, {"name": table}))
+    return bool(warehouse.fetch(con, "schema_table_in_main", {"name": table})[0][0])
 
 
 def _has_column(con: duckdb.DuckDBPyConnection, table: str, column: str) -> bool:

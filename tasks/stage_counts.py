@@ -4,7 +4,7 @@ from dataclasses import dataclass
 
 import duckdb
 
-from tasks import schema
+from tasks import schema, warehouse
 
 
 @dataclass(frozen=True)
@@ -20,10 +20,11 @@ class StageCounts:
 def record_counts(con: duckdb.DuckDBPyConnection, counts: StageCounts) -> None:
     """Replace the stage's rows in `quality_counts` (inside the caller's transaction)."""
     schema.ensure(con, "quality_counts")
-    con.execute("delete from quality_counts where stage = $stage", {"stage": counts.stage})
+    warehouse.execute(con, "quality_counts_delete_stage", {"stage": counts.stage})
     for reason, rows in sorted(counts.removed.items()):
-        con.execute(
-            "insert into quality_counts values ($stage, $reason, $rows, $rows_in, $rows_out)",
+        warehouse.execute(
+            con,
+            "quality_counts_insert",
             {
                 "stage": counts.stage,
                 "reason": reason,

@@ -19,12 +19,10 @@ SQL_DIR = REPO_ROOT / "sql"
 UNREADABLE_PATH_CHARACTERS = "?\\"  # DuckDB 2.0 misreads these in a database file's path
 WAREHOUSE_FILE = WAREHOUSE
 _PARAM = re.compile(r"\$([a-z_][a-z0-9_]*)")
-_MATERIALIZED = re.compile(r"^--\s*materialized:\s*(table|view|ephemeral|query)\s*$", re.M)
-PARQUET_OPTIONS = "format parquet, compression zstd, dictionary_size_limit 1"
-TABLE_IN_MAIN = (
-    "select count(*) from duckdb_tables() where table_name = $name "
-    "and database_name = current_database() and schema_name = current_schema()"
+_MATERIALIZED = re.compile(
+    r"^--\s*materialized:\s*(table|view|ephemeral|query|statement)\s*$", re.M
 )
+PARQUET_OPTIONS = "format parquet, compression zstd, dictionary_size_limit 1"
 
 
 class StageError(RuntimeError):
@@ -199,6 +197,16 @@ def fetch(
     return con.execute(sql, bind_params(stem, sql, params or {})).fetchall()
 
 
+def execute(
+    con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any] | None = None
+) -> duckdb.DuckDBPyConnection:
+    """Run a `statement` stage (an insert, delete or update) with its bound parameters."""
+    if materialization(stem) != "statement":
+        raise StageError(f"stage {stem!r} is {materialization(stem)}, not a statement")
+    sql = _read(stem)
+    return con.execute(sql, bind_params(stem, sql, params or {}))
+
+
 def scalar(
     con: duckdb.DuckDBPyConnection, sql: str, params: Mapping[str, Any] | None = None
 ) -> Any:
@@ -229,7 +237,7 @@ def rendered_sql(stem: str, params: Mapping[str, Any]) -> str:
 def _build_view(con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any]) -> None:
     """Create or replace view `stem`; its parameters are rendered as escaped literals. A table
     of that name (a stage once stored as one, in a warehouse built before) is dropped first."""
-    if scalar(con, TABLE_IN_MAIN, {"name": stem}):
+    if fetch(con, "schema_table_in_main", {"name": stem})[0][0]:
         con.execute(f"drop table {stem}")
     con.execute(f"create or replace view {stem} as\n{rendered_sql(stem, params)}")
 
@@ -246,6 +254,27 @@ def build(con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any]) 
     raise StageError(f"stage {stem!r} is {kind}: it is read with run_query, not built")
 
 
+_NAME = re.compile(r"^(temp\.)?[a-z_][a-z0-9_]*$")
+
+
+def drop(con: duckdb.DuckDBPyConnection, name: str, kind: str = "table") -> None:
+    """Drop table or view `name` (`temp.` for a temporary one) if it exists."""
+    if kind not in ("table", "view") or not _NAME.match(name):
+        raise StageError(f"cannot drop {kind} {name!r}: not a table or view name")
+    con.execute(f"drop {kind} if exists {name}")
+
+
+def build_temp(
+    con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any], view_of: str = ""
+) -> None:
+    """A temporary table `stem` from its SQL file, or (`view_of`) a temporary view so named."""
+    if view_of:
+        con.execute(f"create or replace temp view {view_of} as\n{rendered_sql(stem, params)}")
+        return
+    sql = compiled_sql(stem)
+    con.execute(f"create or replace temp table {stem} as\n{sql}", bind_params(stem, sql, params))
+
+
 def relation(
     con: duckdb.DuckDBPyConnection, stem: str, params: Mapping[str, Any]
 ) -> duckdb.DuckDBPyRelation:
@@ -256,9 +285,7 @@ def relation(
 
 def has_relation(con: duckdb.DuckDBPyConnection, name: str) -> bool:
     """True when a table or view called `name` exists in the warehouse."""
-    tables = "select count(*) from duckdb_tables() where table_name = $name"
-    views = "select count(*) from duckdb_views() where view_name = $name"
-    return scalar(con, tables, {"name": name}) + scalar(con, views, {"name": name}) > 0
+    return fetch(con, "schema_relations_named", {"name": name})[0][0] > 0
 
 
 @contextmanager

@@ -24,31 +24,6 @@ from tasks.repo import digest_code
 from tasks.stage_counts import StageCounts
 
 CLEAN_CODE = ("sql/staging", "sql/intermediate/clean", "tasks.cleaning", "models.geodesy")
-UNCHECKED_KEPT = (
-    "select count(*) from duckdb_columns() "
-    "where table_name = 'clean_state' and column_name = 'unchecked'"
-)
-MANIFEST = "select sha256, months from ingest_manifest order by sha256"
-OLD_COUNTS = (
-    "select reason, rows_removed, rows_in, rows_out from quality_counts "
-    "where stage = 'int_positions_clean'"
-)
-BATCH_HOLDING = (
-    "select max(first_month) from clean_batches where first_month <= $m and last_month >= $m"
-)
-BATCH_REMOVED = "select reason, sum(rows_removed) from clean_batches group by reason order by 1"
-BATCH_ROWS = """
-select coalesce(sum(rows_in), 0), coalesce(sum(rows_out), 0)
-from (select distinct first_month, rows_in, rows_out from clean_batches)
-"""
-DELETE_FROM = "delete from int_positions_clean where ts >= strptime($start, '%Y-%m')"
-CLEAN_TEMP = "create temp table int_positions_clean as\n"
-APPEND = """
-insert into warehouse.main.int_positions_clean by name
-select new.* replace (new.trip_seq + coalesce(context.trip_seq - 1, 0) as trip_seq)
-from temp.int_positions_clean as new left join context_rows as context using (mmsi)
-where new.ts > coalesce(context.ts, '-infinity'::timestamp)
-"""
 
 
 def settings_digest(params: Mapping[str, Any]) -> str:
@@ -63,16 +38,17 @@ def record_state(
     """Remember which inputs and settings int_positions_clean now reflects, and which of its
     months its gate has yet to pass: `appended` added to those (None: every row was rebuilt)."""
     if not warehouse.has_relation(con, "ingest_manifest"):  # rows loaded by hand: no inputs
-        con.execute("drop table if exists clean_state")
+        warehouse.drop(con, "clean_state")
         return
     earlier = unchecked_months(con)
     unchecked = None if appended is None or earlier is None else sorted({*earlier, *appended})
-    rows = con.execute(MANIFEST).fetchall()
+    rows = warehouse.fetch(con, "ingest_manifest_months")
     months = sorted({m for _, ms in rows for m in ms})
     schema.ensure(con, "clean_state")
-    con.execute("delete from clean_state")
-    con.execute(
-        "insert into clean_state values ($s, $h, $m, $u)",
+    warehouse.execute(con, "clean_state_clear")
+    warehouse.execute(
+        con,
+        "clean_state_insert",
         {"s": settings_digest(params), "h": [sha for sha, _ in rows], "m": months, "u": unchecked},
     )
 
@@ -80,16 +56,17 @@ def record_state(
 def unchecked_months(con: duckdb.DuckDBPyConnection) -> list[str] | None:
     """The months of int_positions_clean its gate has not passed since they were cleaned;
     None: every row (rebuilt, or no state kept)."""
-    if warehouse.scalar(con, UNCHECKED_KEPT) == 0:  # a state kept before: every row unchecked
+    columns = warehouse.fetch(con, "schema_columns", {"table_name": "clean_state"})
+    if ("unchecked",) not in columns:  # a state kept before: every row unchecked
         return None
-    return con.execute("select unchecked from clean_state").fetchall()[0][0]
+    return warehouse.fetch(con, "clean_state_unchecked_months")[0][0]
 
 
 def mark_checked(con: duckdb.DuckDBPyConnection) -> None:
     """Every row of int_positions_clean has passed its gate."""
     if warehouse.has_relation(con, "clean_state"):
         schema.ensure(con, "clean_state")
-        con.execute("update clean_state set unchecked = []")
+        warehouse.execute(con, "clean_state_mark_checked")
 
 
 def appended_months(con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]) -> list[str] | None:
@@ -99,10 +76,8 @@ def appended_months(con: duckdb.DuckDBPyConnection, params: Mapping[str, Any]) -
     needed = ("clean_state", "int_positions_clean", "ingest_manifest")
     if not all(warehouse.has_relation(con, t) for t in needed):
         return None
-    settings, shas, months = con.execute(
-        "select settings, shas, months from clean_state"
-    ).fetchall()[0]
-    manifest = con.execute(MANIFEST).fetchall()
+    settings, shas, months = warehouse.fetch(con, "clean_state_row")[0]
+    manifest = warehouse.fetch(con, "ingest_manifest_months")
     new = [ms for sha, ms in manifest if sha not in set(shas)]
     if settings != settings_digest(params) or len(manifest) - len(new) != len(shas):
         return None
@@ -120,7 +95,7 @@ def _restart_month(con: duckdb.DuckDBPyConnection, month: str) -> str | None:
     holds it, or `month` between batches; None when no batches are kept."""
     if not warehouse.has_relation(con, "clean_batches"):
         return None
-    holding = con.execute(BATCH_HOLDING, {"m": month}).fetchall()[0][0]
+    holding = warehouse.fetch(con, "clean_batches_holding", {"m": month})[0][0]
     return holding or month
 
 
@@ -132,22 +107,22 @@ def append_months(
     _keep_batches(con)
     if not months:  # nothing new to clean: the other settings changed
         return batch_totals(con)
-    again = con.execute(DELETE_FROM, {"start": months[0]}).fetchall()[0][0]
+    again = warehouse.execute(con, "int_positions_clean_delete_from", {"start": months[0]})
+    again = again.fetchall()[0][0]
     if again:
         progress.report(f"prepare: cleaning again from {months[0]} on (a file of it arrived)")
     context = warehouse.run_query(con, "int_clean_context", {"months": months})
     con.register("context_rows", context)
     try:
-        staged = warehouse.rendered_sql("int_clean_increment_input", {"months": months})
-        con.execute(f"create or replace temp view stg_positions as\n{staged}")
+        input_months = {"months": months}
+        warehouse.build_temp(con, "int_clean_increment_input", input_months, "stg_positions")
         reasons = warehouse.run_query(con, "int_removal_reasons", params).to_pylist()
-        sql = warehouse.compiled_sql("int_positions_clean")
-        con.execute(CLEAN_TEMP + sql, warehouse.bind_params("int_positions_clean", sql, params))
+        warehouse.build_temp(con, "int_positions_clean", params)
         part = _part_counts(con, params, reasons, context.num_rows)
-        con.execute(APPEND)
+        warehouse.execute(con, "int_positions_clean_append")
     finally:
-        con.execute("drop table if exists temp.int_positions_clean")
-        con.execute("drop view if exists temp.stg_positions")
+        warehouse.drop(con, "temp.int_positions_clean")
+        warehouse.drop(con, "temp.stg_positions", "view")
         con.unregister("context_rows")
     record_batch(con, months, part)
     return batch_totals(con)
@@ -158,8 +133,8 @@ def _keep_batches(con: duckdb.DuckDBPyConnection) -> None:
     if warehouse.has_relation(con, "clean_batches"):
         return
     schema.ensure(con, "clean_batches")
-    months = con.execute("select months from clean_state").fetchall()[0][0]
-    old = con.execute(OLD_COUNTS).fetchall()
+    months = warehouse.fetch(con, "clean_state_row")[0][2]
+    old = warehouse.fetch(con, "quality_counts_of_clean")
     if months and old:
         removed = {reason: rows for reason, rows, _, _ in old}
         record_batch(con, months, StageCounts("int_positions_clean", old[0][2], old[0][3], removed))
@@ -168,29 +143,29 @@ def _keep_batches(con: duckdb.DuckDBPyConnection) -> None:
 def record_batch(con: duckdb.DuckDBPyConnection, months: list[str], part: StageCounts) -> None:
     """Keep `part` as the counts of `months`, in place of every batch from their first on."""
     schema.ensure(con, "clean_batches")
-    con.execute("delete from clean_batches where last_month >= $m", {"m": months[0]})
+    warehouse.execute(con, "clean_batches_delete_from", {"m": months[0]})
     rows = part.removed.items() or [("duplicate", 0)]  # a row per batch holds its rows in/out
-    con.executemany(
-        "insert into clean_batches values (?, ?, ?, ?, ?, ?)",
-        [(months[0], months[-1], r, n, part.rows_in, part.rows_out) for r, n in rows],
-    )
+    span = {"first": months[0], "last": months[-1], "rows_in": part.rows_in}
+    for reason, n in rows:
+        params = span | {"reason": reason, "n": n, "rows_out": part.rows_out}
+        warehouse.execute(con, "clean_batches_insert", params)
 
 
 def reset_batches(con: duckdb.DuckDBPyConnection, counts: StageCounts) -> None:
     """After a full clean: one batch of every archived month (none for rows loaded by hand)."""
     if not warehouse.has_relation(con, "ingest_manifest"):
-        con.execute("drop table if exists clean_batches")
+        warehouse.drop(con, "clean_batches")
         return
-    months = sorted({m for _, ms in con.execute(MANIFEST).fetchall() for m in ms})
-    con.execute("drop table if exists clean_batches")
+    months = sorted({m for _, ms in warehouse.fetch(con, "ingest_manifest_months") for m in ms})
+    warehouse.drop(con, "clean_batches")
     if months:
         record_batch(con, months, counts)
 
 
 def batch_totals(con: duckdb.DuckDBPyConnection) -> StageCounts:
     """The cleaning stage's counts: the sums over the batches kept."""
-    removed = dict(con.execute(BATCH_REMOVED).fetchall())
-    rows_in, rows_out = con.execute(BATCH_ROWS).fetchall()[0]
+    removed = dict(warehouse.fetch(con, "clean_batches_removed"))
+    rows_in, rows_out = warehouse.fetch(con, "clean_batches_rows")[0]
     return StageCounts("int_positions_clean", int(rows_in), int(rows_out), removed)
 
 
@@ -198,7 +173,7 @@ def _part_counts(
     con: duckdb.DuckDBPyConnection, params: Mapping[str, Any], reasons: list, contexts: int
 ) -> StageCounts:
     """The appended months' counts: the context rows pass every rule and are not counted."""
-    rows_out = warehouse.scalar(con, "select count(*) from temp.int_positions_clean")
+    rows_out = warehouse.fetch(con, "int_positions_clean_temp_rows")[0][0]
     removed = {r["removal_reason"]: r["rows"] for r in reasons if r["removal_reason"]}
     passed = sum(r["rows"] for r in reasons if r["removal_reason"] is None)
     removed["duplicate"] = passed - rows_out

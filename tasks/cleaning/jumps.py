@@ -10,15 +10,6 @@ from models.geodesy import KNOTS_PER_MPS, haversine_m
 from tasks import warehouse
 
 CHUNK = 256  # fixes compared with one anchor at a time while a jump lasts
-DELETE_LOST = """
-delete from int_positions_clean as c using jump_lost as j where c.mmsi = j.mmsi and c.ts = j.ts
-"""
-UPDATE_FITS = """
-update int_positions_clean as c
-set gap_s = j.gap_s, trip_seq = j.trip_seq, implied_kn = j.implied_kn
-from jump_fits as j
-where c.mmsi = j.mmsi and c.ts = j.ts
-"""
 
 
 @dataclass(frozen=True)
@@ -131,8 +122,8 @@ def remove_jumps(con: duckdb.DuckDBPyConnection, params: dict) -> int:
     con.register("jump_lost", lost)
     con.register("jump_fits", fits)
     try:
-        con.execute(DELETE_LOST)
-        con.execute(UPDATE_FITS)
+        warehouse.execute(con, "int_positions_clean_delete_lost")
+        warehouse.execute(con, "int_positions_clean_update_fits")
     finally:
         con.unregister("jump_lost")
         con.unregister("jump_fits")

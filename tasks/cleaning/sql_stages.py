@@ -104,7 +104,7 @@ def build_trips(con: duckdb.DuckDBPyConnection, config: CleanConfig) -> list[Sta
     with warehouse.transaction(con):
         rows_in = _count(con, "int_positions_clean")
         warehouse.build(con, "int_tracks", params)
-        tracked = warehouse.scalar(con, "select coalesce(sum(n_points), 0) from int_tracks")
+        tracked = warehouse.fetch(con, "int_tracked_points")[0][0]
         warehouse.build(con, "int_trips", params)
         trips_out = _count(con, "int_trips")
         warehouse.build(con, "fct_trips", params)

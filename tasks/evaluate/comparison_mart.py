@@ -193,8 +193,8 @@ def _store(con: duckdb.DuckDBPyConnection, table: str, frame: pl.DataFrame) -> N
 def build_comparisons(con: duckdb.DuckDBPyConnection) -> int:
     """Create or replace `fct_comparisons` and `fct_strata_comparisons` from the selected runs'
     window errors; the comparisons' rows."""
-    selected = con.sql("select * from fct_selected_runs").to_arrow_table().to_pylist()
-    best = dict(con.execute("select horizon, baseline from fct_best_baselines").fetchall())
+    selected = warehouse.run_query(con, "evaluate_selected_runs", {}).to_pylist()
+    best = dict(warehouse.fetch(con, "evaluate_best_baselines"))
     errors = pl.from_arrow(warehouse.run_query(con, "int_comparison_errors", {}))
     if warehouse.has_relation(con, "fct_calibration"):  # the runs have regions: score them too
         scores = WINDOW_REGIONS_SQL.format(scores=warehouse.compiled_sql("int_region_scores"))

@@ -9,6 +9,7 @@ from typing import Any
 import duckdb
 import numpy as np
 import polars as pl
+import pyarrow as pa
 
 from models.geodesy import haversine_m
 from tasks import warehouse
@@ -121,10 +122,11 @@ def build_metrics(con: duckdb.DuckDBPyConnection, run_ids: list[str] | None = No
     params: dict[str, Any] = {}
     with warehouse.transaction(con):
         if run_ids is not None:
-            con.execute("create or replace table evaluated_runs (run_id varchar primary key)")
-            con.executemany("insert into evaluated_runs values (?)", [[r] for r in run_ids])
+            warehouse.drop(con, "evaluated_runs")
+            ids = pa.table({"run_id": pa.array(run_ids, pa.string())})
+            con.from_arrow(ids).create("evaluated_runs")
         for kind, name in RENAMED_MARTS:  # from before the fct_/int_/stg_ names
-            con.execute(f"drop {kind} if exists {name}")
+            warehouse.drop(con, name, kind)
         refresh_predictions(con)
         rows = warehouse.build(con, "fct_metrics", params)
         warehouse.build(con, "fct_metric_steps", params)
@@ -139,14 +141,11 @@ def build_metrics(con: duckdb.DuckDBPyConnection, run_ids: list[str] | None = No
 
 def _build_calibration(con: duckdb.DuckDBPyConnection) -> None:
     """`fct_calibration`, where runs have prediction regions (runs from before them have none)."""
-    regions = (
-        "select count(*) from duckdb_columns()"
-        " where table_name = 'stg_predictions' and column_name = 'r90'"
-    )
-    if warehouse.has_relation(con, "stg_predictions") and warehouse.scalar(con, regions):
+    has = warehouse.has_relation(con, "stg_predictions")
+    if has and warehouse.fetch(con, "evaluate_predictions_have_regions")[0][0]:
         warehouse.build(con, "fct_calibration", {})
     else:
-        con.execute("drop table if exists fct_calibration")
+        warehouse.drop(con, "fct_calibration")
 
 
 ARTIFACT_ROWS = 1000  # the headline artifact: every Case 1 result of a grid this size

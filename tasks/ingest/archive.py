@@ -10,6 +10,7 @@ from datetime import datetime
 from pathlib import Path
 
 import duckdb
+import pyarrow as pa
 
 from tasks import schema, warehouse
 from tasks.paths import DataDir
@@ -37,13 +38,6 @@ class ManifestEntry:
 
 SCRATCH_PREFIX = "ingest-"  # `<data-dir>/tmp/ingest-*`: one ingest's scratch folder
 SORT_SETTINGS = {"memory_limit": "1GB", "threads": 2, "preserve_insertion_order": True}
-MONTHS_QUERY = (
-    "select distinct strftime(ts, '%Y-%m') as month from read_parquet($parsed) order by month"
-)
-MONTH_QUERY = (  # ties in (mmsi, ts) keep the input's order, as a stable sort would
-    "select * exclude (file_row_number) from read_parquet($parsed, file_row_number = true) "
-    "where strftime(ts, '%Y-%m') = $month order by mmsi, ts, file_row_number"
-)
 
 
 def archive_dir(data_dir: Path) -> Path:
@@ -75,22 +69,16 @@ def ensure_manifest(con: duckdb.DuckDBPyConnection) -> None:
 
 def find_by_sha(con: duckdb.DuckDBPyConnection, sha: str) -> str | None:
     """The input path under which these bytes were ingested, if they were."""
-    rows = con.execute(
-        "select input_path from ingest_manifest where sha256 = $sha", {"sha": sha}
-    ).fetchall()
+    rows = warehouse.fetch(con, "ingest_input_of_sha", {"sha": sha})
     return rows[0][0] if rows else None
 
 
 def find_by_path(con: duckdb.DuckDBPyConnection, input_path: str) -> ManifestEntry | None:
     """The manifest entry last ingested under this input path, if any."""
-    rows = con.execute(
-        "select * from ingest_manifest where input_path = $p order by ingested_at desc limit 1",
-        {"p": input_path},
-    ).fetchall()
-    if not rows:
+    found = warehouse.run_query(con, "ingest_latest_of_path", {"p": input_path})
+    if not found.num_rows:
         return None
-    names = [d[0] for d in con.description]
-    record = dict(zip(names, rows[0], strict=True))
+    record = found.to_pylist()[0]
     record["unparseable"] = json.loads(record["unparseable"])
     record["unmapped_ship_types"] = json.loads(record.get("unmapped_ship_types") or "{}")
     return ManifestEntry(**record)
@@ -106,13 +94,14 @@ def write_months(
     written = []
     con = duckdb.connect(config=SORT_SETTINGS | {"temp_directory": str(scratch)})
     try:
-        months = con.execute(MONTHS_QUERY, {"parsed": str(parsed)}).fetchall()
+        months = warehouse.fetch(con, "ingest_parsed_months", {"parsed": str(parsed)})
         for (month,) in months:
             folder = DataDir(data_dir).month(month)
             folder.mkdir(parents=True, exist_ok=True)
             final = folder / f"{sha[:20]}.parquet"
             written.append((month, final.with_name(final.name + ".tmp"), final))
-            rows = con.sql(MONTH_QUERY, params={"parsed": str(parsed), "month": month})
+            query = {"parsed": str(parsed), "month": month}
+            rows = warehouse.relation(con, "ingest_parsed_month_rows", query)
             rows.write_parquet(str(written[-1][1]), compression="zstd")
     except BaseException:  # a full disk, an interrupt: no half-written month stays
         for _, tmp, _ in written:
@@ -125,7 +114,7 @@ def write_months(
 
 def committed_files(con: duckdb.DuckDBPyConnection) -> list[str]:
     """Every archive file that a manifest entry owns, in a stable order."""
-    rows = con.execute("select unnest(files) as f from ingest_manifest order by f").fetchall()
+    rows = warehouse.fetch(con, "ingest_committed_files")
     return [r[0] for r in rows]
 
 
@@ -135,7 +124,7 @@ def refresh_staging_view(con: duckdb.DuckDBPyConnection) -> None:
     if files:
         warehouse.build(con, "stg_positions", {"archive_files": files})
     else:
-        con.execute("drop view if exists stg_positions")
+        warehouse.drop(con, "stg_positions", "view")
 
 
 def commit(
@@ -150,7 +139,7 @@ def commit(
     try:
         with warehouse.transaction(con):
             if replaced is not None:
-                con.execute("delete from ingest_manifest where sha256 = $s", {"s": replaced.sha256})
+                warehouse.execute(con, "ingest_manifest_delete", {"s": replaced.sha256})
             _insert(con, entry)
             refresh_staging_view(con)
     except BaseException:  # rolled back: the moved-in files are nobody's, so they go
@@ -164,9 +153,9 @@ def _insert(con: duckdb.DuckDBPyConnection, entry: ManifestEntry) -> None:
         "unparseable": json.dumps(entry.unparseable),
         "unmapped_ship_types": json.dumps(entry.unmapped_ship_types),
     }
-    names = ", ".join(record)
-    values = ", ".join(f"${k}" for k in record)
-    con.execute(f"insert into ingest_manifest ({names}) values ({values})", record)
+    con.register("new_entry", pa.Table.from_pylist([record]))
+    warehouse.execute(con, "ingest_manifest_insert_new")
+    con.unregister("new_entry")
 
 
 def remove_orphans(con: duckdb.DuckDBPyConnection, data_dir: Path) -> list[Path]:

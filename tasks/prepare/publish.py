@@ -76,11 +76,11 @@ def publish(
         for stem in PUBLISHED_MARTS:
             warehouse.build(con, stem, files)
         record_counts(con, segments_counts)
-        con.execute("update data_versions set is_current = false")
-        con.execute("delete from data_versions where data_version = $v", {"v": version})
-        con.execute(
-            "insert into data_versions by name select $v as data_version, $t as prepared_at, "
-            "$f as folder, true as is_current, $c as counts, $m as months",
+        warehouse.execute(con, "data_versions_unset_current")
+        warehouse.execute(con, "data_versions_delete", {"v": version})
+        warehouse.execute(
+            con,
+            "data_versions_insert",
             {
                 "v": version,
                 "t": datetime.now(UTC).replace(tzinfo=None),

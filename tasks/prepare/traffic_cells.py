@@ -63,7 +63,7 @@ def build_traffic_prior(
         list(pool.map(build, files))
     with duckdb.connect() as con:
         whole = str(staging / TRAFFIC_CELLS_FILE)
-        return warehouse.scalar(con, "select count(*) from read_parquet($f)", {"f": whole})
+        return warehouse.fetch(con, "int_prior_cells_written", {"f": whole})[0][0]
 
 
 @task(task_run_name="traffic-prior")

@@ -7,6 +7,7 @@ from typing import Any
 
 import duckdb
 import polars as pl
+import pyarrow as pa
 
 from tasks import schema, warehouse
 from tasks.runs.folder import RunFolder, predictions_relative
@@ -39,14 +40,15 @@ def record_run(
     row["finished_at"] = datetime.now(UTC).replace(tzinfo=None)
     with warehouse.transaction(con):
         create_run_tables(con)
-        con.execute("delete from runs where run_id = $id", {"id": run.run_id})
-        con.execute("delete from run_epochs where run_id = $id", {"id": run.run_id})
-        names = ", ".join(f'"{k}"' for k in row)
-        con.execute(f"insert into runs ({names}) values ({', '.join(f'${k}' for k in row)})", row)
+        warehouse.execute(con, "runs_delete_run", {"id": run.run_id})
+        warehouse.execute(con, "run_epochs_delete_run", {"id": run.run_id})
+        con.register("new_run", pa.Table.from_pylist([row]))
+        warehouse.execute(con, "runs_insert_new")
+        con.unregister("new_run")
         history = RunFolder(Path(result["folder"])).history() if result else None
         if history is not None:
             con.register("new_epochs", history.with_columns(pl.lit(run.run_id).alias("run_id")))
-            con.execute("insert into run_epochs by name select * from new_epochs")
+            warehouse.execute(con, "run_epochs_insert_new")
             con.unregister("new_epochs")
 
 
@@ -61,11 +63,8 @@ def latest_runs(con: duckdb.DuckDBPyConnection) -> dict[tuple, dict[str, Any]]:
     """The latest completed model run of each grid point, as a row."""
     if not warehouse.has_relation(con, "stg_runs"):
         return {}
-    rows = con.sql("select * from stg_runs where kind = 'model' order by finished_at")
-    return {
-        _spec_key(r | {"context": r.get("context") or "none"}): r
-        for r in rows.to_arrow_table().to_pylist()
-    }
+    rows = warehouse.run_query(con, "runs_latest_models", {}).to_pylist()
+    return {_spec_key(r | {"context": r.get("context") or "none"}): r for r in rows}
 
 
 def _spec_key(row: dict[str, Any]) -> tuple:
@@ -93,9 +92,9 @@ def spec_key(run: PlannedRun) -> tuple:
 def refresh_predictions(con: duckdb.DuckDBPyConnection) -> None:
     """Point the `stg_predictions` view at every completed run's predictions file."""
     create_run_tables(con)
-    rows = con.execute("select run_id from stg_runs order by run_id")
-    files = [predictions_relative(run_id) for (run_id,) in rows.fetchall()]
+    rows = warehouse.fetch(con, "runs_completed_ids")
+    files = [predictions_relative(run_id) for (run_id,) in rows]
     if not files:
-        con.execute("drop view if exists stg_predictions")
+        warehouse.drop(con, "stg_predictions", "view")
         return
     warehouse.build(con, "stg_predictions", {"prediction_files": files})

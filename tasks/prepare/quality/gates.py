@@ -31,8 +31,6 @@ from tasks.prepare.quality.suites import (
 from tasks.trajectory.kinematics import FEATURES
 
 TIMESTAMP_TYPES = ["datetime64[us]", "datetime64[ns]"]
-MONTH_OF = {"stg_positions": "month", "int_positions_clean": "strftime(ts, '%Y-%m')"}
-MONTHS_TABLE = "create or replace temp table gate_months as select unnest($m::varchar[]) as month"
 
 
 def gate_params(config: Config) -> dict[str, Any]:
@@ -89,11 +87,7 @@ def _scope_to_months(
     new to this gate (the other rows are as they were when they passed it)."""
     if months is None:
         return ALL_ROWS
-    con.execute(MONTHS_TABLE, {"m": months})
-    con.execute(
-        f"create or replace temp view {relation} as select * from warehouse.main.{relation} "
-        f"where {MONTH_OF[relation]} in (select month from temp.gate_months)"
-    )
+    warehouse.build_temp(con, f"gate_new_{relation}", {"months": months}, view_of=relation)
     return f"the months {which}: {', '.join(months) or 'none'}"
 
 

@@ -162,13 +162,11 @@ def store_result(con: duckdb.DuckDBPyConnection, result: GateResult, data_dir: P
     with atomic.replacing(target) as staged, warehouse.transaction(con):
         staged.write_text(json.dumps(asdict(result), default=str, indent=1))
         schema.ensure(con, "quality_results")
-        con.execute("delete from quality_results where gate = $gate", {"gate": result.gate})
+        warehouse.execute(con, "quality_results_delete_gate", {"gate": result.gate})
         for check in result.checks:
-            con.execute(
-                "insert into quality_results by name select $g as gate, $t as checked_at, "
-                "$gs as gate_success, $rt as rows_total, $rv as rows_validated, $s as sampled, "
-                '$e as expectation, $c as "column", $ok as success, $obs as observed, '
-                "$n as unexpected_count, $scope as scope",
+            warehouse.execute(
+                con,
+                "quality_results_insert",
                 {
                     "scope": result.scope,
                     "g": result.gate,

@@ -84,10 +84,9 @@ def _store_new_trips(con: duckdb.DuckDBPyConnection, staging: Path, cache: Path)
     )
     part = trip_cache.new_part_name()
     cache.mkdir(parents=True, exist_ok=True)
-    points = "select * from read_parquet($files, hive_partitioning = false)"
     with atomic.replacing(cache / part) as staged:
         files = {"files": _files(built, "*/points.parquet")}
-        warehouse.copy_to_parquet(con, points, files, staged)
+        warehouse.write_parquet(con, "int_bucket_points", files, staged)
     kept = pl.col("outcome") == trip_cache.KEPT
     return outcomes.with_columns(pl.when(kept).then(pl.lit(part)).alias("part"))
 
