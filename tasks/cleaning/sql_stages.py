@@ -42,7 +42,7 @@ def clean_params(config: CleanConfig, sources: Mapping[str, SourceMapping]) -> d
 
 
 def _count(con: duckdb.DuckDBPyConnection, relation: str) -> int:
-    return warehouse.scalar(con, f"select count(*) from {relation}")
+    return con.table(relation).shape[0]
 
 
 def _refuse_empty_selection(removed: dict[str, int], passed: int) -> None:

@@ -183,11 +183,8 @@ def strata_rows(errors_frame: pl.DataFrame, plan: list[dict]) -> pl.DataFrame:
 
 
 def _store(con: duckdb.DuckDBPyConnection, table: str, frame: pl.DataFrame) -> None:
-    con.register("comparison_frame", frame)
-    try:
-        con.execute(f"create or replace table {table} as select * from comparison_frame")
-    finally:
-        con.unregister("comparison_frame")
+    warehouse.drop(con, table)
+    con.from_arrow(frame.to_arrow()).create(table)
 
 
 def build_comparisons(con: duckdb.DuckDBPyConnection) -> int:
@@ -203,4 +200,4 @@ def build_comparisons(con: duckdb.DuckDBPyConnection) -> int:
     plan = comparison_plan(selected, best)
     _store(con, "fct_comparisons", comparison_rows(errors, plan))
     _store(con, "fct_strata_comparisons", strata_rows(errors, plan))
-    return warehouse.scalar(con, "select count(*) from fct_comparisons")
+    return con.table("fct_comparisons").shape[0]
