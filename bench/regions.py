@@ -3,14 +3,16 @@
 Each regional cut of the real day in `../shared/data/marinecadastre/` runs through `vessel-pinn
 run` in its own data dir (one Prefect server for all), as a new user would. Per region it
 prints the test vessels, validation's choice and its test ADE, the best baseline, constant
-velocity, the skill with its 95 % interval over test vessels, how far validation's choice is
-from the best model on test, and the calibrated 90 % regions' coverage (at the horizon, and the
+velocity, the skill (vessel-weighted, as pooled: each test vessel's mean window ADE counts once)
+with its 95 % interval over test vessels, how far validation's choice is from the best model on
+test and how far the point rule's (the lowest validation ADE) would be, and the calibrated 90 %
+regions' coverage (at the horizon, and the
 lowest and highest over steps). Pooled over regions: the vessel-weighted skill (each test
 vessel's mean window ADE counts once) with an interval that resamples regions, then vessels
 within them; the regions where validation chose within 2 % of test's best; the coverage.
 
     python bench/regions.py [--config flows/configs/default.toml] [--only gulf salish_sea]
-                            [--out bench/out/regions] [--results NAME]
+                            [--out bench/out/regions] [--results NAME] [--no-run]
 
 With `--results NAME` the table goes to `reports/results/NAME.md` too.
 """
@@ -35,7 +37,8 @@ DAY = REPO.parent / "shared" / "data" / "marinecadastre"
 RESAMPLES = 2000
 HEADER = (
     f"{'region':<12} {'test':>4}  {'validation chose':<52} {'test ADE':>8} {'best base':>14} "
-    f"{'CV':>6} {'skill [95 % vessels]':>22} {'vs test best':>13} {'cov90 (steps)':>18}"
+    f"{'CV':>6} {'skill [95 % vessels]':>22} {'vs test best':>13} {'point rule':>11} "
+    f"{'cov90 (steps)':>18}"
 )
 
 
@@ -100,11 +103,13 @@ def region_figures(data_dir: Path) -> dict:
         results = warehouse.run_query(con, "report_results_at_horizon", {"h": row["horizon"]})
         results = results.to_pylist()
         models = [r["ade_m"] for r in results if r["kind"] != "baseline"]
+        point = min((r for r in results if r["kind"] != "baseline"), key=lambda r: r["val_ade_m"])
         cv = [r["ade_m"] for r in results if r["kind"] == "baseline" and r["architecture"] == "cv"]
         cover = warehouse.run_query(con, "report_verdict_regions", _chosen_params(row))
         cover = {r["kind"]: r for r in cover.to_pylist()}.get(row["kind"], {})
         model, base = vessel_errors(con, row)
     return {"card": card, "test_best": min(models), "cv": cv[0] if cv else None} | {
+        "point_ade": point["ade_m"],
         "coverage": cover,
         "model_v": model,
         "base_v": base,
@@ -136,8 +141,9 @@ def row_text(row: dict) -> str:
     if "card" not in row:
         return f"{row['region']:<12} {row['outcome']}: {row.get('error', '')[:120]}"
     card, r = row["card"], row["card"]["row"]
-    low, high = card["skill_interval"] or (float("nan"), float("nan"))
+    skill, low, high = vessel_skill([(row["model_v"], row["base_v"])])
     gap = 100 * (r["ade_m"] / row["test_best"] - 1)
+    point_gap = 100 * (row["point_ade"] / row["test_best"] - 1)
     cover = row["coverage"]
     cov = "—"
     if cover.get("coverage_90") is not None:
@@ -147,14 +153,17 @@ def row_text(row: dict) -> str:
     return (
         f"{row['region']:<12} {len(row['model_v']):>4}  {card['model'][:52]:<52} "
         f"{r['ade_m']:>8,.0f} {card['baseline'][:8]:>8} {r['best_baseline_ade_m']:>5,.0f} "
-        f"{cv:>6} {r['skill_pct']:>+7.1f} % [{low:+.1f}, {high:+.1f}] {gap:>+11.1f} % {cov:>18}"
+        f"{cv:>6} {skill:>+7.1f} % [{low:+.1f}, {high:+.1f}] {gap:>+11.1f} % "
+        f"{point_gap:>+9.1f} % {cov:>18}"
     )
 
 
-def pooled_skill(rows: list[dict], seed: int = 0) -> tuple[float, float, float]:
-    """Vessel-weighted skill (%) over regions, and its 95 % interval resampling regions, then
-    the vessels within each region drawn."""
-    pairs = [(r["model_v"], r["base_v"]) for r in rows if "card" in r and len(r["model_v"])]
+def vessel_skill(pairs: list[tuple], seed: int = 0) -> tuple[float, float, float]:
+    """Vessel-weighted skill (%) of (model, baseline) vessel errors per region, and its 95 %
+    interval resampling regions, then the vessels within each region drawn."""
+    pairs = [(m, b) for m, b in pairs if len(m)]
+    if not pairs:
+        return (float("nan"),) * 3
     skill = 100 * (1 - sum(m.sum() for m, _ in pairs) / sum(b.sum() for _, b in pairs))
     rng = np.random.default_rng(seed)
     draws = []
@@ -174,15 +183,20 @@ def pooled_text(rows: list[dict]) -> list[str]:
     done = [r for r in rows if "card" in r]
     if not done:
         return ["pooled: no region ended in a report"]
-    skill, low, high = pooled_skill(done)
+    skill, low, high = vessel_skill([(r["model_v"], r["base_v"]) for r in done])
     vessels = sum(len(r["model_v"]) for r in done)
     near = sum(r["card"]["row"]["ade_m"] <= 1.02 * r["test_best"] for r in done)
+    point_near = sum(r["point_ade"] <= 1.02 * r["test_best"] for r in done)
+    worse = [r["region"] for r in done if vessel_skill([(r["model_v"], r["base_v"])])[2] < 0]
     covered = [r["coverage"]["coverage_90"] for r in done if r["coverage"].get("coverage_90")]
     weights = [len(r["model_v"]) for r in done if r["coverage"].get("coverage_90")]
     lines = [
         f"pooled over {len(done)} regions, {vessels} test vessels: skill {skill:+.1f} % "
         f"[{low:+.1f}, {high:+.1f}] (vessel-weighted; regions, then vessels resampled)",
-        f"validation's choice within 2 % of test's best model in {near} of {len(done)} regions",
+        f"validation's choice within 2 % of test's best model in {near} of {len(done)} regions "
+        f"(the point rule, lowest validation ADE: {point_near} of {len(done)})",
+        "regions where the chosen model is worse than the best baseline beyond its interval: "
+        + (", ".join(worse) or "none"),
     ]
     if covered:
         pooled = 100 * float(np.average(covered, weights=weights))
@@ -198,6 +212,9 @@ def main() -> None:
     parser.add_argument("--only", nargs="*", help="region names (default: every region)")
     parser.add_argument("--out", type=Path, help="keep the data dirs and logs here")
     parser.add_argument("--results", help="also write reports/results/NAME.md")
+    parser.add_argument(
+        "--no-run", action="store_true", help="only read the data dirs an earlier --out left"
+    )
     args = parser.parse_args()
     folder = args.out or Path(tempfile.mkdtemp(prefix="regions-"))
     folder.mkdir(parents=True, exist_ok=True)
@@ -209,13 +226,17 @@ def main() -> None:
     rows = []
     try:
         for name, path in regions(args.only).items():
-            rows.append(run_region(name, path, args.config, folder, env))
+            if args.no_run:
+                rows.append({"region": name, "outcome": "report"} | region_figures(folder / name))
+            else:
+                rows.append(run_region(name, path, args.config, folder, env))
             lines.append(row_text(rows[-1]))
             print(lines[-1], flush=True)
     finally:
         server.stop()
-    lines += pooled_text(rows)
-    print("\n".join(lines[-3:]))
+    pooled = pooled_text(rows)
+    lines += pooled
+    print("\n".join(pooled))
     if args.results:
         target = REPO / "reports" / "results" / f"{args.results}.md"
         target.write_text(f"# Regions: {args.config.name}\n\n```\n" + "\n".join(lines) + "\n```\n")

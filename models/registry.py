@@ -3,6 +3,7 @@
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import torch
 from torch import nn
 
 SIZES = ("basic", "complex")
@@ -51,6 +52,20 @@ def zero_head(model: nn.Module) -> nn.Module:
     """Zero the output layer (every architecture names it `head`): the model then outputs 0."""
     nn.init.zeros_(model.head.weight)
     nn.init.zeros_(model.head.bias)
+    return model
+
+
+def offset_by_inputs(model: nn.Module, first: int, horizon: int) -> nn.Module:
+    """Add to the model's mean (B, H, 2) the forecast its inputs carry in columns `first` …
+    `first + 2H` of the last input step (output units): a zero head then forecasts that, and the
+    model learns only what it gets wrong. The weights are unchanged (a forward hook)."""
+
+    def add(_: nn.Module, inputs: tuple[torch.Tensor, ...], raw: torch.Tensor) -> torch.Tensor:
+        x = inputs[0]  # (B, W_in, F)
+        carried = x[:, -1, first : first + 2 * horizon].reshape(len(x), horizon, 2)  # (B, H, 2)
+        return torch.cat([raw[..., :2] + carried, raw[..., 2:]], dim=-1)  # (B, H, O)
+
+    model.register_forward_hook(add)
     return model
 
 

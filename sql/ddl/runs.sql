@@ -18,6 +18,7 @@ create table if not exists runs (
     trained_horizon integer,
     loss_horizons integer[],
     seeds integer[],
+    residual_over varchar not null default 'cv',
     data_version varchar not null,
     status varchar not null,
     error varchar,

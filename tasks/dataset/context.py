@@ -4,8 +4,9 @@ With `lanes`, every input step of a window also carries, the same at each step: 
 baseline's residual over constant velocity at each future step in the model's output units and
 frame (2H), the mean velocity of the cells read, along and across the vessel's course as a
 fraction of its speed (2), the log of the points read (1), and the vessel's ship-type group
-one-hot (6). The targets are unchanged: a residual model with a zero head is still constant
-velocity, and learns how far to trust the lanes.
+one-hot (6). The targets are unchanged, but a residual model adds the first 2H columns to its
+output (`models.registry.offset_by_inputs`): with a zero head it is the `lanes` baseline, and
+it learns what the prior gets wrong rather than learning to copy it.
 """
 
 import numpy as np

@@ -58,6 +58,10 @@ class WindowDataset(Dataset):
         """The ship-type group (an index into SHIP_GROUPS) of each row's vessel."""
         return self._vessel_facts()[0][rows]
 
+    def vessels(self, rows: np.ndarray) -> np.ndarray:
+        """The MMSI of each row's vessel."""
+        return self._vessel_facts()[1][rows]
+
     def vessel_folds(self, rows: np.ndarray, folds: int) -> np.ndarray | None:
         """Training rows' vessel folds (`mmsi % folds`, as `int_traffic_cells`); None elsewhere:
         validation and test windows read the whole prior."""

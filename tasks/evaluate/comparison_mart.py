@@ -67,7 +67,11 @@ def comparison_plan(selected: list[dict], best_baselines: dict[int, str]) -> lis
         if kind == "model" and context != "none" and plain is not None:
             plan.append(group | {"comparison": "context", "treatment": row, "control": plain})
         baseline = best_baselines.get(horizon)
-        match = [r for r in selected if r["kind"] == "baseline" and r["architecture"] == baseline]
+        match = [
+            r
+            for r in selected
+            if r["kind"] == "baseline" and (r["architecture"], r["horizon"]) == (baseline, horizon)
+        ]
         if match:
             plan.append(group | {"comparison": "baseline", "treatment": row, "control": match[0]})
     return plan

@@ -23,9 +23,10 @@ from tasks.runs.spec import PreparedWindows, RunSpec, TrainResult
 
 def score_models(
     spec: RunSpec, windows: PreparedWindows, config: TrainConfig, folders: list[RunFolder]
-) -> tuple[torch.nn.Module, float, float, tuple[Regions, pl.DataFrame]]:
+) -> tuple[torch.nn.Module, float, float, tuple[Regions, pl.DataFrame, pl.DataFrame]]:
     """The model of the run folder (of several: their mean) scored at `spec.horizon`: the model,
-    validation loss and ADE, and (regions calibrated on validation, the test predictions)."""
+    validation loss and ADE, and (regions calibrated on validation, the test predictions, each
+    validation vessel's ADE)."""
     seed_everything(spec.seed, config.threads)
     config = config.model_copy(update={"device": training_device(config.device)})
     scored = replace(spec, physics_order=0)  # scoring needs no physics targets
@@ -35,26 +36,24 @@ def score_models(
     loaded = [load_model(spec, fit.encoding, folder) for folder in folders]
     model = (loaded[0] if len(loaded) == 1 else SeedMean(loaded)).to(config.device)
     val_loss, val_ade = validation_scores(model, validation, fit)
-    regions, predictions = forecast_run(
-        model, validation, test, fit.encoding, config.device, spec.horizon
-    )
-    return model, float(val_loss), float(val_ade), (regions, predictions)
+    scored = forecast_run(model, validation, test, fit.encoding, config.device, spec.horizon)
+    return model, float(val_loss), float(val_ade), scored
 
 
 def write_scored_run(
     folder: RunFolder,
     spec: RunSpec,
     put_model: Callable[[StagedRun], None],
-    scored: tuple[Regions, pl.DataFrame],
+    scored: tuple[Regions, pl.DataFrame, pl.DataFrame],
     result: TrainResult,
     source: dict,
 ) -> TrainResult:
     """A scored run's folder, written atomically: the model `put_model` writes, the test
     predictions, the regions, and `result.json` with `source` (what it was scored from)."""
-    regions, predictions = scored
+    regions, predictions, vessels = scored
     with folder.writing() as staged:
         put_model(staged)
-        staged.write(predictions, regions)
+        staged.write(predictions, regions, vessels)
         staged.write_result({"spec": asdict(spec), "result": asdict(result)} | source)
     return result
 

@@ -15,6 +15,7 @@ from models.geodesy import haversine_m
 from tasks import warehouse
 from tasks.dataset.baseline_rules import Rule, baseline_rules
 from tasks.dataset.window_dataset import WindowDataset
+from tasks.evaluate.choice import build_choice
 from tasks.evaluate.comparison_mart import build_comparisons
 from tasks.lazy_task import task
 from tasks.runs.folder import RunFolder
@@ -133,6 +134,7 @@ def build_metrics(con: duckdb.DuckDBPyConnection, run_ids: list[str] | None = No
         warehouse.build(con, "fct_selected_runs", params)
         warehouse.build(con, "fct_best_baselines", params)
         warehouse.build(con, "fct_results", params)
+        build_choice(con)
         warehouse.build(con, "fct_strata", params)
         _build_calibration(con)
         build_comparisons(con)

@@ -140,6 +140,7 @@ def _predictor(data: DataDir, chosen: dict[str, Any], config: Config) -> Predict
     spec = RunSpec(*(chosen[f] for f in fields), *(chosen[f] for f in extra))
     context = chosen.get("context") or "none"
     spec = replace(spec, trained_horizon=chosen.get("trained_horizon"), context=context)
+    spec = replace(spec, residual_over=chosen.get("residual_over") or "cv")
     encoding = encoding_for(windows, spec)
     model = load_model(spec, encoding, RunFolder(data.run(chosen["run_id"])))
     model.eval()

@@ -6,6 +6,7 @@ import duckdb
 
 from tasks import warehouse
 from tasks.dataset.facts import PreparedFacts, minutes_text
+from tasks.evaluate.choice import recorded_choice
 from tasks.evaluate.comparisons import ALPHA
 from tasks.evaluate.labels import ORDER_WORDS, order_label
 
@@ -148,7 +149,8 @@ def regions_sentence(con: duckdb.DuckDBPyConnection, r: dict[str, Any], step_s: 
 def verdicts(con: duckdb.DuckDBPyConnection, step_s: float) -> list[dict[str, Any]]:
     """Per horizon (of `step_s`-second steps): the verdict sentence, a warning (or None), the
     best model's row and its paired comparison with the best baseline."""
-    rows = warehouse.run_query(con, "report_verdicts", {}).to_pylist()
+    with recorded_choice(con):
+        rows = warehouse.run_query(con, "report_verdicts", {}).to_pylist()
     return [
         {"sentence": _sentence(r, step_s), "warning": _warning(r, step_s), "row": r}
         | {"baseline": _against_baseline(con, r), "regions": regions_sentence(con, r, step_s)}

@@ -18,6 +18,7 @@ from tasks.runs.regions import Regions, load_regions
 
 MODEL_FILE = "model.pt"  # the weights (a seed ensemble: every member's)
 PREDICTIONS_FILE = "predictions.parquet"  # the test windows' predictions and regions
+VALIDATION_VESSELS_FILE = "validation_vessels.parquet"  # each validation vessel's ADE
 HISTORY_FILE = "history.parquet"  # a trained run's epochs
 RESULT_FILE = "result.json"  # its spec, its result, and what it was scored from
 ERROR_LOG = "error.log"  # a failed run's traceback and last progress lines
@@ -50,9 +51,17 @@ class StagedRun:
         except OSError:
             shutil.copyfile(source.model_file, self.path / MODEL_FILE)
 
-    def write(self, predictions: pl.DataFrame, regions: Regions) -> None:
-        """The test predictions and the regions calibrated on validation."""
+    def write(
+        self,
+        predictions: pl.DataFrame,
+        regions: Regions,
+        validation_vessels: pl.DataFrame | None = None,
+    ) -> None:
+        """The test predictions, the regions calibrated on validation, and (a model) each
+        validation vessel's windows and summed ADE."""
         predictions.write_parquet(self.path / PREDICTIONS_FILE)
+        if validation_vessels is not None:
+            validation_vessels.write_parquet(self.path / VALIDATION_VESSELS_FILE)
         regions.write(self.path)
 
     def write_history(self, history: list[dict[str, Any]]) -> None:
@@ -104,6 +113,12 @@ class RunFolder:
         """The test windows' predictions."""
         return pl.read_parquet(self.path / PREDICTIONS_FILE, glob=False)
 
+    def validation_vessels(self) -> pl.DataFrame | None:
+        """Each validation vessel's windows and summed ADE (None for a baseline, or a run from
+        before they were kept)."""
+        path = self.path / VALIDATION_VESSELS_FILE
+        return pl.read_parquet(path, glob=False) if path.exists() else None
+
     def regions(self) -> Regions | None:
         """The regions calibrated on validation, if the run has them."""
         return load_regions(self.path)
@@ -119,6 +134,11 @@ class RunFolder:
         goes with it); on an error nothing of it is left."""
         with atomic.replacing(self.path, folder=True) as staging:
             yield StagedRun(staging)
+
+
+def validation_vessels_relative(run_id: str) -> str:
+    """A run's validation vessels relative to its data dir (`stg_validation_vessels`)."""
+    return f"{RUNS}/{run_id}/{VALIDATION_VESSELS_FILE}"
 
 
 def sweep_partial_runs(data_dir: Path) -> int:

@@ -10,7 +10,9 @@ import torch
 from models import build_model
 from models.ensemble import MEMBERS, SeedMean, member_count
 from models.gaussian import GAUSSIAN_OUTPUTS, CovarianceFromDetached, covariance, forecast
-from models.registry import ModelShape, zero_head
+from models.geodesy import haversine_m
+from models.registry import ModelShape, offset_by_inputs, zero_head
+from tasks.dataset.context import context_width
 from tasks.dataset.encoding import Encoding
 from tasks.dataset.relative import COG
 from tasks.dataset.window_dataset import WindowDataset
@@ -35,10 +37,16 @@ def new_model(
 ) -> torch.nn.Module:
     """The untrained model of a spec (`outputs` per step: 2 a point, 5 a Gaussian, whose
     covariance reads the body's features detached if asked); a `residual` model starts at zero:
-    its mean is constant velocity."""
+    its mean is constant velocity, or with the lanes context the `lanes` forecast its context
+    inputs carry (the model learns what the prior gets wrong)."""
     shape = ModelShape(encoding.input_steps, spec.model_horizon, encoding.features, outputs)
     model = build_model(spec.architecture, spec.size, shape)
     model = zero_head(model) if spec.target == "residual" else model
+    if spec.residual_over == "lanes":  # a zero output is the lanes forecast, not CV
+        if spec.target != "residual" or spec.context == "none":
+            raise ValueError(f"residual_over 'lanes' needs residual targets and a context: {spec}")
+        first = encoding.features - context_width(spec.context, spec.model_horizon)
+        model = offset_by_inputs(model, first, spec.model_horizon)
     if detached_covariance and outputs == GAUSSIAN_OUTPUTS:
         model.head = CovarianceFromDetached(model.head, spec.model_horizon)
     return model
@@ -150,6 +158,18 @@ def predictions_frame(
     return pl.concat(frames)
 
 
+def validation_vessels(batches: list[Forecasts], data: WindowDataset) -> pl.DataFrame:
+    """Each validation vessel's windows and summed window ADE (m): what the choice of the
+    verdict's model compares, vessel by vessel (`int_validation_choice`)."""
+    pred = np.concatenate([b.pred for b in batches])  # (B, H, 2) degrees
+    true = np.concatenate([b.true for b in batches])
+    ade = haversine_m(pred[..., 0], pred[..., 1], true[..., 0], true[..., 1]).mean(axis=1)  # (B,)
+    mmsi = data.vessels(np.concatenate([b.rows for b in batches]))
+    frame = pl.DataFrame({"mmsi": mmsi.astype(np.int64), "ade_m": ade})
+    summed = frame.group_by("mmsi").agg(pl.len().alias("windows"), pl.col("ade_m").sum())
+    return summed.rename({"ade_m": "ade_sum_m"}).sort("mmsi")
+
+
 def forecast_run(
     model: torch.nn.Module,
     validation: RunSplit,
@@ -157,9 +177,11 @@ def forecast_run(
     encoding: Encoding,
     device: str,
     horizon: int,
-) -> tuple[Regions, pl.DataFrame]:
-    """Regions calibrated on validation, and the test predictions with them."""
+) -> tuple[Regions, pl.DataFrame, pl.DataFrame]:
+    """Regions calibrated on validation, the test predictions with them, and each validation
+    vessel's ADE."""
     val = list(split_forecasts(model, validation, encoding, device, horizon))
     regions = fit_regions(val, encoding.step_s)
     test_batches = split_forecasts(model, test, encoding, device, horizon)
-    return regions, predictions_frame(test_batches, test.data, regions, encoding.step_s)
+    predictions = predictions_frame(test_batches, test.data, regions, encoding.step_s)
+    return regions, predictions, validation_vessels(val, validation.data)

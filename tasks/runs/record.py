@@ -42,20 +42,33 @@ def record_run(
         create_run_tables(con)
         warehouse.execute(con, "runs_delete_run", {"id": run.run_id})
         warehouse.execute(con, "run_epochs_delete_run", {"id": run.run_id})
+        warehouse.execute(con, "run_validation_vessels_delete_run", {"id": run.run_id})
         con.register("new_run", pa.Table.from_pylist([row]))
         warehouse.execute(con, "runs_insert_new")
         con.unregister("new_run")
-        history = RunFolder(Path(result["folder"])).history() if result else None
-        if history is not None:
-            con.register("new_epochs", history.with_columns(pl.lit(run.run_id).alias("run_id")))
-            warehouse.execute(con, "run_epochs_insert_new")
-            con.unregister("new_epochs")
+        folder = RunFolder(Path(result["folder"])) if result else None
+        _insert(con, "run_epochs", run.run_id, folder and folder.history())
+        _insert(con, "run_validation_vessels", run.run_id, folder and folder.validation_vessels())
+
+
+def _insert(
+    con: duckdb.DuckDBPyConnection, table: str, run_id: str, frame: pl.DataFrame | None
+) -> None:
+    """Insert a run's rows of `table` from its folder's frame, if it has one."""
+    if frame is None:
+        return
+    con.register(
+        f"new_{table.removeprefix('run_')}", frame.with_columns(pl.lit(run_id).alias("run_id"))
+    )
+    warehouse.execute(con, f"{table}_insert_new")
+    con.unregister(f"new_{table.removeprefix('run_')}")
 
 
 def create_run_tables(con: duckdb.DuckDBPyConnection) -> None:
-    """`runs` and `run_epochs`, created or brought up to the current columns."""
+    """`runs`, `run_epochs` and `run_validation_vessels`, created or brought up to date."""
     schema.ensure(con, "runs")
     schema.ensure(con, "run_epochs")
+    schema.ensure(con, "run_validation_vessels")
     warehouse.build(con, "stg_runs", {})
 
 

@@ -25,6 +25,9 @@ class RunSpec:
     loss_horizons: tuple[int, ...] | None = None  # set: a shared model's loss is their mean
     context: str = "none"  # relative targets: "lanes" reads the traffic prior and ship type too
     seeds: tuple[int, ...] | None = None  # set: the mean of these seeds' models (an ensemble)
+    # residual targets: what a zero output forecasts, constant velocity ("cv") or, with a
+    # context, the `lanes` forecast its context inputs carry ("lanes")
+    residual_over: str = "cv"
 
     @property
     def model_horizon(self) -> int:
@@ -34,6 +37,7 @@ class RunSpec:
     def digest(self) -> str:
         """A stable hash of the spec's fields (those added unset leave it as before)."""
         unset = {"trained_horizon": None, "loss_horizons": None, "context": "none", "seeds": None}
+        unset["residual_over"] = "cv"
         fields = {k: v for k, v in asdict(self).items() if k not in unset or v != unset[k]}
         return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:12]
 

@@ -27,6 +27,7 @@ def _spec(point: tuple, lam: float, physics: PhysicsConfig, encoding: EncodingCo
         encoding.step_inputs and relative,
         encoding.position_inputs and relative,
         context=context if relative else "none",
+        residual_over="lanes" if target == "residual" and context != "none" else "cv",
     )
 
 
@@ -87,7 +88,15 @@ def why_train(run: PlannedRun, data_version: str, earlier: dict[str, Any] | None
     spec = asdict(run.spec)
     reasons += [
         f"{name} {earlier[name]} → {spec[name]}"
-        for name in ("earth", "kinematics", "frame", "step_inputs", "position_inputs", "context")
+        for name in (
+            "earth",
+            "kinematics",
+            "frame",
+            "step_inputs",
+            "position_inputs",
+            "context",
+            "residual_over",
+        )
         if name in earlier and earlier[name] != spec[name]
     ]
     before = json.loads(earlier.get("train_settings") or "{}")

@@ -11,6 +11,8 @@ from models import count_parameters
 from models.gaussian import outputs_per_step
 from tasks import progress
 from tasks.config import TrainConfig
+from tasks.dataset.context import context_width
+from tasks.dataset.encoding import Encoding
 from tasks.lazy_task import task
 from tasks.runs.evidence import keeping_evidence
 from tasks.runs.folder import RunFolder
@@ -37,18 +39,33 @@ def epoch_order(pool: int, epoch_windows: int | None, generator: torch.Generator
     return torch.randperm(pool, generator=generator)[:epoch_windows]
 
 
+def without_context(
+    x: torch.Tensor, encoding: Encoding, share: float, generator: torch.Generator
+) -> torch.Tensor:
+    """Inputs (B, W_in, F) with a seeded `share` of the windows' context inputs set to zero
+    ("no prior here"): the model also learns to forecast where the prior says nothing."""
+    width = context_width(encoding.context, encoding.horizon)
+    if not share or not width:
+        return x
+    dropped = torch.rand(len(x), generator=generator) < share  # (B,)
+    kept = torch.ones_like(x)
+    kept[dropped.to(x.device), :, x.shape[-1] - width :] = 0.0
+    return x * kept
+
+
 def _train_epoch(
     model: torch.nn.Module,
     optimizer: torch.optim.Optimizer,
     split: RunSplit,
     fit: Fit,
-    generator: torch.Generator,
+    generators: tuple[torch.Generator, torch.Generator],
 ) -> tuple[float, float]:
     model.train()
     config, gain = fit.config, fit.encoding.gain
-    order = epoch_order(len(split.rows), config.epoch_windows, generator)
+    order = epoch_order(len(split.rows), config.epoch_windows, generators[0])
     data_sum = physics_sum = torch.zeros((), device=config.device)
     for x, y, _, targets in batches(split, order, config.batch_size, fit.encoding, config.device):
+        x = without_context(x, fit.encoding, config.context_dropout, generators[1])
         fitted, physics, _ = losses(model, x, y, targets, gain, config, fit.weights)
         optimizer.zero_grad(set_to_none=True)
         objective(fitted, physics, fit.spec.lam).backward()
@@ -63,18 +80,24 @@ def _train_epoch(
 
 def _fit(
     model: torch.nn.Module, train: RunSplit, validation: RunSplit, fit: Fit
-) -> tuple[list[dict], int]:
-    """Epochs until early stopping; the best weights are loaded back. Returns the history."""
+) -> tuple[list[dict], int, tuple[float, float]]:
+    """Epochs until early stopping; the best weights are loaded back. Returns the history, the
+    best epoch and the untrained model's validation loss and ADE: epoch 0, the start (constant
+    velocity, or the lanes baseline), is the best unless an epoch beats it on validation."""
     spec, config = fit.spec, fit.config
+    start = validate(model, validation, fit)
     optimizer = torch.optim.Adam(model.parameters(), lr=config.learning_rate)
     plateau = torch.optim.lr_scheduler.ReduceLROnPlateau(
         optimizer, factor=config.lr_factor, patience=config.lr_patience
     )
-    generator = torch.Generator().manual_seed(spec.seed)
-    history, best, best_state, waited = [], (float("inf"), 0), None, 0
+    generators = (
+        torch.Generator().manual_seed(spec.seed),
+        torch.Generator().manual_seed(spec.seed),
+    )
+    history, best, best_state, waited = [], (start[0], 0), copy.deepcopy(model.state_dict()), 0
     for epoch in range(1, config.epochs + 1):
         started = time.perf_counter()
-        fitted, physics = _train_epoch(model, optimizer, train, fit, generator)
+        fitted, physics = _train_epoch(model, optimizer, train, fit, generators)
         val_loss, val_ade = validate(model, validation, fit)
         lr = optimizer.param_groups[0]["lr"]
         plateau.step(val_loss)
@@ -100,7 +123,7 @@ def _fit(
             if waited >= config.patience:
                 break
     model.load_state_dict(best_state)
-    return history, best[1]
+    return history, best[1], start
 
 
 def train_one(
@@ -119,11 +142,11 @@ def train_one(
     outputs = outputs_per_step(config.output)
     detached = config.gaussian_mean == "data_loss"  # the likelihood moves only the covariance
     model = new_model(spec, fit.encoding, outputs, detached).to(config.device)
-    history, best_epoch = _fit(model, train, validation, fit)
-    regions, predictions = forecast_run(
+    history, best_epoch, start = _fit(model, train, validation, fit)
+    regions, predictions, vessels = forecast_run(
         model, validation, test, fit.encoding, config.device, spec.horizon
     )
-    best = history[best_epoch - 1]
+    best = history[best_epoch - 1] if best_epoch else {"val_loss": start[0], "val_ade_m": start[1]}
     result = TrainResult(
         epochs=len(history),
         best_epoch=best_epoch,
@@ -136,7 +159,7 @@ def train_one(
     with RunFolder(Path(out_dir)).writing() as staged:
         staged.save_model(model.state_dict())
         staged.write_history(history)
-        staged.write(predictions, regions)
+        staged.write(predictions, regions, vessels)
         staged.write_result({"spec": asdict(spec), "result": asdict(result)})
     return result
 

@@ -3,6 +3,7 @@
 import pytest
 
 from tasks import warehouse
+from tasks.evaluate.choice import build_choice
 from tasks.runs.record import create_run_tables
 
 RUN = {
@@ -20,17 +21,23 @@ RUN = {
 }
 
 
-def add_run(con, run_id, kind, architecture, target, order, lam, val_ade_m, ade_m, seed=0):
-    row = RUN | {
-        "run_id": run_id,
-        "kind": kind,
-        "architecture": architecture,
-        "target": target,
-        "physics_order": order,
-        "lam": lam,
-        "val_ade_m": val_ade_m,
-        "seed": seed,
-    }
+def add_run(
+    con, run_id, kind, architecture, target, order, lam, val_ade_m, ade_m, seed=0, **fields
+):
+    row = (
+        RUN
+        | fields
+        | {
+            "run_id": run_id,
+            "kind": kind,
+            "architecture": architecture,
+            "target": target,
+            "physics_order": order,
+            "lam": lam,
+            "val_ade_m": val_ade_m,
+            "seed": seed,
+        }
+    )
     names = ", ".join(f'"{k}"' for k in row)
     con.execute(f"insert into runs ({names}) values ({', '.join(f'${k}' for k in row)})", row)
     for case, scale in (("case1", 1.0), ("case2", 1.5)):
@@ -78,6 +85,7 @@ def results(con):
     con.execute("delete from evaluated_runs where run_id = 'old'")  # another grid's run
     for stem in ("fct_selected_runs", "fct_best_baselines", "fct_results"):
         warehouse.build(con, stem, {})
+    build_choice(con)  # no validation vessels recorded: the lowest validation ADE is the verdict
     return con
 
 

@@ -75,6 +75,17 @@ def test_the_plan_pairs_every_order_and_each_model_with_the_best_baseline():
                      (2, "lstm", 1)]  # fmt: skip
 
 
+def test_each_horizon_meets_its_own_best_baseline():
+    at = [r | {"horizon": h} for r in SELECTED for h in (5, 10)]  # baselines at each horizon
+    plan = comparison_plan(at, {5: "cv", 10: "stationary"})
+    against = {
+        (p["treatment"]["horizon"], p["control"]["horizon"], p["control"]["architecture"])
+        for p in plan
+        if p["comparison"] == "baseline"
+    }
+    assert against == {(5, 5, "cv"), (10, 10, "stationary")}
+
+
 def test_every_comparison_has_both_cases_and_metrics_and_one_holm_family(comparisons):
     assert comparisons.height == 6 * 2 * 2
     assert (comparisons["p_holm"] >= comparisons["p_value"]).all()

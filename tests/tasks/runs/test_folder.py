@@ -11,6 +11,7 @@ from tasks.runs.folder import RunFolder, predictions_relative, sweep_partial_run
 from tasks.runs.regions import Regions
 
 PREDICTIONS = pl.DataFrame({"window_id": [1, 1], "step": [1, 2], "lat": [0.5, 0.6]})
+VESSELS = pl.DataFrame({"mmsi": [7, 9], "windows": [3, 1], "ade_sum_m": [30.0, 12.5]})
 REGIONS = Regions(r50=(1.0, 1.2), r90=(2.0, 2.5), shape=((1.0, 0.5, 0.1), (1.1, 0.6, 0.2)))
 
 
@@ -19,7 +20,7 @@ def _write(folder: RunFolder, history: list[dict] | None = None) -> None:
         staged.save_model({"head.bias": torch.arange(4.0)})
         if history is not None:
             staged.write_history(history)
-        staged.write(PREDICTIONS, REGIONS)
+        staged.write(PREDICTIONS, REGIONS, VESSELS)
         staged.write_result({"spec": {"seed": 0}, "result": {"epochs": 2, "val_ade_m": 9.5}})
 
 
@@ -31,6 +32,7 @@ def test_a_written_run_reads_back_as_written(tmp_path):
     assert run.result() == {"epochs": 2, "val_ade_m": 9.5}
     assert run.record()["spec"] == {"seed": 0}
     assert run.predictions().equals(PREDICTIONS)
+    assert run.validation_vessels().equals(VESSELS)
     assert run.regions() == REGIONS
     assert run.history()["val_loss"].to_list() == [0.5, 0.4]
     assert torch.equal(

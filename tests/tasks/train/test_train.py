@@ -50,6 +50,7 @@ def test_run_folder_holds_model_history_and_every_test_prediction(ny_windows, tm
         "predictions.parquet",
         "regions.json",
         "result.json",
+        "validation_vessels.parquet",
     }
     history = pl.read_parquet(out / "history.parquet")
     assert history.columns == [
