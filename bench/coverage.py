@@ -162,6 +162,11 @@ def main() -> None:
         steps = np.average(np.stack([s for _, s in pooled[method]]), axis=0, weights=weights)
         cells.append(f"{100 * steps[-1]:.1f} ({100 * steps.min():.0f}–{100 * steps.max():.0f})")
     print(f"{'pooled':<12} {int(weights.sum()):>5} " + " ".join(f"{c:>20}" for c in cells))
+    drift = [
+        np.median([abs(100 * steps[-1] - 100 * LEVEL) for _, steps in pooled[m]]) for m in METHODS
+    ]
+    print(f"{'drift':<12} {'':>5} " + " ".join(f"{d:>20.1f}" for d in drift))
+    print("drift: the median over regions of |coverage − 90 %| at the horizon, in points")
 
 
 if __name__ == "__main__":

@@ -109,11 +109,46 @@ def region_figures(data_dir: Path) -> dict:
         cover = {r["kind"]: r for r in cover.to_pylist()}.get(row["kind"], {})
         model, base = vessel_errors(con, row)
     return {"card": card, "test_best": min(models), "cv": cv[0] if cv else None} | {
+        "contexts": context_runs(data_dir, row["horizon"]),
         "point_ade": point["ade_m"],
         "coverage": cover,
         "model_v": model,
         "base_v": base,
     }
+
+
+def context_runs(data_dir: Path, horizon: int) -> dict[str, tuple[list[int], list[float]]]:
+    """Per context, the trained runs' best epochs and test ADEs (Case 1) at `horizon`, by seed."""
+    import polars as pl
+
+    from tasks import warehouse
+
+    with warehouse.connect(data_dir, read_only=True) as con:
+        runs = pl.from_arrow(warehouse.run_query(con, "int_evaluated_runs", {}))
+        metrics = pl.from_arrow(con.table("fct_metrics").to_arrow_table())
+    trained = runs.filter(
+        (pl.col("kind") == "model") & (pl.col("horizon") == horizon)
+        & pl.col("trained_horizon").is_null()
+    )  # fmt: skip
+    scored = trained.join(metrics.filter(pl.col("case") == "case1"), on="run_id").sort("seed")
+    return {
+        context: (part["best_epoch"].to_list(), part["ade_m"].to_list())
+        for (context,), part in scored.group_by("context", maintain_order=True)
+    }
+
+
+def context_text(rows: list[dict]) -> list[str]:
+    """Per region and context: the seeds' best epochs and the spread of their test ADEs."""
+    lines = [
+        "trained models at the horizon, by context: best epoch of each seed; test ADE range (m)"
+    ]
+    for row in (r for r in rows if "contexts" in r):
+        parts = [
+            f"{context}: epochs {','.join(map(str, epochs))}; {min(ade):,.0f}–{max(ade):,.0f}"
+            for context, (epochs, ade) in sorted(row["contexts"].items())
+        ]
+        lines.append(f"{row['region']:<12} " + "   ".join(parts))
+    return lines
 
 
 def run_region(name: str, zip_path: Path, config: Path, folder: Path, env: dict) -> dict:
@@ -234,7 +269,7 @@ def main() -> None:
             print(lines[-1], flush=True)
     finally:
         server.stop()
-    pooled = pooled_text(rows)
+    pooled = pooled_text(rows) + context_text(rows)
     lines += pooled
     print("\n".join(pooled))
     if args.results:

@@ -29,8 +29,6 @@ class TrainConfig(Section):
     max_train_windows: int | None = Field(None, ge=1)
     max_validation_windows: int | None = Field(None, ge=1)
     epoch_windows: int | None = Field(None, ge=1)  # a fresh seeded draw of the pool each epoch
-    # a context model: this share of training windows, drawn afresh each batch, read no context
-    context_dropout: float = Field(0.0, ge=0.0, lt=1.0)
     device: Literal["cpu", "cuda", "auto"] = "cpu"  # auto: cuda where torch sees a GPU
     threads: int = Field(1, ge=1)
     # "gaussian": a mean and a course-frame covariance per step, trained by its likelihood
@@ -41,7 +39,6 @@ class TrainConfig(Section):
     def result_settings(self) -> dict[str, Any]:
         """The settings that change a trained model (device and threads change only its speed)."""
         unset = {"epoch_windows"} if self.epoch_windows is None else set()  # ids stay as before
-        unset |= {"context_dropout"} if not self.context_dropout else set()
         unset |= {"output", "gaussian_mean"} if self.output == "point" else set()
         return self.model_dump(mode="json", exclude={"device", "threads"} | unset)
 

@@ -11,8 +11,6 @@ from models import count_parameters
 from models.gaussian import outputs_per_step
 from tasks import progress
 from tasks.config import TrainConfig
-from tasks.dataset.context import context_width
-from tasks.dataset.encoding import Encoding
 from tasks.lazy_task import task
 from tasks.runs.evidence import keeping_evidence
 from tasks.runs.folder import RunFolder
@@ -39,33 +37,18 @@ def epoch_order(pool: int, epoch_windows: int | None, generator: torch.Generator
     return torch.randperm(pool, generator=generator)[:epoch_windows]
 
 
-def without_context(
-    x: torch.Tensor, encoding: Encoding, share: float, generator: torch.Generator
-) -> torch.Tensor:
-    """Inputs (B, W_in, F) with a seeded `share` of the windows' context inputs set to zero
-    ("no prior here"): the model also learns to forecast where the prior says nothing."""
-    width = context_width(encoding.context, encoding.horizon)
-    if not share or not width:
-        return x
-    dropped = torch.rand(len(x), generator=generator) < share  # (B,)
-    kept = torch.ones_like(x)
-    kept[dropped.to(x.device), :, x.shape[-1] - width :] = 0.0
-    return x * kept
-
-
 def _train_epoch(
     model: torch.nn.Module,
     optimizer: torch.optim.Optimizer,
     split: RunSplit,
     fit: Fit,
-    generators: tuple[torch.Generator, torch.Generator],
+    generator: torch.Generator,
 ) -> tuple[float, float]:
     model.train()
     config, gain = fit.config, fit.encoding.gain
-    order = epoch_order(len(split.rows), config.epoch_windows, generators[0])
+    order = epoch_order(len(split.rows), config.epoch_windows, generator)
     data_sum = physics_sum = torch.zeros((), device=config.device)
     for x, y, _, targets in batches(split, order, config.batch_size, fit.encoding, config.device):
-        x = without_context(x, fit.encoding, config.context_dropout, generators[1])
         fitted, physics, _ = losses(model, x, y, targets, gain, config, fit.weights)
         optimizer.zero_grad(set_to_none=True)
         objective(fitted, physics, fit.spec.lam).backward()
@@ -90,14 +73,11 @@ def _fit(
     plateau = torch.optim.lr_scheduler.ReduceLROnPlateau(
         optimizer, factor=config.lr_factor, patience=config.lr_patience
     )
-    generators = (
-        torch.Generator().manual_seed(spec.seed),
-        torch.Generator().manual_seed(spec.seed),
-    )
+    generator = torch.Generator().manual_seed(spec.seed)
     history, best, best_state, waited = [], (start[0], 0), copy.deepcopy(model.state_dict()), 0
     for epoch in range(1, config.epochs + 1):
         started = time.perf_counter()
-        fitted, physics = _train_epoch(model, optimizer, train, fit, generators)
+        fitted, physics = _train_epoch(model, optimizer, train, fit, generator)
         val_loss, val_ade = validate(model, validation, fit)
         lr = optimizer.param_groups[0]["lr"]
         plateau.step(val_loss)

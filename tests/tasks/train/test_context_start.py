@@ -10,14 +10,13 @@ import torch
 
 from models.gaussian import forecast
 from tasks.config import TrainConfig
-from tasks.dataset.context import context_width
 from tasks.dataset.traffic_prior import lanes_forecast
 from tasks.dataset.window_dataset import WindowDataset
 from tasks.runs.folder import RunFolder
 from tasks.runs.forecasts import new_model
 from tasks.runs.run_data import encoding_for
 from tasks.runs.spec import RunSpec
-from tasks.train.train import train_one, without_context
+from tasks.train.train import train_one
 
 pytestmark = pytest.mark.slow  # trains models
 
@@ -61,17 +60,3 @@ def test_a_run_no_epoch_improves_on_validation_is_its_start(ny_windows, tmp_path
     order = np.argsort(ids)
     kept = predicted.sort("window_id").select("lat", "lon").to_numpy()
     assert np.abs(kept - lanes[order, -1]).max() < 1e-5
-
-
-def test_context_dropout_zeroes_only_the_context_of_a_seeded_share_of_windows(ny_windows):
-    encoding = encoding_for(ny_windows, LANES)
-    x, _, _ = _test_windows(ny_windows)
-    width = context_width("lanes", encoding.horizon)
-    first = without_context(x, encoding, 0.5, torch.Generator().manual_seed(3))
-    again = without_context(x, encoding, 0.5, torch.Generator().manual_seed(3))
-    assert torch.equal(first, again)
-    dropped = (first[:, :, -width:] == 0).all(dim=(1, 2))
-    assert 0.35 < dropped.float().mean() < 0.65
-    assert torch.equal(first[:, :, :-width], x[:, :, :-width])  # the track's own inputs stay
-    assert torch.equal(first[~dropped], x[~dropped])
-    assert without_context(x, encoding, 0.0, torch.Generator()) is x
