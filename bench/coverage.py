@@ -1,7 +1,8 @@
 """The 90 % regions on regions nobody tuned them on: pooled, per vessel, ship group or speed.
 
-For each data dir a `bench/regions.py --out FOLDER` run left, the verdict's model forecasts its
-validation sample and its test windows again; the regions are then calibrated on validation four
+For each data dir a `bench/regions.py --out FOLDER` run left, the verdict (its model, or the best
+baseline where no model beat it on validation) forecasts its validation windows and its test
+windows again; the regions are then calibrated on validation four
 ways and their coverage of the test positions is printed per region (at the horizon, and the
 lowest and highest over steps) and pooled over regions (each region weighted by its test
 vessels, as bench/regions.py pools): `pooled` (the product's split-conformal radius per step),
@@ -28,25 +29,23 @@ SPEED_BANDS_MPS = (2.5, 6.0)  # about 5 and 12 kn: slow, cruising, fast
 METHODS = ("pooled", "vessels", "ship group", "speed")
 
 
-def verdict_run(data_dir: Path) -> tuple[dict, Path] | None:
-    """The verdict model's run record and folder (seed 0 of a single-seed mean)."""
+def verdict_row(data_dir: Path) -> dict | None:
+    """The verdict's result row (a model, or the best baseline where no model beat it)."""
     from tasks import warehouse
     from tasks.dataset.facts import current_facts, step_of
     from tasks.dataset.version import current_version
     from tasks.report.headline import headline_card
-    from tasks.runs.folder import RunFolder
 
     with warehouse.connect(data_dir, read_only=True) as con:
         card = headline_card(con, step_of(current_facts(data_dir, current_version(con))))
-        if card is None:
-            return None
         runs = warehouse.run_query(con, "int_evaluated_runs", {}).to_pylist()
+    if card is None:
+        return None
     keys = ("kind", "architecture", "size", "target", "context", "physics_order", "horizon", "lam")
     ids = sorted(
         (r["seed"], r["run_id"]) for r in runs if all(r[k] == card["row"][k] for k in keys)
     )
-    folder = RunFolder.of(data_dir, ids[0][1])
-    return folder.record(), folder.path
+    return card["row"] | {"run_id": ids[0][1] if ids else None}
 
 
 def _spec(stored: dict):  # noqa: ANN202
@@ -56,13 +55,42 @@ def _spec(stored: dict):  # noqa: ANN202
     return RunSpec(**(stored | tuples))
 
 
-def distances(data_dir: Path) -> dict[str, dict[str, np.ndarray]] | None:
-    """Validation and test: d² of each window and step under the run's shape (N, H), and each
-    window's vessel, ship group and speed band (N,)."""
+def split_batches(data_dir: Path, row: dict) -> dict[str, tuple[list, object]]:
+    """Per split, the verdict's forecasts and their dataset: a model's of its validation sample,
+    a baseline's of every validation window (as each is calibrated), and every test window."""
     from tasks.config import TrainConfig
-    from tasks.dataset.relative import SOG
+    from tasks.dataset.baseline_rules import baseline_rules
+    from tasks.dataset.window_dataset import WindowDataset
+    from tasks.evaluate.scoring import baseline_forecasts
     from tasks.runs.folder import RunFolder
     from tasks.runs.forecasts import load_model, split_forecasts
+    from tasks.runs.run_data import encoding_for, load_split
+    from tasks.train.plan import current_windows
+
+    windows = current_windows(data_dir, [row["horizon"]])[1]
+    if row["kind"] == "baseline":
+        rule = baseline_rules(Path(windows.folder))[row["architecture"]]
+        out = {}
+        for split in ("validation", "test"):
+            data = WindowDataset(Path(windows.folder), split, row["horizon"], windows.input_steps)
+            out[split] = (list(baseline_forecasts(data, rule, windows.step_s)), data)
+        return out
+    folder = RunFolder.of(data_dir, row["run_id"])
+    spec = replace(_spec(folder.record()["spec"]), physics_order=0)
+    encoding = encoding_for(windows, spec)
+    model = load_model(spec, encoding, folder)
+    limit = TrainConfig(max_validation_windows=10000).validation_limit()
+    out = {}
+    for split, rows_limit in (("validation", limit), ("test", None)):
+        data = load_split(windows, split, spec, rows_limit, encoding)
+        out[split] = (list(split_forecasts(model, data, encoding, "cpu", spec.horizon)), data.data)
+    return out
+
+
+def distances(data_dir: Path) -> dict[str, dict[str, np.ndarray]] | None:
+    """Validation and test: d² of each window and step under the verdict's shape (N, H), and
+    each window's vessel, ship group and speed band (N,)."""
+    from tasks.dataset.relative import SOG
     from tasks.runs.regions import (
         course_errors_m,
         empirical_shape,
@@ -70,31 +98,23 @@ def distances(data_dir: Path) -> dict[str, dict[str, np.ndarray]] | None:
         shaped,
         speed_scale_m,
     )
-    from tasks.runs.run_data import encoding_for, load_split
     from tasks.train.plan import current_windows
 
-    found = verdict_run(data_dir)
-    if found is None:
+    row = verdict_row(data_dir)
+    if row is None:
         return None
-    record, folder = found
-    spec = replace(_spec(record["spec"]), physics_order=0)
-    windows = current_windows(data_dir, [spec.horizon])[1]
-    encoding = encoding_for(windows, spec)
-    model = load_model(spec, encoding, RunFolder(folder))
-    limit = TrainConfig(max_validation_windows=10000).validation_limit()
+    step_s = current_windows(data_dir, [row["horizon"]])[1].step_s
     out, shape = {}, None
-    for split, rows_limit in (("validation", limit), ("test", None)):
-        data = load_split(windows, split, spec, rows_limit, encoding)
-        batches = list(split_forecasts(model, data, encoding, "cpu", spec.horizon))
+    for split, (batches, data) in split_batches(data_dir, row).items():
         errors = np.concatenate([course_errors_m(b.pred, b.true, b.state) for b in batches])
         state = np.concatenate([b.state for b in batches])
         rows = np.concatenate([b.rows for b in batches])
-        scale = speed_scale_m(state, windows.step_s)
+        scale = speed_scale_m(state, step_s)
         shape = shape or empirical_shape(errors, scale)  # fitted on validation, as the run is
         out[split] = {
             "d2": mahalanobis2(errors, *shaped(shape, scale)),
-            "vessel": data.data.vessels(rows),
-            "ship group": data.data.ship_groups(rows),
+            "vessel": data.vessels(rows),
+            "ship group": data.ship_groups(rows),
             "speed": np.digitize(state[:, SOG], SPEED_BANDS_MPS),
         }
     return out

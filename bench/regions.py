@@ -83,6 +83,7 @@ def vessel_errors(con, row: dict) -> tuple[np.ndarray, np.ndarray]:
     )
     base = errors.filter((pl.col("horizon") == p["h"]) & (pl.col("architecture") == p["b"]))
     base = base.filter(pl.col("kind") == "baseline")
+    model = base if row["kind"] == "baseline" else model  # the verdict is the baseline itself
     per = [f.group_by("mmsi").agg(pl.col("ade_m").mean()) for f in (model, base)]
     joined = per[0].join(per[1], on="mmsi", suffix="_base").sort("mmsi")
     return joined["ade_m"].to_numpy(), joined["ade_m_base"].to_numpy()

@@ -1,10 +1,14 @@
--- grain: one row per horizon: the model the verdict names, chosen on validation vessel by vessel.
--- Each candidate (a grid point's selected λ, its seeds averaged, or its seed ensemble) has a
--- validation ADE per vessel; the candidate of the lowest mean over vessels is the best, and every
--- candidate whose paired difference to it (the vessels both have) is not clearly above 0 (a 95 %
--- normal interval over vessels reaching 0, or fewer than $min_vessels vessels) ties with it.
--- Among the tied: a seed ensemble first, then the fewest inputs (no context), then the lowest
--- mean. `tied`: how many candidates tied. Reads no test data. params: $z, $min_vessels
+-- grain: one row per horizon: the model the verdict names, chosen on validation vessel by vessel,
+-- and whether it beats the best baseline there. Each candidate (a grid point's selected λ, its
+-- seeds averaged, or its seed ensemble) has a validation ADE per vessel; the candidate of the
+-- lowest mean over vessels is the best, and every candidate whose paired difference to it (the
+-- vessels both have) is not clearly above 0 (a 95 % normal interval over vessels reaching 0, or
+-- fewer than $min_vessels vessels) ties with it. Among the tied: a seed ensemble first, then the
+-- fewest inputs (no context), then the lowest mean. `tied`: how many candidates tied.
+-- `beats_baseline`: the chosen model's paired difference to the best baseline (fct_best_baselines)
+-- over the validation vessels both have is clearly below 0 (null: the baseline has no recorded
+-- validation vessels); where false, the verdict is the baseline. Reads no test data.
+-- params: $z, $min_vessels
 with
 selected as (select * from int_selected_runs where kind != 'baseline'),
 vessels as (select * from run_validation_vessels),
@@ -62,5 +66,32 @@ chosen as (
         order by kind = 'ensemble' desc, context = 'none' desc, vessel_ade_m,
             kind, architecture, size, target, context, physics_order, lam
     ) = 1
+),
+baseline_vessels as (
+    select b.horizon, b.baseline, v.mmsi, v.ade_sum_m / v.windows as ade_m,
+    from fct_best_baselines as b
+    join int_selected_runs as s
+        on s.kind = 'baseline' and s.architecture = b.baseline and s.horizon = b.horizon
+    join vessels as v using (run_id)
+),
+chosen_vessels as (
+    select per_vessel.horizon, per_vessel.mmsi, per_vessel.ade_m
+    from per_vessel
+    semi join chosen using (kind, architecture, size, target, context, physics_order, horizon, lam)
+),
+against_baseline as (
+    select
+        b.horizon, any_value(b.baseline) as baseline, count(*) as baseline_vessels,
+        avg(c.ade_m - b.ade_m) as baseline_diff_m,
+        avg(c.ade_m - b.ade_m) + $z * coalesce(stddev_samp(c.ade_m - b.ade_m), 0) / sqrt(count(*))
+            as baseline_diff_high_m,
+    from chosen_vessels as c join baseline_vessels as b using (horizon, mmsi)
+    group by b.horizon
 )
-select * from chosen order by horizon
+select
+    chosen.*, against_baseline.* exclude (horizon),
+    case when against_baseline.horizon is not null then
+        baseline_vessels >= $min_vessels and baseline_diff_high_m < 0
+    end as beats_baseline,
+from chosen left join against_baseline using (horizon)
+order by horizon

@@ -7,7 +7,10 @@ that says nothing about the next region. So each candidate is scored per validat
 candidate ties with it unless its paired difference is clearly above 0 (a 95 % normal interval
 over the vessels both have, with at least three of them). Among the tied, the verdict takes the
 seed ensemble, then the model with the fewest inputs (no context), then the lowest mean: the
-more variable model must earn its place on validation, not by a point.
+more variable model must earn its place on validation, not by a point. And the chosen model must
+beat the best baseline on validation the same way (its paired difference over the vessels both
+have clearly below 0), else the verdict is the baseline itself: on data too thin to show that a
+model helps, the product says to use the rule that needs no training.
 """
 
 from collections.abc import Iterator
@@ -23,6 +26,7 @@ CHOICE_MIN_VESSELS = 3  # fewer shared validation vessels: no difference can be 
 KEYS = {"horizon": pa.int32(), "kind": pa.string(), "architecture": pa.string()}
 KEYS |= {"size": pa.string(), "target": pa.string(), "context": pa.string()}
 KEYS |= {"physics_order": pa.int32(), "lam": pa.float64()}
+KEYS |= {"baseline": pa.string(), "beats_baseline": pa.bool_()}
 
 
 def build_choice(con: duckdb.DuckDBPyConnection) -> int:

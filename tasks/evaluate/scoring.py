@@ -19,7 +19,7 @@ from tasks.evaluate.choice import build_choice
 from tasks.evaluate.comparison_mart import build_comparisons
 from tasks.lazy_task import task
 from tasks.runs.folder import RunFolder
-from tasks.runs.forecasts import Forecasts, fit_regions, predictions_frame
+from tasks.runs.forecasts import Forecasts, fit_regions, predictions_frame, validation_vessels
 from tasks.runs.planned import PlannedRun, code_version
 from tasks.runs.record import finished_on_disk, record_run, refresh_predictions
 from tasks.runs.regions import Regions
@@ -49,20 +49,23 @@ def mean_ade_m(batches: list[Forecasts]) -> float:
 
 def baseline_predictions(
     validation: WindowDataset, test: WindowDataset, rule: Rule, step_s: float
-) -> tuple[pl.DataFrame, Regions, float]:
-    """A baseline's test predictions with regions calibrated on validation, those regions, and
-    its validation ADE (m)."""
+) -> tuple[pl.DataFrame, Regions, float, pl.DataFrame]:
+    """A baseline's test predictions with regions calibrated on validation, those regions, its
+    validation ADE (m) and each validation vessel's (what the verdict's model must beat)."""
     val = list(baseline_forecasts(validation, rule, step_s))
     regions = fit_regions(val, step_s)
     frame = predictions_frame(baseline_forecasts(test, rule, step_s), test, regions, step_s)
-    return frame, regions, mean_ade_m(val)
+    return frame, regions, mean_ade_m(val), validation_vessels(val, validation)
 
 
 def _write_baseline(
-    folder: RunFolder, frame: pl.DataFrame, regions: Regions, result: dict[str, Any]
+    folder: RunFolder,
+    scored: tuple[pl.DataFrame, Regions, pl.DataFrame],
+    result: dict[str, Any],
 ) -> None:
+    frame, regions, vessels = scored
     with folder.writing() as staged:
-        staged.write(frame, regions)
+        staged.write(frame, regions, vessels)
         staged.write_result({"result": result})
 
 
@@ -84,12 +87,14 @@ def score_baselines(
             code_version=code,
         )
         result = finished_on_disk(data_dir, run)
+        if RunFolder.of(data_dir, run.run_id).validation_vessels() is None:
+            result = None  # scored before validation vessels were kept: scored again (seconds)
         if result is None:
             started = time.perf_counter()
             folder = Path(windows.folder)
             val = WindowDataset(folder, "validation", horizon, windows.input_steps)
             test = WindowDataset(folder, "test", horizon, windows.input_steps)
-            frame, regions, val_ade = baseline_predictions(val, test, rule, windows.step_s)
+            frame, regions, val_ade, vessels = baseline_predictions(val, test, rule, windows.step_s)
             out = RunFolder.of(data_dir, run.run_id)
             result = {
                 "seconds": time.perf_counter() - started,
@@ -100,7 +105,7 @@ def score_baselines(
                 "val_ade_m": val_ade,
                 "folder": str(out.path),
             }
-            _write_baseline(out, frame, regions, result)
+            _write_baseline(out, (frame, regions, vessels), result)
         record_run(con, run, data_version, result, None)
         ids.append(run.run_id)
     return ids

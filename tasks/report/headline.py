@@ -19,7 +19,9 @@ def _context(r: dict[str, Any]) -> str:
 
 def run_label(r: dict[str, Any]) -> str:
     """`lstm basic offset, second order λ 0.1`: a result row's model, as the first screen names
-    it."""
+    it (a baseline verdict: `lanes (the best baseline)`)."""
+    if r["kind"] == "baseline":
+        return f"{BASELINE_SHORT.get(r['architecture'], r['architecture'])} (the best baseline)"
     order = order_label(r["physics_order"], r["kind"])
     lam = f" λ {r['lam']:g}" if r["physics_order"] else ""
     return f"{r['architecture']} {r['size']} {r['target']}{_context(r)}, {order}{lam}"
@@ -42,8 +44,13 @@ def headline_card(con: duckdb.DuckDBPyConnection, step_s: float) -> dict[str, An
     v = found[-1]
     r = v["row"]
     results = rows(con, "report_results_at_horizon", {"h": r["horizon"]})
+    minutes = minutes_text(r["horizon"], step_s)
+    label = f"Best model, {minutes} minutes ahead (chosen on validation)"
+    if r["kind"] == "baseline":
+        label = f"Verdict, {minutes} minutes ahead: no model beat the best baseline on validation"
     return {
-        "minutes": minutes_text(r["horizon"], step_s),
+        "minutes": minutes,
+        "label": label,
         "model": run_label(r),
         "row": r,
         "skill_interval": _skill_interval(v),

@@ -68,6 +68,13 @@ def _averaged(r: dict[str, Any]) -> str:
 
 
 def _sentence(r: dict[str, Any], step_s: float) -> str:
+    if r["kind"] == "baseline":
+        return (
+            f"{minutes_text(r['horizon'], step_s)} minutes ahead, no model beat the best baseline "
+            "clearly on the validation vessels, so the verdict is the baseline itself, "
+            f"{BASELINE_NAMES.get(r['architecture'], r['architecture'])}: ADE {r['ade_m']:,.0f} m, "
+            f"FDE {r['fde_m']:,.0f} m on {r['windows']:,} test windows."
+        )
     physics = ORDER_WORDS[r["physics_order"]] + (f" (λ {r['lam']:g})" if r["physics_order"] else "")
     baseline = BASELINE_NAMES.get(r["best_baseline"], r["best_baseline"])
     return (
@@ -82,6 +89,13 @@ def _sentence(r: dict[str, Any], step_s: float) -> str:
 
 def _warning(r: dict[str, Any], step_s: float) -> str | None:
     baseline = BASELINE_NAMES.get(r["best_baseline"], r["best_baseline"])
+    if r["kind"] == "baseline":
+        return (
+            f"No model beats {baseline} {minutes_text(r['horizon'], step_s)} minutes ahead "
+            f"clearly on the validation vessels: use {BASELINE_SHORT.get(r['architecture'])}. "
+            f"On test {r['beating']} of {r['models']} models beat it, which validation could not "
+            "show; the models are in the tables below."
+        )
     if r["beating"] == 0:
         return (
             f"No model beats the best baseline {minutes_text(r['horizon'], step_s)} minutes "
@@ -138,7 +152,7 @@ def regions_sentence(con: duckdb.DuckDBPyConnection, r: dict[str, Any], step_s: 
         f"{100 * model['high_90']:.1f} % over steps and seeds), mean area "
         f"{model['area_90_km2']:,.2f} km²"
     )
-    if baseline is None:
+    if baseline is None or r["kind"] == "baseline":
         return text + "."
     return text + (
         f"; the best baseline's held {100 * baseline['coverage_90']:.1f} % with a mean area of "

@@ -4,6 +4,7 @@ import pytest
 
 from tasks import warehouse
 from tasks.evaluate.choice import build_choice
+from tasks.report.verdict import verdicts
 from tests.sql.marts.test_results_marts import add_run, create_result_tables
 
 # one validation vessel with 1,000 windows, five with 20: the window mean is mostly vessel 1
@@ -84,3 +85,28 @@ def test_the_model_with_more_inputs_must_win_by_its_interval(con, lanes_gain):
     # 8 m better on average with 21 m of scatter: a tie, and the tie goes to fewer inputs;
     # 60 m better with the same scatter: the lanes model earns its place
     assert context == ("none" if lanes_gain == 8.0 else "lanes")
+
+
+@pytest.mark.parametrize("model_gain", [10.0, 120.0])
+def test_a_model_not_clearly_ahead_of_the_best_baseline_on_validation_leaves_the_verdict_to_it(
+    con, model_gain
+):
+    plain = {1: 300.0, 2: 320.0, 3: 280.0, 4: 310.0, 5: 290.0, 6: 305.0}
+    lanes = {m: a + 40.0 for m, a in plain.items()}  # clearly worse: the plain model is chosen
+    _grid(con, lanes, plain)
+    scatter = [+60.0, -60.0, +50.0, -50.0, +40.0, -40.0]
+    cv = {m: a + model_gain + n for (m, a), n in zip(plain.items(), scatter, strict=True)}
+    _vessels(con, "b-cv", cv)
+    build_choice(con)
+    row = warehouse.run_query(con, "report_verdicts", {}).to_pylist()[0]
+    # 10 m ahead of cv with ±55 m of scatter over six vessels: the verdict is cv (400 m on test,
+    # though the model scores 300 m there: validation could not show it); 120 m ahead: the model
+    assert (row["kind"], row["architecture"], row["ade_m"]) == (
+        ("baseline", "cv", 400.0) if model_gain == 10.0 else ("ensemble", "lstm", 300.0)
+    )
+    said = verdicts(con, 120.0)[0]
+    if model_gain == 10.0:
+        assert "the verdict is the baseline itself" in said["sentence"]
+        assert "use constant velocity" in said["warning"] and "1 of 2 models" in said["warning"]
+    else:
+        assert "the best model (chosen on validation) is lstm basic" in said["sentence"]

@@ -129,7 +129,7 @@ def test_an_untrained_residual_model_on_real_windows_is_the_cv_baseline(ny_windo
         pred = code.to_latlon(mean.numpy(), state.numpy())
     validation = WindowDataset(Path(ny_windows.folder), "validation", 10, W_IN)
     cv_rule = baseline_rules(Path(ny_windows.folder))["cv"]
-    frame, _, _ = baseline_predictions(validation, data, cv_rule, STEP_S)
+    frame, _, _, _ = baseline_predictions(validation, data, cv_rule, STEP_S)
     cv = frame.head(len(rows) * 10)[["lat", "lon"]].to_numpy().reshape(len(rows), 10, 2)
     assert haversine_m(pred[..., 0], pred[..., 1], cv[..., 0], cv[..., 1]).max() < 10.0
 
