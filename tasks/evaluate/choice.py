@@ -1,16 +1,16 @@
-"""The verdict's model, chosen on validation vessel by vessel (`fct_verdict_choice`).
+"""The verdict's model, chosen on validation with intervals over vessels (`fct_verdict_choice`).
 
 The lowest validation ADE of one split misleads where the validation vessels are few or one of
-them dominates the windows: a model that learnt something about those vessels wins by a point
-that says nothing about the next region. So each candidate is scored per validation vessel
-(each vessel counts once, as test skill does), the best is the lowest mean over vessels, and a
-candidate ties with it unless its paired difference is clearly above 0 (a 95 % normal interval
-over the vessels both have, with at least three of them). Among the tied, the verdict takes the
-seed ensemble, then the model with the fewest inputs (no context), then the lowest mean: the
-more variable model must earn its place on validation, not by a point. And the chosen model must
-beat the best baseline on validation the same way (its paired difference over the vessels both
-have clearly below 0), else the verdict is the baseline itself: on data too thin to show that a
-model helps, the product says to use the rule that needs no training.
+them holds most windows: a model that learnt something about those vessels wins by a point that
+says nothing about the next region. So each candidate is scored per validation vessel; the best
+is still the lowest validation ADE (windows weighted, as the report's test ADE), but a candidate
+ties with it unless its paired difference is clearly above 0: a 95 % normal interval clustered by
+vessel, with at least three effective vessels ((Σ w)² / Σ w² of their window weights). Among the
+tied, the verdict takes the seed ensemble, then the model with the fewest inputs (no context),
+then the lowest validation ADE: the more variable model must earn its place, not win by a point.
+And the chosen model must beat the best baseline on validation the same way, else the verdict is
+the baseline itself: on data too thin to show that a model helps, the product says to use the
+rule that needs no training.
 """
 
 from collections.abc import Iterator
@@ -22,7 +22,7 @@ import pyarrow as pa
 from tasks import warehouse
 
 CHOICE_Z = 1.96  # the normal 95 % interval over vessels
-CHOICE_MIN_VESSELS = 3  # fewer shared validation vessels: no difference can be clear
+CHOICE_MIN_VESSELS = 3  # fewer effective validation vessels: no difference can be clear
 KEYS = {"horizon": pa.int32(), "kind": pa.string(), "architecture": pa.string()}
 KEYS |= {"size": pa.string(), "target": pa.string(), "context": pa.string()}
 KEYS |= {"physics_order": pa.int32(), "lam": pa.float64()}

@@ -1,4 +1,4 @@
-"""The verdict's model is chosen vessel by vessel on validation, not by one split's point."""
+"""The verdict's model is chosen on validation with intervals over vessels, not by one point."""
 
 import pytest
 
@@ -8,7 +8,9 @@ from tasks.report.verdict import verdicts
 from tests.sql.marts.test_results_marts import add_run, create_result_tables
 
 # one validation vessel with 1,000 windows, five with 20: the window mean is mostly vessel 1
-WINDOWS = {1: 1000, 2: 20, 3: 20, 4: 20, 5: 20, 6: 20}
+DOMINATED = {1: 1000, 2: 20, 3: 20, 4: 20, 5: 20, 6: 20}
+EVEN = dict.fromkeys(DOMINATED, 100)
+WINDOWS = dict(DOMINATED)
 
 
 def _vessels(con, run_id: str, ade_by_vessel: dict[int, float]) -> None:
@@ -21,6 +23,12 @@ def _vessels(con, run_id: str, ade_by_vessel: dict[int, float]) -> None:
 
 def _window_mean(ade_by_vessel: dict[int, float]) -> float:
     return sum(WINDOWS[m] * a for m, a in ade_by_vessel.items()) / sum(WINDOWS.values())
+
+
+@pytest.fixture(autouse=True)
+def _dominated_windows():
+    WINDOWS.clear()
+    WINDOWS.update(DOMINATED)
 
 
 def _grid(con, lanes: dict[int, float], plain: dict[int, float]) -> None:
@@ -60,9 +68,10 @@ def test_one_vessel_that_dominates_validation_does_not_choose_the_verdict(con):
     plain = {1: 150.0, 2: 300.0, 3: 310.0, 4: 290.0, 5: 305.0, 6: 295.0}
     _grid(con, lanes, plain)
     assert _window_mean(lanes) < _window_mean(plain)  # the point rule would pick the lanes model
-    assert _verdict(con) == ("none", 300.0)  # five of six vessels say otherwise, clearly
-    choice = con.sql("select context, tied, shared_vessels from fct_verdict_choice").fetchall()
-    assert choice == [("none", 1, 6)]
+    assert _verdict(con) == ("none", 300.0)  # its lead is one vessel's: a tie, to fewer inputs
+    choice = con.sql("select context, tied, shared_vessels, effective from fct_verdict_choice")
+    context, tied, shared, effective = choice.fetchall()[0]
+    assert (context, tied, shared) == ("none", 2, 6) and effective == pytest.approx(1.2, abs=0.01)
 
 
 def test_without_validation_vessels_the_verdict_is_the_lowest_validation_ade(con):
@@ -77,6 +86,7 @@ def test_without_validation_vessels_the_verdict_is_the_lowest_validation_ade(con
 
 @pytest.mark.parametrize("lanes_gain", [8.0, 60.0])
 def test_the_model_with_more_inputs_must_win_by_its_interval(con, lanes_gain):
+    WINDOWS.update(EVEN)
     plain = {1: 300.0, 2: 320.0, 3: 280.0, 4: 310.0, 5: 290.0, 6: 305.0}
     noise = [+10.0, -30.0, +5.0, -25.0, +20.0, +20.0]  # the lanes model's scatter: mean 0, sd 21 m
     lanes = {m: a - lanes_gain + n for (m, a), n in zip(plain.items(), noise, strict=True)}
@@ -91,6 +101,7 @@ def test_the_model_with_more_inputs_must_win_by_its_interval(con, lanes_gain):
 def test_a_model_not_clearly_ahead_of_the_best_baseline_on_validation_leaves_the_verdict_to_it(
     con, model_gain
 ):
+    WINDOWS.update(EVEN)
     plain = {1: 300.0, 2: 320.0, 3: 280.0, 4: 310.0, 5: 290.0, 6: 305.0}
     lanes = {m: a + 40.0 for m, a in plain.items()}  # clearly worse: the plain model is chosen
     _grid(con, lanes, plain)
