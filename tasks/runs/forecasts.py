@@ -160,7 +160,7 @@ def predictions_frame(
 
 def validation_vessels(batches: list[Forecasts], data: WindowDataset) -> pl.DataFrame:
     """Each validation vessel's windows and summed window ADE (m): what the choice of the
-    verdict's choice compares (`fct_verdict_choice`)."""
+    verdict compares (`fct_verdict_choice`)."""
     pred = np.concatenate([b.pred for b in batches])  # (B, H, 2) degrees
     true = np.concatenate([b.true for b in batches])
     ade = haversine_m(pred[..., 0], pred[..., 1], true[..., 0], true[..., 1]).mean(axis=1)  # (B,)
