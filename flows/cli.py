@@ -249,6 +249,17 @@ def export(
     typer.echo(guarded(lambda: export_text(data_dir, out)))
 
 
+@app.command()
+def gc(
+    yes: Annotated[bool, typer.Option("--yes", help="Free them (without: only list them)")] = False,
+    data_dir: DataDirOpt = Path("data"),
+) -> None:
+    """List the data versions and run folders nothing current refers to; --yes frees them."""
+    from tasks.inspect.gc import gc_text
+
+    typer.echo(guarded(lambda: gc_text(data_dir, yes)))
+
+
 def _str(path: Path | None) -> str | None:
     return None if path is None else str(path)
 
