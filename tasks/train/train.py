@@ -61,6 +61,12 @@ def _train_epoch(
     return data_sum.item() / len(order), physics_sum.item() / len(order)
 
 
+def _epoch_row(epoch: int, losses: tuple[float, ...], lr: float, seconds: float) -> dict:
+    """One epoch of `history.parquet`: train data and physics loss, validation loss and ADE."""
+    names = ("train_data_loss", "train_physics_loss", "val_loss", "val_ade_m")
+    return {"epoch": epoch} | dict(zip(names, losses, strict=True)) | {"lr": lr, "seconds": seconds}
+
+
 def _fit(
     model: torch.nn.Module, train: RunSplit, validation: RunSplit, fit: Fit
 ) -> tuple[list[dict], int, tuple[float, float]]:
@@ -81,17 +87,8 @@ def _fit(
         val_loss, val_ade = validate(model, validation, fit)
         lr = optimizer.param_groups[0]["lr"]
         plateau.step(val_loss)
-        history.append(
-            {
-                "epoch": epoch,
-                "train_data_loss": fitted,
-                "train_physics_loss": physics,
-                "val_loss": val_loss,
-                "val_ade_m": val_ade,
-                "lr": lr,
-                "seconds": time.perf_counter() - started,
-            }
-        )
+        losses_now = (fitted, physics, val_loss, val_ade)
+        history.append(_epoch_row(epoch, losses_now, lr, time.perf_counter() - started))
         progress.report(
             f"  {spec.architecture} {spec.size} {spec.target} order {spec.physics_order} "
             f"λ {spec.lam:g}: epoch {epoch}/{config.epochs}, val ADE {val_ade:,.0f} m"

@@ -52,10 +52,6 @@ def _with_stale_version_and_run(trained, tmp_path):
 def test_gc_lists_then_frees_exactly_the_unreferenced_and_the_current_still_works(
     trained, tmp_path
 ):
-    from flows.report import report_flow
-    from tasks.config import load_config
-    from tasks.samples import sample_dir
-
     data = _with_stale_version_and_run(trained, tmp_path)
     before = {p.name for p in (data / "runs").iterdir()}
     dry = _gc(data)
@@ -82,10 +78,18 @@ def test_gc_lists_then_frees_exactly_the_unreferenced_and_the_current_still_work
         )
         assert versions.fetchall() == [(0,)]
     assert _gc(data) == ["nothing to free: every data version and run folder is current"]
+    _the_current_still_works(data, tmp_path)
+
+
+def _the_current_still_works(data, tmp_path) -> None:
+    """The report renders and `predict --run best` predicts on the swept data dir."""
+    from flows.cli import app
+    from flows.report import report_flow
+    from tasks.config import load_config
+    from tasks.samples import sample_dir
+
     report = report_flow(load_config(SMOKE), data, tmp_path / "build")
     assert (tmp_path / "build").is_dir() and str(report).endswith("index.html")
-    from flows.cli import app
-
     out = tmp_path / "next.parquet"
     day = sample_dir() / "NYHarbor_2020_12_08.traj"
     args = ["--input", str(day), "--out", str(out), "--config", SMOKE, "--data-dir", str(data)]

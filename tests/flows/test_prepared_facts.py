@@ -47,7 +47,9 @@ def minutes_drawn(html: str, figure: str) -> set[float]:
 
 def test_a_one_minute_grid_says_five_steps_are_five_minutes(one_minute):
     data, _, html = one_minute
-    assert "5 minutes ahead, the best model" in html and "10 minutes ahead" not in html
+    # the verdict's sentence: its model, or the best baseline where no model beat it on validation
+    assert re.search(r"5 minutes ahead, (the best model|no model beat)", html)
+    assert "10 minutes ahead" not in html
     assert minutes_drawn(html, "plot-steps") == {1.0, 2.0, 3.0, 4.0, 5.0}
     cells = re.findall(r"<td>(\d+)</td><td>[\d,]+ ± ", html)  # horizon (min), then ADE ± std
     assert cells and set(cells) == {"5"}
