@@ -103,7 +103,9 @@ def prepare_flow(config: Config, data_dir: Path, until: Until = "windows") -> di
     windows = windows_task(staging, config.windows, config.interpolate.step_s)
     gate("fct_windows", {"staging": staging})
     longest = max(config.windows.horizons)
-    traffic_prior_task(staging, config.prior, config.interpolate.step_s, longest, config.warehouse)
+    traffic_prior_task(
+        data_dir, staging, config.prior, config.interpolate.step_s, longest, config.warehouse
+    )
     gate("fct_traffic_cells", {"staging": staging})
     segments, trips = segment_counts(dropped, split.dropped)
     counts = {"vessels": split.vessels, "windows": windows}

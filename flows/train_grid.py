@@ -1,5 +1,6 @@
 """The training grid flow: plan runs, fan them out to workers, record each, then evaluate."""
 
+import time
 from pathlib import Path
 from typing import Any
 
@@ -132,8 +133,11 @@ def train_flow(
         else {}
     )
     completed = [r.run_id for r in runs if r.run_id not in failed]
-    metrics = evaluate_task(data_dir, version, windows, sorted(config.grid.horizons), completed)
+    started = time.perf_counter()
+    horizons, limit = sorted(config.grid.horizons), config.train.validation_limit()
+    metrics = evaluate_task(data_dir, version, windows, horizons, completed, limit)
     if failed and raise_failed:
         raise GridFailed(failed_runs_text(failed, len(runs)) + " (see `vessel-pinn status`)")
     summary = {"data_version": version, "runs": len(runs), "trained": len(todo)}
-    return summary | {"metric_rows": metrics, "failed": failed}
+    evaluated = {"metric_rows": metrics, "evaluate_s": time.perf_counter() - started}
+    return summary | evaluated | {"failed": failed}

@@ -60,6 +60,10 @@ class DataDir:
         """`cache/trip_points/<settings digest>/`: trip points kept between prepares."""
         return self.root / CACHE / "trip_points" / key
 
+    def prior_parts(self, key: str) -> Path:
+        """`cache/prior_parts/<settings digest>/`: the traffic prior's sums, one file a month."""
+        return self.root / CACHE / "prior_parts" / key
+
     @property
     def runs(self) -> Path:
         """`runs/`: one folder per trained run."""

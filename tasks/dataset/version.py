@@ -22,6 +22,7 @@ SHAPING_CODE = (  # by package: a file added or moved inside one is in the diges
     "tasks.prepare.split",
     "tasks.prepare.windows",
     "tasks.prepare.traffic_cells",
+    "tasks.prepare.prior_parts",
     "tasks.dataset",
     "models.geodesy",
 )

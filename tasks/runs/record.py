@@ -103,9 +103,12 @@ def spec_key(run: PlannedRun) -> tuple:
 
 
 def refresh_predictions(con: duckdb.DuckDBPyConnection) -> None:
-    """Point the `stg_predictions` view at every completed run's predictions file."""
+    """Point the `stg_predictions` view at the predictions of the grid last evaluated (before
+    any evaluation, of every completed run): evaluation reads no older run's predictions, so
+    its cost does not grow with the months behind it."""
     create_run_tables(con)
-    rows = warehouse.fetch(con, "runs_completed_ids")
+    evaluated = warehouse.has_relation(con, "evaluated_runs")
+    rows = warehouse.fetch(con, "runs_evaluated_ids" if evaluated else "runs_completed_ids")
     files = [predictions_relative(run_id) for (run_id,) in rows]
     if not files:
         warehouse.drop(con, "stg_predictions", "view")

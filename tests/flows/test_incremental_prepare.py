@@ -15,6 +15,7 @@ from tasks.dataset.version import data_version, month_versions, shaping_settings
 from tasks.inspect.status import describe_status
 from tasks.samples import bundled_sample_path
 from tasks.train.grid import expand_grid
+from tests.configs import edited_config
 from tests.conftest import CONFIGS
 from tests.flows.smoke import query
 from tests.tiling import archive_as_noaa, read_noaa, shifted, write_shifted
@@ -173,3 +174,38 @@ def test_a_killed_prepare_s_months_are_checked_next_and_a_second_file_makes_a_mo
         "2020-11": "stale: its files changed since the last prepare",
     }
     assert prepare_flow(config, data)["trips"]["cleaned_months"] == ["2020-11"]  # its batch
+
+
+def part_months(data):
+    parts = (data / "cache" / "prior_parts").glob("*/part-*.parquet")
+    return sorted("-".join(p.name.split("-")[1:3]) for p in parts)
+
+
+def test_a_time_split_prepared_month_by_month_equals_one_prepare_of_all(months, tmp_path):
+    path = tmp_path / "time.toml"
+    edited_config(SMOKE, path, {"split": {"kind": "time"}})  # validation: a fifth of the vessels
+    config, one_by_one, at_once = load_config(path), tmp_path / "one-by-one", tmp_path / "at-once"
+    ingest_flow([str(months[0])], config, one_by_one)
+    with pytest.raises(warehouse.StageError, match="needs more than"):
+        prepare_flow(config, one_by_one)  # one month cannot be split by time
+    ingest_flow([str(months[1])], config, one_by_one)
+    november = prepare_flow(config, one_by_one)
+    assert part_months(one_by_one) == ["2020-10"]  # the test month is in no part of the prior
+    ingest_flow([str(months[2])], config, one_by_one)
+    december = prepare_flow(config, one_by_one)
+    assert november["data_version"] != december["data_version"]
+    assert part_months(one_by_one) == ["2020-10", "2020-11"]  # November joined the training
+    ingest_flow([str(m) for m in months], config, at_once)
+    full = prepare_flow(config, at_once)
+    assert december["data_version"] == full["data_version"]
+    incremental = prepared_contents(one_by_one, full["data_version"])
+    complete = prepared_contents(at_once, full["data_version"])
+    assert sorted(incremental) == sorted(complete) and "traffic_cells.parquet" in complete
+    for name, table in complete.items():
+        same = np.array_equal if name.endswith(".npy") else pl.DataFrame.equals
+        assert same(table, incremental[name]), name
+    assert fct_rows(one_by_one) == fct_rows(at_once)
+    split = query(at_once, "select split, count(*) from fct_segments group by all order by all")
+    assert {name for name, _ in split} == {"train", "validation", "test"}
+    crossing = "select count(*) from fct_segments where start_ts < '2020-12-01' and split = 'test'"
+    assert query(at_once, crossing) == [(0,)]  # a trip across the boundary trains, cut there

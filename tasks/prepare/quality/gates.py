@@ -213,7 +213,7 @@ def fct_traffic_cells(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> Gate
         *_keys(gxe, ("cell_x", "cell_y", "sector", "ref_lat", "lat", "lon")),
         between(column="sector", min_value=0, max_value=p["sectors"] - 1),
         between(column="points", min_value=1),
-        between(column="vessels", min_value=1),
+        between(column="vessel_months", min_value=1),
         between(column="curve_points", min_value=0),
     ]
     exact = [("check_prior_from_training", p)]

@@ -7,7 +7,7 @@ import polars as pl
 
 from tasks import warehouse
 from tasks.config import SplitConfig
-from tasks.prepare.split.by_vessel import SPLITS, vessel_order
+from tasks.prepare.split.by_vessel import SPLITS
 
 RANK = {"train": 0, "validation": 1, "test": 2}
 
@@ -63,12 +63,29 @@ def label_by_month(segments: pl.DataFrame, periods: dict[str, list[str]]) -> pl.
     return labelled.filter(pl.col("split").is_not_null())
 
 
+def vessel_draw(mmsi: np.ndarray, seed: int) -> np.ndarray:
+    """A seeded number in [0, 1) per MMSI (splitmix64): the same for a vessel whatever other
+    vessels the data holds."""
+    with np.errstate(over="ignore"):
+        z = mmsi.astype(np.uint64) + np.uint64(seed + 1) * np.uint64(0x9E3779B97F4A7C15)
+        z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+        z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+        z = z ^ (z >> np.uint64(31))
+    return (z >> np.uint64(11)).astype(np.float64) / float(1 << 53)
+
+
 def validation_vessels(segments: pl.DataFrame, config: SplitConfig) -> pl.DataFrame:
-    """With no validation months: a seeded, ship-type-stratified share of the training vessels."""
-    vessels, order = vessel_order(segments, config.seed)
-    n = round(config.validation_fraction * len(vessels))
-    n = max(n, 1) if len(vessels) >= 2 else 0
-    return vessels[np.sort(order[:n])].select("mmsi")
+    """With no validation months: the training vessels whose seeded draw is below
+    `validation_fraction` (at least one, never all, of two or more). A vessel keeps its split
+    as months are added, so a month's share of the traffic prior stays as it was summed."""
+    vessels = segments.select("mmsi").unique().sort("mmsi")
+    draw = vessel_draw(vessels["mmsi"].to_numpy(), config.seed)
+    chosen = draw < config.validation_fraction
+    if len(draw) >= 2 and not chosen.any():
+        chosen[np.argmin(draw)] = True
+    if len(draw) >= 2 and chosen.all():
+        chosen[np.argmax(draw)] = False
+    return vessels.filter(pl.Series(chosen & (len(draw) >= 2)))
 
 
 def _validate_on_training_vessels(labelled: pl.DataFrame, config: SplitConfig) -> pl.DataFrame:

@@ -194,3 +194,47 @@ def test_training_windows_read_the_prior_without_their_own_vessel(ny_windows):
     assert not np.array_equal(own, whole)  # the whole prior holds the vessel's own track
     test = WindowDataset(Path(ny_windows.folder), "test", 10, 15)
     assert test.vessel_folds(np.arange(3), 5) is None  # held-out windows read the whole prior
+
+
+def _months_of_tracks(folder: Path, february_shift_deg: float = 0.0) -> None:
+    """Six tracks in January and six in February 2020, all training; February's moved north."""
+    tracks = []
+    for i in range(12):
+        start = datetime(2020, 1 + i // 6, 10, i)
+        track = _track(100 + i, i % 2 == 0, start)
+        if i >= 6:
+            track = track.with_columns(pl.col("lat") + february_shift_deg)
+        tracks.append(track)
+    points = pl.concat(tracks)
+    segments = points.group_by("segment_id", "mmsi").len("points")
+    folder.mkdir(exist_ok=True)
+    points.write_parquet(folder / TRIP_POINTS_FILE)
+    segments.with_columns(pl.lit("train").alias("split")).sort("segment_id").write_parquet(
+        folder / SEGMENTS_FILE
+    )
+
+
+def _kept(data: Path) -> dict[str, int]:
+    return {p.name: p.stat().st_mtime_ns for p in data.glob("cache/prior_parts/*/*.parquet")}
+
+
+def test_each_month_is_summed_once_and_a_changed_month_alone_again(tmp_path):
+    config, data, version = PriorConfig(cell_m=500.0, sectors=8), tmp_path / "data", tmp_path / "v"
+    _months_of_tracks(version)
+    build_traffic_prior(version, config, STEP_S, 15, data_dir=data)
+    first, prior = _kept(data), pq.read_table(version / TRAFFIC_CELLS_FILE)
+    assert sorted(name.split("-")[0] for name in first) == ["part", "part", "sums", "sums"]
+    build_traffic_prior(version, config, STEP_S, 15, data_dir=data)
+    assert _kept(data) == first and pq.read_table(version / TRAFFIC_CELLS_FILE).equals(prior)
+    _months_of_tracks(version, february_shift_deg=0.001)
+    build_traffic_prior(version, config, STEP_S, 15, data_dir=data)
+    second = _kept(data)
+    january = [name for name in first if name.startswith("part-2020-01")]
+    assert january and second[january[0]] == first[january[0]]  # January was not summed again
+    assert len(second) == 4 and len(set(second) - set(first)) == 2  # February, sums through it
+    changed = pq.read_table(version / TRAFFIC_CELLS_FILE)
+    assert not changed.equals(prior)
+    fresh = tmp_path / "fresh"
+    _months_of_tracks(fresh, february_shift_deg=0.001)
+    build_traffic_prior(fresh, config, STEP_S, 15, data_dir=tmp_path / "other")
+    assert pq.read_table(fresh / TRAFFIC_CELLS_FILE).equals(changed)  # bit for bit

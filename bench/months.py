@@ -1,0 +1,237 @@
+"""Benchmark the monthly deployment over 1…12 months: does month k cost what month 2 costs?
+
+The MarineCadastre Gulf of Mexico day is tiled into one MarineCadastre-layout dump per month (as
+`bench/scale.py` tiles: the day's copies over the month's days, MMSIs remapped per copy, so the
+same vessels come back every month). Month after month, in one data dir, each dump goes through
+the monthly run in one process under one local Prefect API (as `vessel-pinn run`): ingest,
+prepare, train (the grid, time split), evaluate, report, each timed. The config is
+`flows/configs/monthly.toml` with its grid cut to one small model (BENCH_OVERRIDES), so training
+measures the run's cost, not the grid's size. Per month it prints each stage's seconds, the
+peak RSS of the month's process tree, the data dir's size before and after `vessel-pinn gc
+--yes` (run after every month, as a deployment that keeps its disk in check would), and the
+ratio of month k's prepare and whole run to month 2's. Then a full prepare of the same months
+in a fresh data dir, at 2 months and at the last, against the incremental prepare of that
+month. Prints; asserts nothing.
+"""
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import tomllib
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+GULF = REPO.parent / "shared" / "data" / "marinecadastre" / "AIS_2020_01_01_gulf.zip"
+MONTHLY = REPO / "flows" / "configs" / "monthly.toml"
+BENCH_OVERRIDES = {
+    "grid": {
+        "architectures": ["lstm"],
+        "orders": [0],
+        "lambdas": [0.1],
+        "seeds": [0],
+        "contexts": ["none"],
+    },
+    "train": {"epochs": 2, "patience": 2, "epoch_windows": 20000, "max_validation_windows": 2000},
+    "executor": {"kind": "process", "workers": 2},
+}
+
+
+def _toml_value(value: object) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    return repr(value)
+
+
+def bench_config(out: Path) -> Path:
+    """`monthly.toml` with BENCH_OVERRIDES, written as TOML to `out`."""
+    config = tomllib.loads(MONTHLY.read_text())
+    for section, values in BENCH_OVERRIDES.items():
+        config.setdefault(section, {}).update(values)
+    lines = []
+    for section, values in config.items():
+        lines += [f"[{section}]", *(f"{k} = {_toml_value(v)}" for k, v in values.items()), ""]
+    out.write_text("\n".join(lines))
+    return out
+
+
+def one_month(dump: str, config_path: str, data_dir: str, build_dir: str) -> dict:
+    """Run one month through ingest, prepare, train, evaluate and report; seconds of each."""
+    from flows.edge import setup_output
+
+    setup_output(verbose=False, quiet=True)
+    from flows.api import shared_api
+    from tasks.config import load_config
+
+    config, data, seconds = load_config(config_path), Path(data_dir), {}
+    started = time.perf_counter()
+    with shared_api(("flows.pipeline", "great_expectations")):
+        from flows.ingest import ingest_flow
+        from flows.prepare import prepare_flow
+        from flows.report import report_flow
+        from flows.train_grid import train_flow
+
+        seconds["start-up"] = time.perf_counter() - started
+        for stage, call in (
+            ("ingest", lambda: ingest_flow([dump], config, data)),
+            ("prepare", lambda: prepare_flow(config, data)),
+            ("train", lambda: train_flow(config, data)),
+            ("report", lambda: report_flow(config, data, Path(build_dir))),
+        ):
+            began = time.perf_counter()
+            try:
+                outcome = call()
+            except Exception as exc:  # month 1 of a time split: one clear line, then stop
+                return {"seconds": seconds, "stopped": f"{stage}: {exc}".splitlines()[0]}
+            seconds[stage] = time.perf_counter() - began
+            if stage == "train":  # the evaluation is the train flow's last task
+                seconds["evaluate"] = outcome["evaluate_s"]
+                seconds["train"] -= outcome["evaluate_s"]
+    return {"seconds": seconds, "stopped": None}
+
+
+def folder_bytes(path: Path) -> int:
+    return sum(p.stat().st_size for p in Path(path).rglob("*") if p.is_file())
+
+
+def _tree_peak(pid: int, stop: threading.Event, peak: list[int]) -> None:
+    import psutil
+
+    root = psutil.Process(pid)
+    while not stop.is_set():
+        try:
+            members = [root, *root.children(recursive=True)]
+            peak[0] = max(peak[0], sum(m.memory_info().rss for m in members))
+        except psutil.Error:
+            pass
+        stop.wait(0.2)
+
+
+def measured(args: list[str]) -> tuple[dict, float, int]:
+    """Run this file with `args` in a child: its JSON answer, wall seconds, peak tree RSS."""
+    started, stop, peak = time.perf_counter(), threading.Event(), [0]
+    proc = subprocess.Popen(
+        [sys.executable, __file__, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
+    sampler = threading.Thread(target=_tree_peak, args=(proc.pid, stop, peak), daemon=True)
+    sampler.start()
+    out, err = proc.communicate()
+    stop.set()
+    sampler.join()
+    if proc.returncode:
+        sys.exit(f"{' '.join(args[:2])} failed:\n{err.decode()[-3000:]}")
+    return json.loads(out.decode().strip().splitlines()[-1]), time.perf_counter() - started, peak[0]
+
+
+def full_prepare(dumps: list[Path], config: Path, data: Path) -> float:
+    """Seconds of one prepare of every dump at once, in a fresh data dir (ingested first)."""
+    answer, _, _ = measured(["--full", str(config), str(data), *map(str, dumps)])
+    return answer["prepare"]
+
+
+def prepare_all(config_path: str, data_dir: str, dumps: list[str]) -> dict:
+    """Ingest `dumps`, then time one prepare of them all (the child of `full_prepare`)."""
+    from flows.edge import setup_output
+
+    setup_output(verbose=False, quiet=True)
+    from flows.api import shared_api
+    from tasks.config import load_config
+
+    config = load_config(config_path)
+    with shared_api(("flows.prepare", "great_expectations")):
+        from flows.ingest import ingest_flow
+        from flows.prepare import prepare_flow
+
+        ingest_flow(dumps, config, Path(data_dir))
+        started = time.perf_counter()
+        prepare_flow(config, Path(data_dir))
+        return {"prepare": time.perf_counter() - started}
+
+
+STAGES = ("ingest", "prepare", "train", "evaluate", "report")
+
+
+def swept_bytes(data: Path) -> tuple[int, int]:
+    """The data dir's size, then its size after `vessel-pinn gc --yes` (the documented sweep)."""
+    before = folder_bytes(data)
+    cli = Path(sys.executable).with_name("vessel-pinn")
+    subprocess.run(
+        [str(cli), "gc", "--yes", "--data-dir", str(data)], check=True, capture_output=True
+    )
+    return before, folder_bytes(data)
+
+
+def print_month(
+    k: int, answer: dict, wall: float, peak: int, disk: tuple[int, int], base: dict | None
+) -> None:
+    seconds = answer["seconds"]
+    cells = " ".join(f"{seconds.get(s, float('nan')):8.1f}" for s in STAGES)
+    ratios = "     –      –"
+    if base and not answer["stopped"]:
+        ratios = f"{seconds['prepare'] / base['prepare']:6.2f} {wall / base['wall']:6.2f}"
+    sizes = f"{disk[0] / 1e6:8.1f} {disk[1] / 1e6:8.1f}"
+    print(f"{k:5d} {cells} {wall:8.1f} {peak / 1e9:7.2f} {sizes} {ratios}", flush=True)
+    if answer["stopped"]:
+        print(f"      stopped at {answer['stopped']}", flush=True)
+
+
+def run_months(day, tmp: Path, months: int, rows: int) -> None:
+    """Every month in one data dir, then full prepares at 2 months and at the last month."""
+    from tests.tiling import write_month
+
+    config, data = bench_config(tmp / "monthly-bench.toml"), tmp / "data"
+    print(f"config: monthly.toml with {json.dumps(BENCH_OVERRIDES)}")
+    head = " ".join(f"{s:>8}" for s in STAGES)
+    print(f"\nmonth {head}    whole peak GB  data MB after gc prep/2 run/2")
+    dumps, base, incremental = [], None, {}
+    for k in range(1, months + 1):
+        dumps.append(tmp / f"gulf-2020-{k:02d}.zip")
+        write_month(day, dumps[-1], f"{2020 + (k - 1) // 12}-{(k - 1) % 12 + 1:02d}", rows)
+        args = ["--one", str(dumps[-1]), str(config), str(data), str(tmp / "build")]
+        answer, wall, peak = measured(args)
+        if k == 2:
+            base = {"prepare": answer["seconds"]["prepare"], "wall": wall}
+        incremental[k] = answer["seconds"].get("prepare")
+        print_month(k, answer, wall, peak, swept_bytes(data), base)
+    for k in sorted({2, months} - {1}):
+        full = full_prepare(dumps[:k], config, tmp / f"full-{k}")
+        print(
+            f"\nat {k} months: incremental prepare of month {k} {incremental[k]:.1f} s, full "
+            f"prepare of all {k} months {full:.1f} s: incremental / full = "
+            f"{incremental[k] / full:.2f}"
+        )
+
+
+def main() -> None:
+    from tests.tiling import read_noaa
+
+    if sys.argv[1:2] == ["--one"]:
+        print(json.dumps(one_month(*sys.argv[2:6])))
+        return
+    if sys.argv[1:2] == ["--full"]:
+        print(json.dumps(prepare_all(sys.argv[2], sys.argv[3], sys.argv[4:])))
+        return
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--months", type=int, default=12)
+    parser.add_argument("--month-rows", type=float, default=2, help="millions of rows a month")
+    parser.add_argument("--workdir", type=Path, default=None)
+    args = parser.parse_args()
+    if not GULF.exists():
+        sys.exit(f"{GULF} is missing: this bench needs the shared MarineCadastre day")
+    day = read_noaa(GULF)
+    vessels = day["MMSI"].n_unique()
+    print(f"Gulf day: {day.height:,} rows, {vessels:,} vessels; {args.months} months")
+    with tempfile.TemporaryDirectory(dir=args.workdir) as tmp:
+        run_months(day, Path(tmp), args.months, int(args.month_rows * 1e6))
+
+
+if __name__ == "__main__":
+    main()
