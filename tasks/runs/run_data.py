@@ -26,13 +26,19 @@ class RunSplit:
     rows: np.ndarray
     targets: PhysicsTargets | None
     encoded: tuple[torch.Tensor, torch.Tensor, torch.Tensor] | None = None  # x, y, state
+    physics: tuple[int, str, str] | None = None  # order, earth, kinematics: targets per batch
 
 
-def _encode_once(data: WindowDataset, rows: np.ndarray, encoding: Encoding) -> tuple | None:
-    """x, y and state of every row of a relative-target split, if they fit in CACHE_BYTES."""
+def _encode_once(
+    data: WindowDataset, rows: np.ndarray, encoding: Encoding, draws: int | None
+) -> tuple | None:
+    """x, y and state of every row of a relative-target split, if they fit in CACHE_BYTES and
+    the run draws at least as many windows as there are (`draws`; None: it reads them all)."""
     per_window = 4 * (data.input_steps * encoding.features + 2 * data.horizon) + 8 * 6
     if encoding.target == "absolute" or len(rows) * per_window > CACHE_BYTES:
         return None  # absolute: gathered from the scaled arrays, as cheap as a copy
+    if draws is not None and len(rows) > draws:
+        return None  # a pool larger than the epochs draw: encoded batch by batch as drawn
     parts = [data.batch(rows[i : i + 4096], encoding) for i in range(0, len(rows), 4096)]
     return tuple(torch.cat(column) for column in zip(*parts, strict=True))
 
@@ -78,8 +84,15 @@ def _priors(folder: Path) -> tuple[TrafficPrior, tuple[TrafficPrior, ...]]:
 
 
 def load_split(
-    windows: PreparedWindows, split: str, spec: RunSpec, limit: int | None, encoding: Encoding
+    windows: PreparedWindows,
+    split: str,
+    spec: RunSpec,
+    limit: int | None,
+    encoding: Encoding,
+    draws: int | None = None,
 ) -> RunSplit:
+    """A split's windows (a seeded sample of `limit`), encoded once unless the run draws fewer
+    (`draws`: epochs × epoch_windows), with their physics targets."""
     data = WindowDataset(Path(windows.folder), split, spec.horizon, windows.input_steps)
     if len(data) == 0:
         raise ValueError(
@@ -89,12 +102,12 @@ def load_split(
     rows = np.arange(len(data))
     if limit is not None and len(rows) > limit:
         rows = np.sort(np.random.default_rng(spec.seed).choice(rows, size=limit, replace=False))
-    encoded = _encode_once(data, rows, encoding)
-    targets = None
-    if spec.physics_order > 0:
-        state = encoded[2] if encoded else data.batch(rows)[2]
-        targets = encoding.physics_targets(state, spec.physics_order, spec.earth, spec.kinematics)
-    return RunSplit(data, rows, targets, encoded)
+    encoded = _encode_once(data, rows, encoding, draws)
+    physics = (spec.physics_order, spec.earth, spec.kinematics) if spec.physics_order else None
+    if physics is None or (encoded is None and draws is not None and len(rows) > draws):
+        return RunSplit(data, rows, None, encoded, physics)  # targets, if any, per batch
+    state = encoded[2] if encoded else data.batch(rows)[2]
+    return RunSplit(data, rows, encoding.physics_targets(state, *physics), encoded)
 
 
 CHUNK_BATCHES = 64  # gather this many batches at once: fewer, larger copies than per batch
@@ -113,6 +126,8 @@ def batches(
             x, y, state = (column[idx] for column in split.encoded)
         x, y = x.to(device), y.to(device)
         targets = None if split.targets is None else split.targets.select(idx, device)
+        if split.targets is None and split.physics is not None:
+            targets = encoding.physics_targets(state, *split.physics).select(slice(None), device)
         for start in range(0, len(idx), batch_size):
             end = start + batch_size
             part = None if targets is None else PhysicsTargets(targets.offsets[start:end])

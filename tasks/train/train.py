@@ -113,7 +113,8 @@ def train_one(
     weights = step_weights(spec.loss_horizons, spec.model_horizon)
     weights = None if weights is None else weights.to(config.device)
     fit = Fit(spec, config, encoding_for(windows, spec), weights)
-    train = load_split(windows, "train", spec, config.max_train_windows, fit.encoding)
+    draws = config.epoch_windows * config.epochs if config.epoch_windows else None
+    train = load_split(windows, "train", spec, config.max_train_windows, fit.encoding, draws)
     validation = load_split(windows, "validation", spec, config.validation_limit(), fit.encoding)
     test = load_split(windows, "test", spec, None, fit.encoding)
     outputs = outputs_per_step(config.output)
