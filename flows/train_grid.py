@@ -134,8 +134,7 @@ def train_flow(
     )
     completed = [r.run_id for r in runs if r.run_id not in failed]
     started = time.perf_counter()
-    horizons, limit = sorted(config.grid.horizons), config.train.validation_limit()
-    metrics = evaluate_task(data_dir, version, windows, horizons, completed, limit)
+    metrics = evaluate_task(data_dir, version, windows, sorted(config.grid.horizons), completed)
     if failed and raise_failed:
         raise GridFailed(failed_runs_text(failed, len(runs)) + " (see `vessel-pinn status`)")
     summary = {"data_version": version, "runs": len(runs), "trained": len(todo)}

@@ -26,14 +26,10 @@ from tasks.runs.regions import Regions
 from tasks.runs.spec import PreparedWindows, RunSpec
 
 
-def baseline_forecasts(
-    data: WindowDataset, rule: Rule, step_s: float, rows: np.ndarray | None = None
-) -> Iterator[Forecasts]:
-    """A baseline's forecasts of the windows `rows` of `data` (all: None), in batches (lat/lon
-    degrees)."""
-    every = np.arange(len(data)) if rows is None else rows
-    for start in range(0, len(every), 4096):
-        rows = every[start : start + 4096]
+def baseline_forecasts(data: WindowDataset, rule: Rule, step_s: float) -> Iterator[Forecasts]:
+    """A baseline's forecasts of every window of `data`, in batches (lat/lon degrees)."""
+    for start in range(0, len(data), 4096):
+        rows = np.arange(start, min(start + 4096, len(data)))
         _, _, state = data.batch(rows)
         state = state.numpy()
         pred = rule(state, data.horizon, step_s)  # (B, H, 2) degrees
@@ -51,27 +47,12 @@ def mean_ade_m(batches: list[Forecasts]) -> float:
     return float(np.concatenate([e.mean(axis=1) for e in errors]).mean()) if errors else 0.0
 
 
-def validation_sample(windows: int, limit: int | None) -> np.ndarray:
-    """The validation rows a baseline is scored on: all, or the seeded sample of `limit` that a
-    seed-0 model validates on (`[train] max_validation_windows`)."""
-    rows = np.arange(windows)
-    if limit is None or windows <= limit:
-        return rows
-    return np.sort(np.random.default_rng(0).choice(rows, size=limit, replace=False))
-
-
 def baseline_predictions(
-    validation: WindowDataset,
-    test: WindowDataset,
-    rule: Rule,
-    step_s: float,
-    limit: int | None = None,
+    validation: WindowDataset, test: WindowDataset, rule: Rule, step_s: float
 ) -> tuple[pl.DataFrame, Regions, float, pl.DataFrame]:
-    """A baseline's test predictions with regions calibrated on validation (`limit`: on its
-    sample), those regions, its validation ADE (m) and each validation vessel's (what the
-    verdict's model must beat)."""
-    rows = validation_sample(len(validation), limit)
-    val = list(baseline_forecasts(validation, rule, step_s, rows))
+    """A baseline's test predictions with regions calibrated on validation, those regions, its
+    validation ADE (m) and each validation vessel's (what the verdict's model must beat)."""
+    val = list(baseline_forecasts(validation, rule, step_s))
     regions = fit_regions(val, step_s)
     frame = predictions_frame(baseline_forecasts(test, rule, step_s), test, regions, step_s)
     return frame, regions, mean_ade_m(val), validation_vessels(val, validation)
@@ -89,13 +70,13 @@ def _write_baseline(
 
 
 def _score_baseline(
-    data_dir: Path, run: PlannedRun, rule: Rule, windows: PreparedWindows, limit: int | None
+    data_dir: Path, run: PlannedRun, rule: Rule, windows: PreparedWindows
 ) -> dict[str, Any]:
     """Score one baseline at its horizon and write its run folder; its result."""
     started, folder, horizon = time.perf_counter(), Path(windows.folder), run.spec.horizon
     val = WindowDataset(folder, "validation", horizon, windows.input_steps)
     test = WindowDataset(folder, "test", horizon, windows.input_steps)
-    frame, regions, val_ade, vessels = baseline_predictions(val, test, rule, windows.step_s, limit)
+    frame, regions, val_ade, vessels = baseline_predictions(val, test, rule, windows.step_s)
     out = RunFolder.of(data_dir, run.run_id)
     result = {
         "seconds": time.perf_counter() - started,
@@ -116,16 +97,13 @@ def score_baselines(
     data_version: str,
     windows: PreparedWindows,
     horizons: list[int],
-    limit: int | None = None,
 ) -> list[str]:
-    """Every baseline on the same test windows as the models, its validation ADE on the seeded
-    sample of `limit` windows the models validate on (all: None); their ids."""
+    """Every baseline on the same test windows as the models (validation ADE too); their ids."""
     ids, code = [], code_version()
-    sample = f"-v{limit}" if limit else ""
     rules = baseline_rules(Path(windows.folder))
     for (name, rule), horizon in itertools.product(rules.items(), horizons):
         run = PlannedRun(
-            f"baseline-{name}-h{horizon}-{data_version[:8]}-{code[:6]}{sample}",
+            f"baseline-{name}-h{horizon}-{data_version[:8]}-{code[:6]}",
             RunSpec(name, "none", 0, 0.0, horizon, 0, target="none"),
             kind="baseline",
             code_version=code,
@@ -134,7 +112,7 @@ def score_baselines(
         if RunFolder.of(data_dir, run.run_id).validation_vessels() is None:
             result = None  # scored before validation vessels were kept: scored again (seconds)
         if result is None:
-            result = _score_baseline(data_dir, run, rule, windows, limit)
+            result = _score_baseline(data_dir, run, rule, windows)
         record_run(con, run, data_version, result, None)
         ids.append(run.run_id)
     return ids
@@ -202,14 +180,12 @@ def evaluate_task(
     windows: PreparedWindows,
     horizons: list[int],
     run_ids: list[str],
-    limit: int | None = None,
 ) -> int:
-    """Score the baselines (validation: on the models' sample of `limit` windows), rebuild the
-    metric tables over the grid's runs; metric rows."""
+    """Score the baselines, rebuild the metric tables over the grid's runs; metric rows."""
     from prefect.artifacts import create_table_artifact  # Prefect only when a flow runs this
 
     with warehouse.connect(Path(data_dir)) as con:
-        baselines = score_baselines(con, Path(data_dir), data_version, windows, horizons, limit)
+        baselines = score_baselines(con, Path(data_dir), data_version, windows, horizons)
         rows = build_metrics(con, [*run_ids, *baselines])
         headline = warehouse.run_query(con, "report_headline", {"rows": ARTIFACT_ROWS}).to_pylist()
     description = "Case 1 test metrics, λ chosen on validation; skill against the best baseline"
