@@ -26,6 +26,8 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
+from bench.scale import folder_bytes, tree_peak  # noqa: E402  (after the repository is on the path)
+
 GULF = REPO.parent / "shared" / "data" / "marinecadastre" / "AIS_2020_01_01_gulf.zip"
 MONTHLY = REPO / "flows" / "configs" / "monthly.toml"
 BENCH_OVERRIDES = {
@@ -98,30 +100,13 @@ def one_month(dump: str, config_path: str, data_dir: str, build_dir: str) -> dic
     return {"seconds": seconds, "stopped": None}
 
 
-def folder_bytes(path: Path) -> int:
-    return sum(p.stat().st_size for p in Path(path).rglob("*") if p.is_file())
-
-
-def _tree_peak(pid: int, stop: threading.Event, peak: list[int]) -> None:
-    import psutil
-
-    root = psutil.Process(pid)
-    while not stop.is_set():
-        try:
-            members = [root, *root.children(recursive=True)]
-            peak[0] = max(peak[0], sum(m.memory_info().rss for m in members))
-        except psutil.Error:
-            pass
-        stop.wait(0.2)
-
-
 def measured(args: list[str]) -> tuple[dict, float, int]:
     """Run this file with `args` in a child: its JSON answer, wall seconds, peak tree RSS."""
     started, stop, peak = time.perf_counter(), threading.Event(), [0]
     proc = subprocess.Popen(
         [sys.executable, __file__, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE
     )
-    sampler = threading.Thread(target=_tree_peak, args=(proc.pid, stop, peak), daemon=True)
+    sampler = threading.Thread(target=tree_peak, args=(proc, stop, peak), daemon=True)
     sampler.start()
     out, err = proc.communicate()
     stop.set()
@@ -201,7 +186,7 @@ def run_months(day, tmp: Path, months: int, rows: int) -> None:
             base = {"prepare": answer["seconds"]["prepare"], "wall": wall}
         incremental[k] = answer["seconds"].get("prepare")
         print_month(k, answer, wall, peak, swept_bytes(data), base)
-    for k in sorted({2, months} - {1}):
+    for k in sorted(k for k in {2, months} if 2 <= k <= months):
         full = full_prepare(dumps[:k], config, tmp / f"full-{k}")
         print(
             f"\nat {k} months: incremental prepare of month {k} {incremental[k]:.1f} s, full "
