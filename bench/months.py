@@ -19,14 +19,13 @@ import json
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 import tomllib
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
-from bench.scale import folder_bytes, tree_peak  # noqa: E402  (after the repository is on the path)
+from bench.scale import folder_bytes, sampled_run  # noqa: E402  (after the repository is on the path)
 
 GULF = REPO.parent / "shared" / "data" / "marinecadastre" / "AIS_2020_01_01_gulf.zip"
 MONTHLY = REPO / "flows" / "configs" / "monthly.toml"
@@ -102,18 +101,8 @@ def one_month(dump: str, config_path: str, data_dir: str, build_dir: str) -> dic
 
 def measured(args: list[str]) -> tuple[dict, float, int]:
     """Run this file with `args` in a child: its JSON answer, wall seconds, peak tree RSS."""
-    started, stop, peak = time.perf_counter(), threading.Event(), [0]
-    proc = subprocess.Popen(
-        [sys.executable, __file__, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE
-    )
-    sampler = threading.Thread(target=tree_peak, args=(proc, stop, peak), daemon=True)
-    sampler.start()
-    out, err = proc.communicate()
-    stop.set()
-    sampler.join()
-    if proc.returncode:
-        sys.exit(f"{' '.join(args[:2])} failed:\n{err.decode()[-3000:]}")
-    return json.loads(out.decode().strip().splitlines()[-1]), time.perf_counter() - started, peak[0]
+    out, seconds, peak = sampled_run([sys.executable, __file__, *args])
+    return json.loads(out.decode().strip().splitlines()[-1]), seconds, peak
 
 
 def full_prepare(dumps: list[Path], config: Path, data: Path) -> float:

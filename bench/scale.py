@@ -44,18 +44,24 @@ def tree_peak(proc, stop: threading.Event, peak: list[int]) -> None:
         stop.wait(0.2)
 
 
-def run_stage(args: list[str]) -> tuple[float, int]:
-    """Seconds and peak tree RSS (bytes) of one CLI command; stops the bench if it fails."""
+def sampled_run(argv: list[str]) -> tuple[bytes, float, int]:
+    """Stdout, seconds and peak tree RSS (bytes) of one command; stops the bench if it fails."""
     started, stop, peak = time.perf_counter(), threading.Event(), [0]
-    proc = subprocess.Popen([str(CLI), *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     sampler = threading.Thread(target=tree_peak, args=(proc, stop, peak), daemon=True)
     sampler.start()
-    _, err = proc.communicate()
+    out, err = proc.communicate()
     stop.set()
     sampler.join()
     if proc.returncode:
-        sys.exit(f"{' '.join(args[:2])} failed:\n{err.decode()[-2000:]}")
-    return time.perf_counter() - started, peak[0]
+        sys.exit(f"{' '.join(argv[1:3])} failed:\n{err.decode()[-3000:]}")
+    return out, time.perf_counter() - started, peak[0]
+
+
+def run_stage(args: list[str]) -> tuple[float, int]:
+    """Seconds and peak tree RSS (bytes) of one CLI command; stops the bench if it fails."""
+    _, seconds, peak = sampled_run([str(CLI), *args])
+    return seconds, peak
 
 
 def measure(zip_path: Path, rows: int, data: Path) -> float:
