@@ -48,8 +48,9 @@ def trip_points_flow(
     return [future.result() for future in futures]
 
 
-def _trip_points(config: Config, data_dir: Path, staging: str) -> dict[str, int]:
-    """Export the trips the cache lacks, build them where they are cheapest, merge the rest."""
+def _trip_points(config: Config, data_dir: Path, staging: str) -> tuple[dict[str, int], str]:
+    """Export the trips the cache lacks, build them where they are cheapest, merge the rest;
+    the trip counts and the cache."""
     cache = str(cache_dir(data_dir, config.interpolate, config.segments))
     count = config.executor.prepare_buckets
     buckets, points = export_buckets_task(data_dir, staging, count, cache, config.warehouse)
@@ -58,7 +59,8 @@ def _trip_points(config: Config, data_dir: Path, staging: str) -> dict[str, int]
     built = trip_points_flow.with_options(task_runner=runner)(
         staging, buckets, config.interpolate, config.segments
     )
-    return combine_task(data_dir, staging, cache, built, config.segments, config.warehouse)
+    combined = combine_task(data_dir, staging, cache, built, config.segments, config.warehouse)
+    return combined, cache
 
 
 def _sql_stages(
@@ -96,11 +98,11 @@ def prepare_flow(config: Config, data_dir: Path, until: Until = "windows") -> di
     if until != "windows":
         return {"data_version": version, "status": f"built until {until}", "stages": stages}
     staging = staging_task(data_dir, version)
-    dropped = _trip_points(config, data_dir, staging)
-    gate("fct_trip_points", {"staging": staging})
+    dropped, trip_cache = _trip_points(config, data_dir, staging)
+    gate("fct_trip_points", {"staging": staging, "trip_cache": trip_cache})
     positions = month_positions_task(data_dir, config.warehouse)
     split = split_task(staging, config.split, config.segments.min_duration_h, positions)
-    windows = windows_task(staging, config.windows, config.interpolate.step_s)
+    windows = windows_task(data_dir, staging, config.windows, config.interpolate.step_s)
     gate("fct_windows", {"staging": staging})
     longest = max(config.windows.horizons)
     traffic_prior_task(

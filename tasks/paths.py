@@ -64,6 +64,10 @@ class DataDir:
         """`cache/prior_parts/<settings digest>/`: the traffic prior's sums, one file a month."""
         return self.root / CACHE / "prior_parts" / key
 
+    def window_facts(self, key: str) -> Path:
+        """`cache/window_facts/<settings digest>/`: each segment's window facts, by its points."""
+        return self.root / CACHE / "window_facts" / key
+
     @property
     def runs(self) -> Path:
         """`runs/`: one folder per trained run."""

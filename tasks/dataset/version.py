@@ -21,6 +21,7 @@ SHAPING_CODE = (  # by package: a file added or moved inside one is in the diges
     "tasks.prepare.trip_points",
     "tasks.prepare.split",
     "tasks.prepare.windows",
+    "tasks.prepare.window_facts",
     "tasks.prepare.traffic_cells",
     "tasks.prepare.prior_parts",
     "tasks.dataset",

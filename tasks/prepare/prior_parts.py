@@ -85,7 +85,10 @@ KEPT_SUMS = 3  # running sums kept: a month this far back can change (a cut, a l
 def running_sums(folder: Path, parts: list[Path], options: dict) -> Path:
     """The sums of every month (`parts`, in month order), added one month at a time from the
     last running sums kept whose months' parts are unchanged; the last KEPT_SUMS running sums
-    are kept, named by the parts up to them, every other file of the folder deleted."""
+    are kept, named by the parts up to them, every other file of the folder deleted. Each key
+    is once in the sums and at most once in the part: two values added, in whichever order,
+    are the same bits, so an addition may use two threads."""
+    options = options | {"threads": BUILDS_AT_ONCE}
     if not parts:
         raise ValueError(f"{folder}: no training or validation points to build the prior from")
     names, chain = [], ""

@@ -1,6 +1,7 @@
 """Three months prepared one at a time give exactly what one prepare of all three gives."""
 
 from datetime import datetime
+from pathlib import Path
 
 import numpy as np
 import polars as pl
@@ -49,14 +50,24 @@ def months(tmp_path_factory):
 def prepared_contents(data, version):
     folder = data / "prepared" / version
     tables = {p.name: pl.read_parquet(p) for p in folder.glob("*.parquet")}
-    return tables | {p.name: np.load(p) for p in folder.glob("*.npy")}
+    fitted = {name: (folder / name).read_text() for name in ("scaler.json", "target_stats.json")}
+    return tables | {p.name: np.load(p) for p in folder.glob("*.npy")} | fitted
+
+
+SAME = {".npy": np.array_equal, ".json": str.__eq__, ".parquet": pl.DataFrame.equals}
+
+
+def assert_same_contents(expected: dict, got: dict) -> None:
+    """Every prepared file of `expected` is in `got`, the same to the bit."""
+    for name, content in expected.items():
+        assert SAME[Path(name).suffix](content, got[name]), name
 
 
 def fct_rows(data):
     return {name: query(data, f"select * from {name} order by all") for name in FCT_TABLES}
 
 
-GATED = ("stg_positions", "int_positions_clean", "int_trips")
+GATED = ("stg_positions", "int_positions_clean", "int_trips", "fct_trip_points")
 
 
 def gate_scopes(data):
@@ -94,9 +105,7 @@ def test_three_months_one_at_a_time_equal_one_prepare_of_all(months, tmp_path):
     incremental = prepared_contents(one_by_one, full["data_version"])
     complete = prepared_contents(at_once, full["data_version"])
     assert sorted(incremental) == sorted(complete) and len(complete) >= 9
-    for name, table in complete.items():
-        same = np.array_equal if name.endswith(".npy") else pl.DataFrame.equals
-        assert same(table, incremental[name]), name
+    assert_same_contents(complete, incremental)
     assert fct_rows(one_by_one) == fct_rows(at_once)
     assert {gate: scope for gate, (scope, _) in gate_scopes(at_once).items()} == dict.fromkeys(
         GATED, "all rows"
@@ -106,6 +115,9 @@ def test_three_months_one_at_a_time_equal_one_prepare_of_all(months, tmp_path):
     assert scoped["stg_positions"] == ("the months cleaned now: 2020-12", december[0][0])
     assert scoped["int_positions_clean"][0] == "the months not yet checked: 2020-12"
     assert scoped["int_trips"][0] == "all rows"
+    trip_points = scoped["fct_trip_points"]  # December's trips and those crossing into it
+    assert trip_points[0].startswith("the trips not passed before: ")
+    assert 0 < trip_points[1] < gate_scopes(at_once)["fct_trip_points"][1]
     assert [s.removed for s in outcomes[-1]["stages"]] == [s.removed for s in full["stages"]]
 
 
@@ -131,9 +143,7 @@ def test_a_late_month_is_cleaned_from_its_batch_on_and_equals_one_prepare_of_all
     assert [s.removed for s in outcomes[-1]["stages"]] == [s.removed for s in full["stages"]]
     assert fct_rows(late) == fct_rows(at_once)
     incremental = prepared_contents(late, full["data_version"])
-    for name, table in prepared_contents(at_once, full["data_version"]).items():
-        same = np.array_equal if name.endswith(".npy") else pl.DataFrame.equals
-        assert same(table, incremental[name]), name
+    assert_same_contents(prepared_contents(at_once, full["data_version"]), incremental)
 
 
 def clean_rows(data, month):
@@ -201,9 +211,7 @@ def test_a_time_split_prepared_month_by_month_equals_one_prepare_of_all(months, 
     incremental = prepared_contents(one_by_one, full["data_version"])
     complete = prepared_contents(at_once, full["data_version"])
     assert sorted(incremental) == sorted(complete) and "traffic_cells.parquet" in complete
-    for name, table in complete.items():
-        same = np.array_equal if name.endswith(".npy") else pl.DataFrame.equals
-        assert same(table, incremental[name]), name
+    assert_same_contents(complete, incremental)
     assert fct_rows(one_by_one) == fct_rows(at_once)
     split = query(at_once, "select split, count(*) from fct_segments group by all order by all")
     assert {name for name, _ in split} == {"train", "validation", "test"}

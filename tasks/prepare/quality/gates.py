@@ -28,6 +28,7 @@ from tasks.prepare.quality.suites import (
     summary,
     validate,
 )
+from tasks.prepare.trip_points import trip_cache
 from tasks.trajectory.kinematics import FEATURES
 
 TIMESTAMP_TYPES = ["datetime64[us]", "datetime64[ns]"]
@@ -152,9 +153,23 @@ def _stage_views(con: duckdb.DuckDBPyConnection, staging: Path, files: dict[str,
         con.execute(f"create or replace temp view {view} as select * from read_parquet({path})")
 
 
+def _scope_to_new_trips(con: duckdb.DuckDBPyConnection, staging: Path, cache: Path) -> str:
+    """Shadow `fct_trip_points` with the trips from cache parts that have not passed this gate,
+    when some have (those rows are as they were when they passed it)."""
+    trips = trip_cache.unchecked_trips(cache)
+    if trips is None:
+        return ALL_ROWS
+    params = {"trip_points_file": str(staging / TRIP_POINTS_FILE), "trip_ids": trips}
+    warehouse.build_temp(con, "gate_new_fct_trip_points", params, view_of="fct_trip_points")
+    return f"the trips not passed before: {len(trips):,}"
+
+
 def fct_trip_points(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> GateSpec:
-    """Interpolated points: finite, in range, uniform steps; motion mostly plausible."""
-    _stage_views(con, Path(p["staging"]), {"fct_trip_points": TRIP_POINTS_FILE})
+    """Interpolated points: finite, in range, uniform steps; motion mostly plausible (with a
+    trip cache, on the trips it has not passed before)."""
+    staging, cache = Path(p["staging"]), p.get("trip_cache")
+    _stage_views(con, staging, {"fct_trip_points": TRIP_POINTS_FILE})
+    scope = _scope_to_new_trips(con, staging, Path(cache)) if cache else ALL_ROWS
     gxe = _gx()
     between, mostly = gxe.ExpectColumnValuesToBeBetween, p["plausible_fraction"]
     columns = ("segment_id", "ts", *FEATURES)
@@ -176,7 +191,10 @@ def fct_trip_points(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> GateSp
     ]
     exact = [("check_non_finite_points", p), ("check_uniform_steps", p)]
     keys = ("segment_id", "ts")
-    return GateSpec("fct_trip_points", "fct_trip_points", expectations, exact, keys)
+    passed = (lambda _: trip_cache.mark_checked(Path(cache))) if cache else None
+    return GateSpec(
+        "fct_trip_points", "fct_trip_points", expectations, exact, keys, scope, on_pass=passed
+    )
 
 
 def fct_windows(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> GateSpec:

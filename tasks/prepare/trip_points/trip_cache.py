@@ -21,6 +21,7 @@ CACHE_CODE = (
     "models.geodesy",
 )
 INDEX_FILE = "index.parquet"
+CHECKED_FILE = "checked.json"  # the parts whose trips passed the fct_trip_points gate
 INDEX_SCHEMA = {
     "trip_id": pl.Int64,
     "n_points": pl.Int64,
@@ -81,6 +82,27 @@ def write_index(folder: Path, index: pl.DataFrame) -> None:
     for part in Path(folder).glob("part-*.parquet"):
         if part.name not in named:
             part.unlink()
+
+
+def _kept_parts(folder: Path) -> pl.DataFrame:
+    return read_index(folder).filter(pl.col("outcome") == KEPT).select("trip_id", "part")
+
+
+def unchecked_trips(folder: Path) -> list[int] | None:
+    """The current trips whose part has not passed the trip-points gate; None when no part of
+    them has (every trip is new to it)."""
+    path = Path(folder) / CHECKED_FILE
+    checked = set(json.loads(path.read_text())) if path.exists() else set()
+    kept = _kept_parts(folder)
+    if not checked & set(kept["part"]):
+        return None
+    return kept.filter(~pl.col("part").is_in(sorted(checked)))["trip_id"].to_list()
+
+
+def mark_checked(folder: Path) -> None:
+    """Record the parts the current trips come from as having passed the trip-points gate."""
+    parts = sorted(set(_kept_parts(folder)["part"]))
+    atomic.write_text(Path(folder) / CHECKED_FILE, json.dumps(parts))
 
 
 def dropped_counts(index: pl.DataFrame) -> dict[str, int]:

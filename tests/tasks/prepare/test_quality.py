@@ -1,10 +1,16 @@
 """Gates: GX suites and exact DuckDB checks pass on clean tables and name what breaks."""
 
+import json
+from datetime import datetime
+
+import polars as pl
 import pytest
 
 from tasks.cleaning import sql_stages
 from tasks.config import CleanConfig, Config, QualityConfig
+from tasks.dataset.files import TRIP_POINTS_FILE
 from tasks.prepare.quality import gates, suites
+from tasks.prepare.trip_points import trip_cache
 from tests.rows import clean, row
 
 CLEAN = CleanConfig(ship_types="all", min_points=3)
@@ -110,3 +116,52 @@ def test_a_column_the_suite_names_that_is_missing_fails_the_gate(built):
     result = validate_table(built, "stg_positions")
     failed = [(c.expectation, c.column) for c in result.failures()]
     assert failed == [("expect_column_to_exist", "source_file")]
+
+
+def staged_trip_points(staging, broken_trip=None):
+    """Two trips of ten points two minutes apart; `broken_trip` gets a NaN speed."""
+    rows = []
+    for trip in (1, 2):
+        for i in range(10):
+            sog = float("nan") if trip == broken_trip and i == 3 else 5.0
+            rows.append(
+                {"segment_id": trip, "ts": datetime(2020, 1, 1, trip, 2 * i), "lat": 29.0}
+                | {"lon": -90.0 + 0.01 * i, "sog_mps": sog, "cog_deg": 90.0}
+                | {"accel_mps2": 0.0, "cog_rate_dps": 0.0}
+            )
+    staging.mkdir(parents=True, exist_ok=True)
+    pl.DataFrame(rows).write_parquet(staging / TRIP_POINTS_FILE)
+
+
+def cached_trips(cache, checked):
+    """A trip cache naming trip 1 in part A and trip 2 in part B; `checked`: parts passed."""
+    index = {"trip_id": [1, 2], "n_points": [10, 10], "digest": [7, 8], "outcome": ["kept"] * 2}
+    trip_cache.write_index(cache, pl.DataFrame(index | {"part": ["A", "B"]}))
+    (cache / trip_cache.CHECKED_FILE).unlink(missing_ok=True)
+    if checked is not None:
+        (cache / trip_cache.CHECKED_FILE).write_text(json.dumps(checked))
+
+
+def trip_points_gate(con, staging, cache):
+    spec = gates.GATES["fct_trip_points"](con, PARAMS | {"staging": staging, "trip_cache": cache})
+    return spec, suites.validate(con, spec, QualityConfig())
+
+
+def test_the_trip_points_gate_checks_the_trips_of_parts_it_has_not_passed(con, tmp_path):
+    staging, cache = tmp_path / "staging", tmp_path / "cache"
+    staged_trip_points(staging, broken_trip=1)  # trip 1 is broken, but its part passed before
+    cached_trips(cache, checked=["A"])
+    spec, result = trip_points_gate(con, staging, cache)
+    assert result.success and result.rows_total == 10  # trip 2 alone
+    assert spec.scope == "the trips not passed before: 1"
+    spec.on_pass(con)
+    assert json.loads((cache / trip_cache.CHECKED_FILE).read_text()) == ["A", "B"]
+    cached_trips(cache, checked=None)  # no part passed: every row is checked
+    spec, result = trip_points_gate(con, staging, cache)
+    assert not result.success and result.rows_total == 20 and spec.scope == suites.ALL_ROWS
+    staged_trip_points(staging, broken_trip=2)
+    cached_trips(cache, checked=["A"])
+    spec, result = trip_points_gate(con, staging, cache)
+    failed = {c.expectation for c in result.failures()}
+    assert "check_non_finite_points" in failed and not result.success  # nothing is marked
+    assert json.loads((cache / trip_cache.CHECKED_FILE).read_text()) == ["A"]
