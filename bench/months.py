@@ -6,7 +6,9 @@ same vessels come back every month). Month after month, in one data dir, each du
 the monthly run in one process under one local Prefect API (as `vessel-pinn run`): ingest,
 prepare, train (the grid, time split), evaluate, report, each timed. The config is
 `flows/configs/monthly.toml` with its grid cut to one small model (BENCH_OVERRIDES), so training
-measures the run's cost, not the grid's size. Per month it prints each stage's seconds, the
+measures the run's cost, not the grid's size. Per month it prints each stage's seconds (the
+prepare's: the median of three runs of the same incremental prepare, two of them on copies of
+the data dir made just before; `whole` is the month's own run, the copies' not counted), the
 peak RSS of the month's process tree, the data dir's size before and after `vessel-pinn gc
 --yes` (run after every month, as a deployment that keeps its disk in check would), and the
 ratio of month k's prepare and whole run to month 2's. Then a full prepare of the same months
@@ -16,6 +18,8 @@ month. Prints; asserts nothing.
 
 import argparse
 import json
+import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -64,8 +68,35 @@ def bench_config(out: Path) -> Path:
     return out
 
 
+PREPARE_RUNS = 3  # a month's prepare: the median of the run and of runs on copies made before
+
+
+def repeated_prepare(prepare, data: Path) -> tuple[dict, float, float]:
+    """`prepare(data)`'s outcome, the median seconds of it and of PREPARE_RUNS − 1 runs of the
+    same prepare on copies of `data` made just before it (seconds on a shared machine vary by a
+    fifth from run to run; a month's prepare can run only once on its own data dir), and the
+    seconds the copies and their runs took."""
+    started = time.perf_counter()
+    copies = [data.with_name(f"{data.name}-copy{i}") for i in range(PREPARE_RUNS - 1)]
+    for copy in copies:
+        shutil.copytree(data, copy, symlinks=True)
+    try:
+        began = time.perf_counter()
+        outcome = prepare(data)  # month 1 of a time split raises here: no copy is prepared
+        seconds = [time.perf_counter() - began]
+        for copy in copies:
+            began = time.perf_counter()
+            prepare(copy)
+            seconds.append(time.perf_counter() - began)
+    finally:
+        for copy in copies:
+            shutil.rmtree(copy, ignore_errors=True)
+    return outcome, statistics.median(seconds), time.perf_counter() - started - seconds[0]
+
+
 def one_month(dump: str, config_path: str, data_dir: str, build_dir: str) -> dict:
-    """Run one month through ingest, prepare, train, evaluate and report; seconds of each."""
+    """Run one month through ingest, prepare, train, evaluate and report; seconds of each (the
+    prepare's: `repeated_prepare`)."""
     from flows.edge import setup_output
 
     setup_output(verbose=False, quiet=True)
@@ -83,7 +114,7 @@ def one_month(dump: str, config_path: str, data_dir: str, build_dir: str) -> dic
         seconds["start-up"] = time.perf_counter() - started
         for stage, call in (
             ("ingest", lambda: ingest_flow([dump], config, data)),
-            ("prepare", lambda: prepare_flow(config, data)),
+            ("prepare", lambda: repeated_prepare(lambda d: prepare_flow(config, d), data)),
             ("train", lambda: train_flow(config, data)),
             ("report", lambda: report_flow(config, data, Path(build_dir))),
         ):
@@ -93,6 +124,8 @@ def one_month(dump: str, config_path: str, data_dir: str, build_dir: str) -> dic
             except Exception as exc:  # month 1 of a time split: one clear line, then stop
                 return {"seconds": seconds, "stopped": f"{stage}: {exc}".splitlines()[0]}
             seconds[stage] = time.perf_counter() - began
+            if stage == "prepare":
+                outcome, seconds[stage], seconds["repeats"] = outcome
             if stage == "train":  # the evaluation is the train flow's last task
                 seconds["evaluate"] = outcome["evaluate_s"]
                 seconds["train"] -= outcome["evaluate_s"]
@@ -171,6 +204,7 @@ def run_months(day, tmp: Path, months: int, rows: int) -> None:
         write_month(day, dumps[-1], f"{2020 + (k - 1) // 12}-{(k - 1) % 12 + 1:02d}", rows)
         args = ["--one", str(dumps[-1]), str(config), str(data), str(tmp / "build")]
         answer, wall, peak = measured(args)
+        wall -= answer["seconds"].get("repeats", 0.0)  # the month's run, less the repeats
         if k == 2:
             base = {"prepare": answer["seconds"]["prepare"], "wall": wall}
         incremental[k] = answer["seconds"].get("prepare")
