@@ -161,12 +161,21 @@ def segment_facts(
     return pl.concat(parts)
 
 
+def _readable(path: Path) -> pl.DataFrame | None:
+    """A facts file, or None (and the file deleted: it is only a cache) if it cannot be read."""
+    try:
+        return pl.read_parquet(path, glob=False)
+    except (OSError, pl.exceptions.PolarsError):
+        path.unlink(missing_ok=True)
+        return None
+
+
 def _read(folder: Path) -> pl.DataFrame | None:
     """Every segment's facts kept in `folder`, those with sums first."""
-    files = sorted(folder.glob("facts-*.parquet"))
-    if not files:
+    frames = [f for f in map(_readable, sorted(folder.glob("facts-*.parquet"))) if f is not None]
+    if not frames:
         return None
-    facts = pl.read_parquet(files).sort(pl.col(INPUT_COLUMNS[0]).is_null(), maintain_order=True)
+    facts = pl.concat(frames).sort(pl.col(INPUT_COLUMNS[0]).is_null(), maintain_order=True)
     return facts.unique("digest", keep="first", maintain_order=True)
 
 

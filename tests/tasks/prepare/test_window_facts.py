@@ -102,3 +102,12 @@ def test_statistics_from_the_sums_are_those_of_every_training_window():
         assert np.allclose(stats.std[frame], direct.std[frame], rtol=1e-7)
     for key, scale in stats.output_scale_m.items():
         assert abs(scale / direct.output_scale_m[key] - 1) < 1e-9, key
+
+
+def test_an_unreadable_facts_file_is_dropped_and_its_facts_computed_again(tmp_path):
+    cache, arrays = tmp_path / "facts", split_arrays(track_points(LENGTHS), labels(SPLITS))
+    first = build_windows(arrays, CONFIG, 120.0, cache)
+    (broken,) = cache.glob("facts-*.parquet")
+    broken.write_bytes(broken.read_bytes()[:100])  # a cut-off file: a crash, a full disk
+    assert same(build_windows(arrays, CONFIG, 120.0, cache), first)
+    assert [frame.height for frame in kept(cache).values()] == [len(LENGTHS)]
