@@ -114,9 +114,7 @@ def test_three_months_one_at_a_time_equal_one_prepare_of_all(months, tmp_path):
     december = query(one_by_one, "select count(*) from stg_positions where month = '2020-12'")
     assert scoped["stg_positions"] == ("the months cleaned now: 2020-12", december[0][0])
     assert scoped["int_positions_clean"][0] == "the months not yet checked: 2020-12"
-    trips = scoped["int_trips"]  # December, and the earlier months of vessels new to int_trips
-    assert trips[0].startswith("the vessel-months changed since it last passed: ")
-    assert 0 < trips[1] < gate_scopes(at_once)["int_trips"][1]
+    assert scoped["int_trips"][0] == "all rows"
     trip_points = scoped["fct_trip_points"]  # December's trips and those crossing into it
     assert trip_points[0].startswith("the trips not passed before: ")
     assert 0 < trip_points[1] < gate_scopes(at_once)["fct_trip_points"][1]

@@ -19,7 +19,6 @@ from tasks.dataset.files import (
     scaled_file,
 )
 from tasks.lazy_task import task
-from tasks.prepare.quality import trips_checked
 from tasks.prepare.quality.suites import (
     ALL_ROWS,
     GateFailed,
@@ -134,8 +133,7 @@ def int_positions_clean(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> Ga
 
 
 def int_trips(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> GateSpec:
-    """Trips: gaps within the limit (recomputed from ts) and enough points per vessel; the
-    suite on the vessel-months changed since it last passed, the exact checks on all rows."""
+    """Trips: gaps within the limit (recomputed from ts) and enough points per vessel."""
     gxe = _gx()
     gap = gxe.ExpectColumnValuesToBeBetween(column="gap_s", min_value=0, max_value=p["trip_gap_s"])
     expectations = [
@@ -145,12 +143,7 @@ def int_trips(con: duckdb.DuckDBPyConnection, p: dict[str, Any]) -> GateSpec:
         gap,
     ]
     exact = [("check_short_vessels", p), ("check_trip_gaps", p)]
-    changed, relation, scope = trips_checked.changed_rows(con), "int_trips", ALL_ROWS
-    if changed is not None:
-        relation = "gate_new_int_trips"
-        scope = f"the vessel-months changed since it last passed: {changed:,}"
-    passed = trips_checked.mark_passed
-    return GateSpec("int_trips", relation, expectations, exact, scope=scope, on_pass=passed)
+    return GateSpec("int_trips", "int_trips", expectations, exact)
 
 
 def _stage_views(con: duckdb.DuckDBPyConnection, staging: Path, files: dict[str, str]) -> None:

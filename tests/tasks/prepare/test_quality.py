@@ -165,23 +165,3 @@ def test_the_trip_points_gate_checks_the_trips_of_parts_it_has_not_passed(con, t
     failed = {c.expectation for c in result.failures()}
     assert "check_non_finite_points" in failed and not result.success  # nothing is marked
     assert json.loads((cache / trip_cache.CHECKED_FILE).read_text()) == ["A"]
-
-
-def trips_gate(con, **params):
-    spec = gates.GATES["int_trips"](con, PARAMS | params)
-    return spec, suites.validate(con, spec, QualityConfig())
-
-
-def test_the_trips_gate_checks_the_months_whose_rows_changed_since_it_passed(built):
-    spec, result = trips_gate(built)
-    assert spec.scope == suites.ALL_ROWS and result.rows_total == 5 and result.success
-    spec.on_pass(built)
-    spec, result = trips_gate(built)  # nothing changed: no row to check again
-    assert spec.scope == "the vessel-months changed since it last passed: 0"
-    assert result.rows_total == 0 and result.success
-    january = [row(minutes=60 * 24 * 40 + m) for m in range(3)]  # 2021-01-10: a new month
-    clean(built, [row(minutes=m) for m in range(5)] + january, min_points=3)
-    sql_stages.build_trips(built, CLEAN)
-    spec, result = trips_gate(built, min_points=6)  # 3 points in January, 8 in all
-    assert spec.scope == "the vessel-months changed since it last passed: 1"
-    assert result.rows_total == 3 and result.success  # the exact checks count every row
