@@ -11,7 +11,11 @@ prepare's: the median of three runs of the same incremental prepare, two of them
 the data dir made just before; `whole` is the month's own run, the copies' not counted), the
 peak RSS of the month's process tree, the data dir's size before and after `vessel-pinn gc
 --yes` (run after every month, as a deployment that keeps its disk in check would), and the
-ratio of month k's prepare and whole run to month 2's. Then a full prepare of the same months
+ratio of month k's prepare and whole run to month 2's. The prepare's ratio is to month 2's
+prepare measured again alongside month k's (`m2 now`: the median of three runs on copies of
+month 2's data dir as it was before its prepare, each right after one of month k's), since a
+shared machine's speed drifts by a fifth over minutes; the whole run's is to month 2's as it
+ran. Then a full prepare of the same months
 in a fresh data dir, at 2 months and at the last, against the incremental prepare of that
 month. Prints; asserts nothing.
 """
@@ -71,32 +75,52 @@ def bench_config(out: Path) -> Path:
 PREPARE_RUNS = 3  # a month's prepare: the median of the run and of runs on copies made before
 
 
-def repeated_prepare(prepare, data: Path) -> tuple[dict, float, float]:
-    """`prepare(data)`'s outcome, the median seconds of it and of PREPARE_RUNS − 1 runs of the
-    same prepare on copies of `data` made just before it (seconds on a shared machine vary by a
-    fifth from run to run; a month's prepare can run only once on its own data dir), and the
-    seconds the copies and their runs took."""
+def _timed(prepare, folder: Path) -> tuple[dict, float]:
+    began = time.perf_counter()
+    outcome = prepare(folder)
+    return outcome, time.perf_counter() - began
+
+
+def _on_a_copy(prepare, source: Path, copy: Path) -> float:
+    shutil.copytree(source, copy, symlinks=True)
+    try:
+        return _timed(prepare, copy)[1]
+    finally:
+        shutil.rmtree(copy, ignore_errors=True)
+
+
+def repeated_prepare(prepare, data: Path, reference: Path | None) -> tuple[dict, dict]:
+    """`prepare(data)`'s outcome and seconds: `prepare` the median of it and of PREPARE_RUNS − 1
+    runs of the same prepare on copies of `data` made just before it (a month's prepare runs
+    only once on its own data dir); `reference`, with a `reference` dir (month 2's data dir as
+    it was before its prepare), the median of as many runs of month 2's prepare, each on a fresh
+    copy right after one of this month's, so that the ratio of the two is measured at the same
+    time (a shared machine's speed drifts by a fifth over minutes); `repeats` what the copies
+    and the extra runs took."""
     started = time.perf_counter()
     copies = [data.with_name(f"{data.name}-copy{i}") for i in range(PREPARE_RUNS - 1)]
     for copy in copies:
         shutil.copytree(data, copy, symlinks=True)
+    own, month_2 = [], []
     try:
-        began = time.perf_counter()
-        outcome = prepare(data)  # month 1 of a time split raises here: no copy is prepared
-        seconds = [time.perf_counter() - began]
-        for copy in copies:
-            began = time.perf_counter()
-            prepare(copy)
-            seconds.append(time.perf_counter() - began)
+        outcome, first = _timed(prepare, data)  # month 1 of a time split raises here
+        for folder in [None, *copies]:
+            own.append(first if folder is None else _timed(prepare, folder)[1])
+            if reference is not None:
+                month_2.append(_on_a_copy(prepare, reference, data.with_name("reference")))
     finally:
         for copy in copies:
             shutil.rmtree(copy, ignore_errors=True)
-    return outcome, statistics.median(seconds), time.perf_counter() - started - seconds[0]
+    seconds = {"prepare": statistics.median(own), "repeats": time.perf_counter() - started - first}
+    return outcome, seconds | ({"reference": statistics.median(month_2)} if month_2 else {})
 
 
-def one_month(dump: str, config_path: str, data_dir: str, build_dir: str) -> dict:
+def one_month(
+    dump: str, config_path: str, data_dir: str, build_dir: str, snapshot: str, reference: str
+) -> dict:
     """Run one month through ingest, prepare, train, evaluate and report; seconds of each (the
-    prepare's: `repeated_prepare`)."""
+    prepare's: `repeated_prepare`, against `reference` unless it is "-"). A `snapshot` path
+    (unless "-") gets a copy of the data dir as it is before the prepare."""
     from flows.edge import setup_output
 
     setup_output(verbose=False, quiet=True)
@@ -104,6 +128,13 @@ def one_month(dump: str, config_path: str, data_dir: str, build_dir: str) -> dic
     from tasks.config import load_config
 
     config, data, seconds = load_config(config_path), Path(data_dir), {}
+    month_2 = None if reference == "-" else Path(reference)
+
+    def prepare() -> tuple[dict, dict]:
+        if snapshot != "-":
+            shutil.copytree(data, snapshot, symlinks=True)
+        return repeated_prepare(lambda d: prepare_flow(config, d), data, month_2)
+
     started = time.perf_counter()
     with shared_api(("flows.pipeline", "great_expectations")):
         from flows.ingest import ingest_flow
@@ -114,7 +145,7 @@ def one_month(dump: str, config_path: str, data_dir: str, build_dir: str) -> dic
         seconds["start-up"] = time.perf_counter() - started
         for stage, call in (
             ("ingest", lambda: ingest_flow([dump], config, data)),
-            ("prepare", lambda: repeated_prepare(lambda d: prepare_flow(config, d), data)),
+            ("prepare", prepare),
             ("train", lambda: train_flow(config, data)),
             ("report", lambda: report_flow(config, data, Path(build_dir))),
         ):
@@ -125,7 +156,8 @@ def one_month(dump: str, config_path: str, data_dir: str, build_dir: str) -> dic
                 return {"seconds": seconds, "stopped": f"{stage}: {exc}".splitlines()[0]}
             seconds[stage] = time.perf_counter() - began
             if stage == "prepare":
-                outcome, seconds[stage], seconds["repeats"] = outcome
+                outcome, timings = outcome
+                seconds |= timings
             if stage == "train":  # the evaluation is the train flow's last task
                 seconds["evaluate"] = outcome["evaluate_s"]
                 seconds["train"] -= outcome["evaluate_s"]
@@ -181,11 +213,14 @@ def print_month(
 ) -> None:
     seconds = answer["seconds"]
     cells = " ".join(f"{seconds.get(s, float('nan')):8.1f}" for s in STAGES)
+    own = seconds.get("prepare", float("nan")) if k == 2 else float("nan")
+    month_2 = seconds.get("reference", own)  # month 2's prepare, measured alongside
     ratios = "     –      –"
     if base and not answer["stopped"]:
-        ratios = f"{seconds['prepare'] / base['prepare']:6.2f} {wall / base['wall']:6.2f}"
+        ratios = f"{seconds['prepare'] / month_2:6.2f} {wall / base['wall']:6.2f}"
     sizes = f"{disk[0] / 1e6:8.1f} {disk[1] / 1e6:8.1f}"
-    print(f"{k:5d} {cells} {wall:8.1f} {peak / 1e9:7.2f} {sizes} {ratios}", flush=True)
+    row = f"{k:5d} {cells} {wall:8.1f} {peak / 1e9:7.2f} {sizes} {month_2:7.1f} {ratios}"
+    print(row, flush=True)
     if answer["stopped"]:
         print(f"      stopped at {answer['stopped']}", flush=True)
 
@@ -197,13 +232,15 @@ def run_months(day, tmp: Path, months: int, rows: int) -> None:
     config, data = bench_config(tmp / "monthly-bench.toml"), tmp / "data"
     print(f"config: monthly.toml with {json.dumps(BENCH_OVERRIDES)}")
     head = " ".join(f"{s:>8}" for s in STAGES)
-    print(f"\nmonth {head}    whole peak GB  data MB after gc prep/2 run/2")
+    print(f"\nmonth {head}    whole peak GB  data MB after gc  m2 now prep/2 run/2")
     dumps, base, incremental = [], None, {}
     for k in range(1, months + 1):
         dumps.append(tmp / f"gulf-2020-{k:02d}.zip")
         write_month(day, dumps[-1], f"{2020 + (k - 1) // 12}-{(k - 1) % 12 + 1:02d}", rows)
         args = ["--one", str(dumps[-1]), str(config), str(data), str(tmp / "build")]
-        answer, wall, peak = measured(args)
+        snapshot = str(tmp / "month-2-before-prepare")  # made by month 2, read by later months
+        extra = [snapshot, "-"] if k == 2 else ["-", snapshot if k > 2 else "-"]
+        answer, wall, peak = measured([*args, *extra])
         wall -= answer["seconds"].get("repeats", 0.0)  # the month's run, less the repeats
         if k == 2:
             base = {"prepare": answer["seconds"]["prepare"], "wall": wall}
@@ -222,7 +259,7 @@ def main() -> None:
     from tests.tiling import read_noaa
 
     if sys.argv[1:2] == ["--one"]:
-        print(json.dumps(one_month(*sys.argv[2:6])))
+        print(json.dumps(one_month(*sys.argv[2:8])))
         return
     if sys.argv[1:2] == ["--full"]:
         print(json.dumps(prepare_all(sys.argv[2], sys.argv[3], sys.argv[4:])))
