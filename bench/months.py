@@ -143,25 +143,32 @@ def one_month(
         from flows.train_grid import train_flow
 
         seconds["start-up"] = time.perf_counter() - started
-        for stage, call in (
+        stages = (
             ("ingest", lambda: ingest_flow([dump], config, data)),
             ("prepare", prepare),
             ("train", lambda: train_flow(config, data)),
             ("report", lambda: report_flow(config, data, Path(build_dir))),
-        ):
-            began = time.perf_counter()
-            try:
-                outcome = call()
-            except Exception as exc:  # month 1 of a time split: one clear line, then stop
-                return {"seconds": seconds, "stopped": f"{stage}: {exc}".splitlines()[0]}
-            seconds[stage] = time.perf_counter() - began
-            if stage == "prepare":
-                outcome, timings = outcome
-                seconds |= timings
-            if stage == "train":  # the evaluation is the train flow's last task
-                seconds["evaluate"] = outcome["evaluate_s"]
-                seconds["train"] -= outcome["evaluate_s"]
-    return {"seconds": seconds, "stopped": None}
+        )
+        return {"seconds": seconds, "stopped": _run_stages(stages, seconds)}
+
+
+def _run_stages(stages: tuple, seconds: dict) -> str | None:
+    """Run `(name, call)` stages in order, each timed into `seconds`; the line a failed one
+    stopped at (month 1 of a time split), else None."""
+    for stage, call in stages:
+        began = time.perf_counter()
+        try:
+            outcome = call()
+        except Exception as exc:
+            return f"{stage}: {exc}".splitlines()[0]
+        seconds[stage] = time.perf_counter() - began
+        if stage == "prepare":
+            outcome, timings = outcome
+            seconds |= timings
+        if stage == "train":  # the evaluation is the train flow's last task
+            seconds["evaluate"] = outcome["evaluate_s"]
+            seconds["train"] -= outcome["evaluate_s"]
+    return None
 
 
 def measured(args: list[str]) -> tuple[dict, float, int]:
